@@ -1,0 +1,247 @@
+"""Recorded telemetry of one run: ``telemetry.csv`` as NumPy columns.
+
+The co-simulation master writes one row per communication step (10 ms of
+simulated time) with the columns of :data:`COLUMNS`.  :class:`Telemetry` loads
+them into float64 arrays, gives attribute and item access (``t.depth_m``,
+``t["try"]``) and derives what the recording implies: the intervals of the
+procedure's stages (Section 5.1) and the events (stage changes, grasp tries,
+grasp, release, floor contact).
+"""
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import dataclass
+from pathlib import Path
+from types import MappingProxyType
+from typing import Iterator, Mapping
+
+import numpy as np
+
+#: Column names of ``telemetry.csv``, in the order the master writes them.
+#: Units are in the names (SI); ``stage`` 0..4 (0 = pre-roll), ``try`` the grasp
+#: try number, ``cmd*`` esc.RawCommand values, ``rpm*`` rotor speeds (rpm),
+#: ``gripper_pos`` 0 open .. 1 closed, flags 0/1, ``saturation`` and
+#: ``controller_mode`` the codes of udrobot.ControllerStatus.
+COLUMNS: tuple[str, ...] = (
+    "time_s", "stage", "try",
+    "ref_depth_m", "ref_roll_rad", "ref_pitch_rad", "ref_yaw_rad", "gripper_cmd",
+    "x_m", "y_m", "z_m", "roll_rad", "pitch_rad", "yaw_rad",
+    "u_mps", "v_mps", "w_mps", "p_radps", "q_radps", "r_radps", "depth_m",
+    "sensor_depth_m", "ahrs_roll_rad", "ahrs_pitch_rad", "ahrs_yaw_rad",
+    "gyro_p_radps", "gyro_q_radps", "gyro_r_radps", "acc_x_mps2", "acc_y_mps2", "acc_z_mps2",
+    "cmd1", "cmd2", "cmd3", "cmd4", "rpm1", "rpm2", "rpm3", "rpm4",
+    "thrust1_N", "thrust2_N", "thrust3_N", "thrust4_N",
+    "gripper_pos", "payload_attached", "payload_kg", "object_x_m", "object_y_m", "object_z_m",
+    "contact", "saturation", "controller_mode",
+)
+
+
+class TelemetryError(ValueError):
+    """Telemetry that cannot be read or used (names the file, line or column)."""
+
+
+@dataclass(frozen=True)
+class StageInterval:
+    """One stage of the procedure: recorded from ``start_s`` to ``end_s`` (s, simulated time)."""
+
+    stage: int
+    start_s: float
+    end_s: float
+
+    @property
+    def duration_s(self) -> float:
+        return self.end_s - self.start_s
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something that happened at ``time_s`` (s): kind is stage, try, grasp, release or contact."""
+
+    time_s: float
+    kind: str
+    detail: str
+
+
+class Telemetry:
+    """Columns of a recording, each a 1-D float64 array of the same length.
+
+    Build one with :meth:`load` (a ``telemetry.csv``) or :meth:`from_arrays`.
+    Only ``time_s`` is required; the metrics name the columns they need and a
+    missing one raises :class:`TelemetryError`.
+    """
+
+    def __init__(self, columns: Mapping[str, np.ndarray], source: str = "<arrays>", truncated: bool = False):
+        if "time_s" not in columns:
+            raise TelemetryError(f"{source}: no time_s column (columns: {', '.join(columns) or 'none'})")
+        arrays = {}
+        n = None
+        for name, values in columns.items():
+            a = np.asarray(values, dtype=float)
+            if a.ndim != 1:
+                raise TelemetryError(f"{source}: column {name!r} must be 1-D, has shape {a.shape}")
+            if n is not None and len(a) != n:
+                raise TelemetryError(f"{source}: column {name!r} has {len(a)} rows, expected {n}")
+            n = len(a)
+            a.flags.writeable = False
+            arrays[name] = a
+        if n and np.any(np.diff(arrays["time_s"]) <= 0):
+            k = int(np.argmax(np.diff(arrays["time_s"]) <= 0)) + 1
+            raise TelemetryError(f"{source}: time_s must increase, row {k + 1} has {arrays['time_s'][k]} s")
+        self._columns = MappingProxyType(arrays)
+        self.source = source
+        #: True when the file ended in a partial row (a run that aborted mid-write), which was dropped.
+        self.truncated = truncated
+
+    # ------------------------------------------------------------ construction
+    @classmethod
+    def from_arrays(cls, **columns: np.ndarray) -> "Telemetry":
+        """Telemetry from keyword arrays, e.g. ``Telemetry.from_arrays(time_s=t, depth_m=z)``.
+
+        ``try`` is a Python keyword: pass it as ``**{"try": tries}``.
+        """
+        return cls(columns)
+
+    @classmethod
+    def load(cls, path: str | Path) -> "Telemetry":
+        """Read a ``telemetry.csv`` (header row, then one numeric row per step)."""
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise TelemetryError(f"{path}: cannot read telemetry: {exc}") from exc
+        lines = text.splitlines()
+        if not lines or not lines[0].strip():
+            raise TelemetryError(f"{path}: empty file, expected a header row ({', '.join(COLUMNS[:3])}, ...)")
+        header = [h.strip() for h in next(csv.reader(io.StringIO(lines[0])))]
+        if len(set(header)) != len(header):
+            dup = sorted({h for h in header if header.count(h) > 1})
+            raise TelemetryError(f"{path}: duplicate column names in the header: {', '.join(dup)}")
+        rows = [line for line in lines[1:] if line.strip()]
+        truncated = bool(rows) and not text.endswith("\n") and rows[-1].count(",") != len(header) - 1
+        if truncated:
+            rows.pop()
+        if not rows:
+            return cls({h: np.empty(0) for h in header}, str(path))
+        try:
+            data = np.loadtxt(rows, delimiter=",", dtype=float, ndmin=2)
+        except ValueError as exc:
+            # numpy counts data rows from 1; the file has the header on line 1.
+            raise TelemetryError(f"{path}: expected {len(header)} numbers per row after the header: {exc}") from exc
+        if data.shape[1] != len(header):
+            raise TelemetryError(f"{path}: rows have {data.shape[1]} values, the header names {len(header)}")
+        return cls({h: data[:, i] for i, h in enumerate(header)}, str(path), truncated)
+
+    def save(self, path: str | Path) -> Path:
+        """Write the columns as a ``telemetry.csv`` (the format :meth:`load` reads)."""
+        path = Path(path)
+        names = list(self._columns)
+        data = np.column_stack([self._columns[n] for n in names]) if len(self) else np.empty((0, len(names)))
+        np.savetxt(path, data, fmt="%.10g", delimiter=",", header=",".join(names), comments="")
+        return path
+
+    # ------------------------------------------------------------ access
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self._columns)
+
+    def __len__(self) -> int:
+        return len(self._columns["time_s"])
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._columns
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._columns)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self._columns[name]
+        except KeyError:
+            raise TelemetryError(
+                f"{self.source}: no column {name!r} (columns: {', '.join(self._columns)})"
+            ) from None
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        columns = self.__dict__.get("_columns")
+        if columns is not None and name in columns:
+            return columns[name]
+        raise AttributeError(f"Telemetry has no column or attribute {name!r}")
+
+    def __repr__(self) -> str:
+        span = f"{self.time_s[0]:.2f}..{self.time_s[-1]:.2f} s" if len(self) else "empty"
+        return f"<Telemetry {self.source}: {len(self)} rows x {len(self._columns)} columns, {span}>"
+
+    @property
+    def dt_s(self) -> float:
+        """Median sample spacing (s); nan with fewer than two rows."""
+        return float(np.median(np.diff(self.time_s))) if len(self) > 1 else float("nan")
+
+    def has(self, *names: str) -> bool:
+        """True when every named column is present."""
+        return all(n in self._columns for n in names)
+
+    # ------------------------------------------------------------ derived
+    def stages(self) -> list[StageInterval]:
+        """Contiguous runs of a nonzero ``stage``, in order.
+
+        A run lasts from its first sample to the first sample of the next run
+        (or the last sample of the recording), so consecutive stages touch.
+        """
+        if len(self) == 0:
+            return []
+        stage = self["stage"].astype(int)
+        t = self.time_s
+        starts = np.flatnonzero(np.r_[True, stage[1:] != stage[:-1]])
+        ends = np.r_[starts[1:], len(t) - 1]
+        return [
+            StageInterval(int(stage[s]), float(t[s]), float(t[e]))
+            for s, e in zip(starts, ends)
+            if stage[s] != 0
+        ]
+
+    def stage_mask(self, stages: tuple[int, ...] = (1, 2, 3, 4)) -> np.ndarray:
+        """Boolean mask of the samples recorded in one of ``stages``."""
+        return np.isin(self["stage"].astype(int), stages)
+
+    def edges(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """Indices where a 0/1 column goes 0 -> 1 (rising) and 1 -> 0 (falling).
+
+        The index is that of the first sample with the new value.
+        """
+        flag = self[name] > 0.5
+        change = np.flatnonzero(flag[1:] != flag[:-1]) + 1
+        return change[flag[change]], change[~flag[change]]
+
+    def events(self) -> list[Event]:
+        """Events derivable from the recording, sorted by time.
+
+        stage: ``stage`` changes; try: ``try`` increases; grasp / release:
+        ``payload_attached`` 0 -> 1 / 1 -> 0; contact: ``contact`` 0 -> 1.
+        Columns that are absent contribute nothing.
+        """
+        if len(self) == 0:
+            return []
+        t = self.time_s
+        events: list[Event] = []
+        if "stage" in self:
+            stage = self["stage"].astype(int)
+            for k in np.flatnonzero(stage[1:] != stage[:-1]) + 1:
+                events.append(Event(float(t[k]), "stage", f"stage {stage[k - 1]} -> {stage[k]}"))
+        if "try" in self:
+            tries = self["try"].astype(int)
+            for k in np.flatnonzero(tries[1:] > tries[:-1]) + 1:
+                events.append(Event(float(t[k]), "try", f"grasp try {tries[k]}"))
+        if "payload_attached" in self:
+            rise, fall = self.edges("payload_attached")
+            kg = self["payload_kg"] if "payload_kg" in self else None
+            for k in rise:
+                detail = f"payload attached ({kg[k]:.3f} kg)" if kg is not None else "payload attached"
+                events.append(Event(float(t[k]), "grasp", detail))
+            for k in fall:
+                events.append(Event(float(t[k]), "release", "payload released"))
+        if "contact" in self:
+            for k in self.edges("contact")[0]:
+                events.append(Event(float(t[k]), "contact", "floor contact"))
+        order = {"stage": 0, "try": 1, "grasp": 2, "release": 3, "contact": 4}
+        return sorted(events, key=lambda e: (e.time_s, order[e.kind]))
