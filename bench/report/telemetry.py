@@ -36,6 +36,9 @@ COLUMNS: tuple[str, ...] = (
     "contact", "saturation", "controller_mode",
 )
 
+#: The stages of the procedure (Section 5.1): 1 descend, 2 grasp, 3 take off, 4 carry and release.
+PROCEDURE: tuple[int, ...] = (1, 2, 3, 4)
+
 
 class TelemetryError(ValueError):
     """Telemetry that cannot be read or used (names the file, line or column)."""
@@ -200,7 +203,7 @@ class Telemetry:
             if stage[s] != 0
         ]
 
-    def stage_mask(self, stages: tuple[int, ...] = (1, 2, 3, 4)) -> np.ndarray:
+    def stage_mask(self, stages: tuple[int, ...] = PROCEDURE) -> np.ndarray:
         """Boolean mask of the samples recorded in one of ``stages``."""
         return np.isin(self["stage"].astype(int), stages)
 

@@ -1,0 +1,260 @@
+"""Tracking metrics: RMS error, overshoot and settling of depth and attitude, (21).
+
+Which samples count: the paper compares tests by the RMS error of the whole
+test (Section 6), so tracking metrics use every sample of stages 1-4
+(Section 5.1) and none of the pre-roll (stage 0).  ``exclude_after_step_s``
+optionally leaves out that many seconds after each reference step.
+Tracking uses the true state of the plant (``depth_m``, ``roll_rad`` ...);
+``measured=True`` uses what the sensors reported instead.
+
+Undefined values are ``nan`` (e.g. the overshoot of a run without reference
+steps), so a bound on them fails rather than passing vacuously.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from bench.report.metrics.registry import metric
+from bench.report.telemetry import PROCEDURE, Telemetry
+
+
+@dataclass(frozen=True)
+class Tracked:
+    """One tracked degree of freedom: true and measured signal, reference, angle wrapping, unit."""
+
+    signal: str
+    measured: str
+    reference: str
+    wraps: bool
+    unit: str
+
+
+#: The four controlled degrees of freedom of (21): depth z and the Euler angles phi, theta, psi.
+TRACKED = {
+    "depth": Tracked("depth_m", "sensor_depth_m", "ref_depth_m", False, "m"),
+    "roll": Tracked("roll_rad", "ahrs_roll_rad", "ref_roll_rad", False, "rad"),
+    "pitch": Tracked("pitch_rad", "ahrs_pitch_rad", "ref_pitch_rad", False, "rad"),
+    "yaw": Tracked("yaw_rad", "ahrs_yaw_rad", "ref_yaw_rad", True, "rad"),
+}
+
+# ---------------------------------------------------------------- building blocks
+def wrap_angle(angle_rad: np.ndarray | float) -> np.ndarray:
+    """Angles wrapped into (-pi, pi] (rad)."""
+    return np.pi - np.mod(np.pi - np.asarray(angle_rad, dtype=float), 2.0 * np.pi)
+
+
+def rmse(signal: np.ndarray, reference: np.ndarray, mask: np.ndarray | None = None, wrap: bool = False) -> float:
+    """Root mean square of ``signal - reference`` over ``mask`` (unit of the signal).
+
+    With ``wrap`` the error is an angle difference wrapped into (-pi, pi].
+    nan when no sample is selected.
+    """
+    error = np.asarray(signal, dtype=float) - np.asarray(reference, dtype=float)
+    if wrap:
+        error = wrap_angle(error)
+    if mask is not None:
+        error = error[mask]
+    return float(np.sqrt(np.mean(error**2))) if error.size else math.nan
+
+
+def tracking_error(
+    telemetry: Telemetry,
+    axis: str,
+    *,
+    measured: bool = False,
+    stages: tuple[int, ...] = PROCEDURE,
+    exclude_after_step_s: float = 0.0,
+    step_threshold: float = 0.0,
+) -> np.ndarray:
+    """Error signal minus reference of one axis of :data:`TRACKED` on the counted samples.
+
+    Samples count when recorded in ``stages``, and not within
+    ``exclude_after_step_s`` seconds after a reference change larger than
+    ``step_threshold`` (unit of the axis).  Angle errors of yaw are wrapped.
+    """
+    try:
+        tracked = TRACKED[axis]
+    except KeyError:
+        raise KeyError(f"unknown axis {axis!r}; expected one of {', '.join(TRACKED)}") from None
+    signal = telemetry[tracked.measured if measured else tracked.signal]
+    error = signal - telemetry[tracked.reference]
+    if tracked.wraps:
+        error = wrap_angle(error)
+    mask = telemetry.stage_mask(stages)
+    if exclude_after_step_s > 0.0:
+        t = telemetry.time_s
+        for step in reference_steps(telemetry, tracked.reference, step_threshold, wraps=tracked.wraps):
+            mask &= ~((t >= t[step.start]) & (t < t[step.start] + exclude_after_step_s))
+    return error[mask]
+
+
+@dataclass(frozen=True)
+class ReferenceStep:
+    """A change of a reference: samples ``start`` (first changed) .. ``end`` (final value reached),
+    response window up to ``window_end`` (exclusive: the next change or the end of the recording)."""
+
+    start: int
+    end: int
+    window_end: int
+    initial: float
+    final: float
+    size: float
+
+
+def reference_steps(
+    telemetry: Telemetry,
+    reference: str,
+    threshold: float,
+    *,
+    merge_s: float = 1.0,
+    wraps: bool = False,
+    stages: tuple[int, ...] = PROCEDURE,
+) -> list[ReferenceStep]:
+    """Changes of column ``reference`` of at least ``threshold`` (its unit) that start in ``stages``.
+
+    Changes less than ``merge_s`` seconds apart are one step (a pilot ramping
+    the reference), from the value before the first to the value after the last.
+    """
+    ref = telemetry[reference]
+    t = telemetry.time_s
+    delta = np.diff(ref)
+    if wraps:
+        delta = wrap_angle(delta)
+    changed = np.flatnonzero(np.abs(delta) > 1e-12) + 1
+    if changed.size == 0:
+        return []
+    gaps = np.flatnonzero(np.diff(t[changed]) >= merge_s)
+    groups = np.split(changed, gaps + 1)
+    in_stage = telemetry.stage_mask(stages)
+    steps = []
+    for i, group in enumerate(groups):
+        start, end = int(group[0]), int(group[-1])
+        window_end = int(groups[i + 1][0]) if i + 1 < len(groups) else len(t)
+        size = float(np.sum(delta[start - 1:end]))
+        if abs(size) >= threshold and abs(size) > 0.0 and in_stage[start]:
+            steps.append(ReferenceStep(start, end, window_end, float(ref[start - 1]), float(ref[end]), size))
+    return steps
+
+
+@dataclass(frozen=True)
+class StepResponse:
+    """Response to one reference step: when (s), from/to (unit of the axis), overshoot (%), settling (s).
+
+    ``overshoot_pct``: largest excursion beyond the final value, in percent of
+    the step size (0 when the response never passes it).  ``settling_time_s``:
+    from the start of the step until the response stays within
+    ``band_fraction`` x |size| of the final value for the rest of the window;
+    inf when it has not settled before the next step.
+    """
+
+    start_s: float
+    initial: float
+    final: float
+    size: float
+    overshoot_pct: float
+    peak_s: float
+    settling_time_s: float
+
+
+def step_responses(
+    telemetry: Telemetry,
+    axis: str = "depth",
+    *,
+    threshold: float = 0.2,
+    merge_s: float = 1.0,
+    band_fraction: float = 0.05,
+    measured: bool = False,
+    stages: tuple[int, ...] = PROCEDURE,
+) -> list[StepResponse]:
+    """Overshoot and settling of every reference step of ``axis`` at least ``threshold`` large."""
+    tracked = TRACKED[axis]
+    t = telemetry.time_s
+    y = telemetry[tracked.measured if measured else tracked.signal]
+    responses = []
+    for step in reference_steps(telemetry, tracked.reference, threshold, merge_s=merge_s,
+                                wraps=tracked.wraps, stages=stages):
+        window = slice(step.start, step.window_end)
+        error = y[window] - step.final
+        if tracked.wraps:
+            error = wrap_angle(error)
+        beyond = np.sign(step.size) * error
+        k = int(np.argmax(beyond))
+        overshoot = max(0.0, float(beyond[k])) / abs(step.size) * 100.0
+        outside = np.flatnonzero(np.abs(error) > band_fraction * abs(step.size))
+        if outside.size == 0:
+            settling = 0.0
+        elif outside[-1] + 1 < len(error):
+            settling = float(t[step.start + outside[-1] + 1] - t[step.start])
+        else:
+            settling = math.inf
+        responses.append(StepResponse(float(t[step.start]), step.initial, step.final, step.size,
+                                      overshoot, float(t[step.start + k]), settling))
+    return responses
+
+
+# ---------------------------------------------------------------- tracking metrics
+@metric("rmse_depth_m")
+def rmse_depth_m(telemetry: Telemetry, measured: bool = False, exclude_after_step_s: float = 0.0) -> float:
+    """RMS depth error (m) over stages 1-4: depth_m - ref_depth_m (paper: 0.0432 m for the ball)."""
+    return rmse(tracking_error(telemetry, "depth", measured=measured, exclude_after_step_s=exclude_after_step_s,
+                               step_threshold=0.2), 0.0)
+
+
+@metric("rmse_roll_rad")
+def rmse_roll_rad(telemetry: Telemetry, measured: bool = False) -> float:
+    """RMS roll error phi - phi_ref (rad) over stages 1-4 (paper: 0.0407 rad for the ball)."""
+    return rmse(tracking_error(telemetry, "roll", measured=measured), 0.0)
+
+
+@metric("rmse_pitch_rad")
+def rmse_pitch_rad(telemetry: Telemetry, measured: bool = False) -> float:
+    """RMS pitch error theta - theta_ref (rad) over stages 1-4 (paper: 0.0133 rad for the ball)."""
+    return rmse(tracking_error(telemetry, "pitch", measured=measured), 0.0)
+
+
+@metric("rmse_yaw_rad")
+def rmse_yaw_rad(telemetry: Telemetry, measured: bool = False) -> float:
+    """RMS yaw error psi - psi_ref wrapped into (-pi, pi] (rad) over stages 1-4."""
+    return rmse(tracking_error(telemetry, "yaw", measured=measured), 0.0)
+
+
+@metric("max_abs_depth_error_m")
+def max_abs_depth_error_m(telemetry: Telemetry, exclude_after_step_s: float = 0.0) -> float:
+    """Largest |depth_m - ref_depth_m| (m) over stages 1-4, optionally leaving out
+    ``exclude_after_step_s`` seconds after each depth step of 0.2 m or more; nan without samples."""
+    error = tracking_error(telemetry, "depth", exclude_after_step_s=exclude_after_step_s, step_threshold=0.2)
+    return float(np.max(np.abs(error))) if error.size else math.nan
+
+
+@metric("max_overshoot_pct")
+def max_overshoot_pct(telemetry: Telemetry, axis: str = "depth", threshold: float = 0.2,
+                      merge_s: float = 1.0) -> float:
+    """Largest overshoot (% of the step size) over the reference steps of ``axis`` of at least
+    ``threshold`` (m or rad) in stages 1-4; nan without such a step (paper: about 20 % for 0.5 m)."""
+    steps = step_responses(telemetry, axis, threshold=threshold, merge_s=merge_s)
+    return max((s.overshoot_pct for s in steps), default=math.nan)
+
+
+@metric("max_settling_time_s")
+def max_settling_time_s(telemetry: Telemetry, axis: str = "depth", threshold: float = 0.2,
+                        band_fraction: float = 0.05) -> float:
+    """Longest settling time (s) into +-band_fraction x step of the final value over the steps of
+    ``axis``; inf if one did not settle before the next step, nan without steps."""
+    steps = step_responses(telemetry, axis, threshold=threshold, band_fraction=band_fraction)
+    return max((s.settling_time_s for s in steps), default=math.nan)
+
+
+@metric("reference_step_count")
+def reference_step_count(telemetry: Telemetry, axis: str = "depth", threshold: float = 0.2) -> float:
+    """Number of reference steps of ``axis`` at least ``threshold`` (m or rad) large in stages 1-4."""
+    return float(len(reference_steps(telemetry, TRACKED[axis].reference, threshold, wraps=TRACKED[axis].wraps)))
+
+
+@metric("max_depth_m")
+def max_depth_m(telemetry: Telemetry) -> float:
+    """Deepest true depth of the body origin (m) in stages 1-4; nan without samples."""
+    depth = telemetry.depth_m[telemetry.stage_mask()]
+    return float(np.max(depth)) if depth.size else math.nan
