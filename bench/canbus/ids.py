@@ -2,7 +2,7 @@
 
 Standard DroneCAN (UAVCAN v0) messages keep their standard ids; what DroneCAN
 lacks lives in the vendor namespace ``udrobot`` (DSDL files in ``dsdl/udrobot``,
-ids 20000-20999).  A test checks that every id here matches its DSDL definition.
+ids 20980-20981 of the vendor range 20000-20999).  A test checks that every id here matches its DSDL definition.
 """
 from __future__ import annotations
 
@@ -38,8 +38,11 @@ class DataTypeId(enum.IntEnum):
     ESC_STATUS = 1034                 # uavcan.equipment.esc.Status
     HARDPOINT_COMMAND = 1070          # uavcan.equipment.hardpoint.Command
     HARDPOINT_STATUS = 1071           # uavcan.equipment.hardpoint.Status
-    PILOT_SETPOINT = 20000            # udrobot.PilotSetpoint (vendor)
-    CONTROLLER_STATUS = 20001         # udrobot.ControllerStatus (vendor)
+    # Vendor ids: DroneCAN's vendor range is 20000-20999, and the dronecan package
+    # already ships ardupilot/com/cuav/dronecan types at 20000-20790 (20000 is
+    # ardupilot.indication.SafetyState); ours sit clear of them at the top.
+    PILOT_SETPOINT = 20980            # udrobot.PilotSetpoint (vendor)
+    CONTROLLER_STATUS = 20981         # udrobot.ControllerStatus (vendor)
 
 
 #: Full DSDL name of every data type id.

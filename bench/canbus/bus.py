@@ -1,0 +1,247 @@
+"""Which CAN bus to use, as one line of text, and opening it with python-can.
+
+A :class:`BusSpec` names a python-can interface, its channel and options.  Its
+text form (``str(spec)``, read back by :meth:`BusSpec.parse`) is how the user
+picks a bus on the command line or in a scenario and how the co-simulation
+master hands the bus of a run to the processes it starts::
+
+    udp_multicast                       a fresh default bus for this run
+    udp_multicast:[ff11::7a3c:1]:43000  the default kind of bus, group and port given
+    socketcan:vcan0                     any python-can interface and channel ...
+    pcan:PCAN_USBBUS1,bitrate=1000000   ... with options
+    config  /  config:CONTEXT           python-can's own configuration (files,
+                                        CAN_INTERFACE / CAN_CHANNEL / CAN_CONFIG)
+
+The default bus is python-can's ``udp_multicast`` on an interface-local IPv6
+group (ff11::/16) with ``hop_limit=0``: the kernel loops the datagrams back to
+the sockets of this machine and never transmits them.  That rule is enforced
+here (a spec asking for anything else needs ``allow_network=true``) and checked
+on the opened socket itself.  ``udp_multicast`` echoes a node's own frames back
+to it; :class:`bench.canbus.node.Node` ignores them.
+"""
+from __future__ import annotations
+
+import ipaddress
+import socket
+import struct
+import sys
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any, Mapping
+
+import can
+import numpy as np
+
+DEFAULT_INTERFACE = "udp_multicast"
+#: Option of the text form (not passed to python-can) that lifts the local-only rule.
+ALLOW_NETWORK = "allow_network"
+#: Linux socket option: deliver only the groups this socket joined (since 4.20).
+_IPV6_MULTICAST_ALL = getattr(socket, "IPV6_MULTICAST_ALL", 29)
+
+
+@dataclass(frozen=True)
+class BusSpec:
+    """A CAN bus: python-can ``interface``, ``channel`` and extra ``options``.
+
+    For ``udp_multicast`` the channel is the IPv6 multicast group, ``options``
+    holds ``port`` (required) and ``hop_limit`` (always 0 unless
+    ``allow_network``).  Equal specs open the same bus.
+    """
+
+    interface: str
+    channel: str
+    options: Mapping[str, Any] = field(default_factory=dict)
+    allow_network: bool = False
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.interface, str) or not self.interface:
+            raise ValueError(f"bus spec: interface must be a non-empty string, got {self.interface!r}")
+        if self.interface not in can.interfaces.VALID_INTERFACES:
+            raise ValueError(
+                f"bus spec: unknown python-can interface {self.interface!r}; expected one of "
+                f"{', '.join(sorted(can.interfaces.VALID_INTERFACES))}"
+            )
+        options = dict(self.options)
+        channel = "" if self.channel is None else str(self.channel)
+        if self.interface == DEFAULT_INTERFACE:
+            channel, options = _check_multicast(channel, options, self.allow_network)
+        for key, value in options.items():
+            if not isinstance(value, (bool, int, float, str)) or (isinstance(value, str) and set(value) & set(",=")):
+                raise ValueError(
+                    f"bus spec: option {key}={value!r} cannot be written as text (expected a number, "
+                    "true/false or a string without ',' and '=')"
+                )
+        object.__setattr__(self, "channel", channel)
+        object.__setattr__(self, "options", MappingProxyType(dict(sorted(options.items()))))
+
+    def __hash__(self) -> int:
+        return hash((self.interface, self.channel, tuple(self.options.items()), self.allow_network))
+
+    # ------------------------------------------------------------------ text form
+    @classmethod
+    def parse(cls, text: str) -> BusSpec:
+        """Read a spec from its text form (see the module docstring)."""
+        if not isinstance(text, str) or not text.strip():
+            raise ValueError(f"bus spec: expected text such as 'udp_multicast' or 'socketcan:vcan0', got {text!r}")
+        text = text.strip()
+        head, *pairs = text.split(",")
+        options = dict(_parse_option(pair, text) for pair in pairs)
+        allow = bool(options.pop(ALLOW_NETWORK, False))
+        interface, _, rest = head.partition(":")
+        if interface == "config":
+            return cls.from_config(rest or None, allow_network=allow, **options)
+        if interface == DEFAULT_INTERFACE:
+            if not rest:
+                if options:
+                    raise ValueError(f"bus spec {text!r}: options need a group and port: udp_multicast:[GROUP]:PORT,...")
+                return cls.fresh_default()
+            channel, port = _split_group_port(rest, text)
+            options["port"] = port
+            return cls(interface, channel, options, allow)
+        return cls(interface, rest, options, allow)
+
+    def __str__(self) -> str:
+        options = dict(self.options)
+        if self.interface == DEFAULT_INTERFACE:
+            head = f"{self.interface}:[{self.channel}]:{options.pop('port')}"
+            if options.get("hop_limit") == 0:
+                del options["hop_limit"]
+        else:
+            head = f"{self.interface}:{self.channel}" if self.channel else self.interface
+        if self.allow_network:
+            options[ALLOW_NETWORK] = True
+        return ",".join([head] + [f"{key}={_format_value(value)}" for key, value in options.items()])
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def fresh_default(cls, rng: np.random.Generator | None = None) -> BusSpec:
+        """A default bus of its own for this run: a random ff11::/16 group and a free port.
+
+        The group comes from ``rng`` (a fresh unseeded generator if None), the
+        port from the kernel (a UDP port nobody on this machine has bound).
+        Runs with different groups and ports never hear each other.
+        """
+        rng = np.random.default_rng() if rng is None else rng
+        low = int(rng.integers(1, 2**63, dtype=np.int64))
+        group = ipaddress.IPv6Address((0xFF11 << 112) | low).compressed
+        return cls(DEFAULT_INTERFACE, group, {"port": _free_udp_port(), "hop_limit": 0})
+
+    @classmethod
+    def from_config(cls, context: str | None = None, *, allow_network: bool = False, **overrides: Any) -> BusSpec:
+        """The bus of python-can's own configuration (``can.util.load_config``)."""
+        try:
+            config = dict(can.util.load_config(context=context))
+        except can.CanInterfaceNotImplementedError as exc:
+            raise ValueError(
+                "bus spec 'config': python-can's configuration names no usable interface "
+                "(set CAN_INTERFACE/CAN_CHANNEL/CAN_CONFIG or write ~/.canrc / can.ini)"
+            ) from exc
+        config.update(overrides)
+        interface = config.pop("interface")
+        channel = config.pop("channel", "")
+        if interface == DEFAULT_INTERFACE:
+            config.setdefault("port", 43113)  # python-can's own default port
+        return cls(interface, "" if channel is None else str(channel), config, allow_network)
+
+
+def open_bus(spec: BusSpec) -> can.BusABC:
+    """Open the bus of ``spec`` with python-can (classic CAN frames on udp_multicast).
+
+    Everything is in the spec: python-can's configuration files are not merged
+    in again (``config`` specs have read them already), so every process given
+    the same spec text opens the same bus.  Other interfaces are opened with
+    ``receive_own_messages=True`` (unless the spec says otherwise), so every
+    node sees its own frames as on udp_multicast and a logger on one node
+    records the whole bus.
+    """
+    kwargs = dict(spec.options)
+    if spec.interface == DEFAULT_INTERFACE:
+        kwargs.setdefault("fd", False)
+    else:
+        kwargs.setdefault("receive_own_messages", True)
+    bus = can.Bus(channel=spec.channel or None, interface=spec.interface, ignore_config=True, **kwargs)
+    if spec.interface == DEFAULT_INTERFACE:
+        try:
+            _harden_multicast(bus, spec)
+        except BaseException:
+            bus.shutdown()
+            raise
+    return bus
+
+
+def multicast_hop_limit(bus: can.BusABC) -> int:
+    """The IPv6 multicast hop limit set on the socket of an opened udp_multicast bus."""
+    with socket.fromfd(bus.fileno(), socket.AF_INET6, socket.SOCK_DGRAM) as sock:
+        return struct.unpack("@i", sock.getsockopt(socket.IPPROTO_IPV6, socket.IPV6_MULTICAST_HOPS, 4))[0]
+
+
+# ---------------------------------------------------------------------- helpers
+def _check_multicast(channel: str, options: dict[str, Any], allow_network: bool) -> tuple[str, dict[str, Any]]:
+    where = f"bus spec udp_multicast:[{channel}]"
+    try:
+        group = ipaddress.ip_address(channel.strip("[]"))
+    except ValueError as exc:
+        raise ValueError(f"{where}: the channel must be a multicast group address such as ff11::1") from exc
+    if not group.is_multicast:
+        raise ValueError(f"{where}: {group} is not a multicast address")
+    if not allow_network and (group.version != 6 or (group.packed[1] & 0x0F) != 1):
+        raise ValueError(
+            f"{where}: frames must not leave the machine: expected an interface-local IPv6 group "
+            "(ff11::/16), or add allow_network=true"
+        )
+    options.setdefault("hop_limit", 0)
+    if options["hop_limit"] != 0 and not allow_network:
+        raise ValueError(f"{where}: hop_limit={options['hop_limit']!r}, expected 0 (or add allow_network=true)")
+    port = options.get("port")
+    if isinstance(port, bool) or not isinstance(port, int) or not 1 <= port <= 65535:
+        raise ValueError(f"{where}: expected a UDP port 1..65535, got {port!r}")
+    return group.compressed, options
+
+
+def _split_group_port(rest: str, text: str) -> tuple[str, int]:
+    if not rest.startswith("["):
+        raise ValueError(f"bus spec {text!r}: expected udp_multicast:[GROUP]:PORT, e.g. udp_multicast:[ff11::1]:43000")
+    group, _, port = rest[1:].partition("]")
+    if not port.startswith(":") or not port[1:].isdigit():
+        raise ValueError(f"bus spec {text!r}: expected a port after the group: udp_multicast:[{group}]:PORT")
+    return group, int(port[1:])
+
+
+def _parse_option(pair: str, text: str) -> tuple[str, Any]:
+    key, sep, value = pair.partition("=")
+    if not sep or not key.strip():
+        raise ValueError(f"bus spec {text!r}: expected key=value after a comma, got {pair!r}")
+    value = value.strip()
+    lowered = value.lower()
+    if lowered in ("true", "false"):
+        return key.strip(), lowered == "true"
+    for convert in (int, float):
+        try:
+            return key.strip(), convert(value)
+        except ValueError:
+            pass
+    return key.strip(), value
+
+
+def _format_value(value: Any) -> str:
+    return ("true" if value else "false") if isinstance(value, bool) else str(value)
+
+
+def _free_udp_port() -> int:
+    with socket.socket(socket.AF_INET6, socket.SOCK_DGRAM) as sock:
+        sock.bind(("::", 0))
+        return sock.getsockname()[1]
+
+
+def _harden_multicast(bus: can.BusABC, spec: BusSpec) -> None:
+    """Check the hop limit on the socket itself; hear only our own group."""
+    if not spec.allow_network and multicast_hop_limit(bus) != 0:
+        raise can.CanInitializationError(
+            f"{spec}: the opened socket has IPV6_MULTICAST_HOPS != 0; refusing to send frames off the machine"
+        )
+    if sys.platform.startswith("linux"):
+        with socket.fromfd(bus.fileno(), socket.AF_INET6, socket.SOCK_DGRAM) as sock:
+            try:
+                sock.setsockopt(socket.IPPROTO_IPV6, _IPV6_MULTICAST_ALL, 0)
+            except OSError:  # older kernels: distinct ports keep runs apart anyway
+                pass

@@ -1,0 +1,183 @@
+"""A DroneCAN node on a python-can bus: publish messages, receive transfers.
+
+A :class:`Node` is the bench's replacement for ``dronecan.node.Node``: no
+driver layer, no wall-clock scheduler.  Whoever owns the node calls
+:meth:`Node.publish` and :meth:`Node.receive`; time-driven duties
+(:class:`NodeStatusClock`, :class:`NodeMonitor`) take the simulated time as an
+argument.
+
+Every frame the node reads (its own echoes too, which udp_multicast always
+returns and other buses return because :func:`bench.canbus.bus.open_bus` asks
+for them) goes to the node's python-can listeners first, so a logger on one
+node records the whole bus in bus order.  The node itself ignores its own
+transfers, recognised by the source node id in the CAN id without decoding.
+"""
+from __future__ import annotations
+
+import collections
+import time
+from typing import Any, Iterable, Sequence
+
+import can
+from dronecan.transport import get_dronecan_data_type
+
+from bench.canbus import codec, ids
+
+#: DroneCAN: a node is offline when no NodeStatus came for this long (s).
+OFFLINE_TIMEOUT_S = 3.0
+_KNOWN_NODES = frozenset(int(n) for n in ids.NodeId)
+
+
+class Node:
+    """One node id on one bus (a context manager that shuts the bus down)."""
+
+    def __init__(self, bus: can.BusABC, node_id: int, *, listeners: Sequence[can.Listener] = ()) -> None:
+        if not 1 <= int(node_id) <= 127:
+            raise ValueError(f"Node: node_id must be 1..127, got {node_id}")
+        self.bus = bus
+        self.node_id = int(node_id)
+        self.listeners = list(listeners)
+        self._reassembler = codec.Reassembler()
+        #: Reassembly errors (see :class:`codec.Reassembler`) and ``unknown_node``:
+        #: transfers from node ids not in ``ids.NodeId`` (delivered all the same).
+        self.errors = self._reassembler.errors
+        self._transfer_ids: dict[int, int] = {}
+
+    # ------------------------------------------------------------------ sending
+    def publish(self, payload: Any, *, priority: int = ids.PRIORITY_MEDIUM) -> None:
+        """Broadcast one message (transfer id counted per data type, mod 32)."""
+        dtid = get_dronecan_data_type(payload).default_dtid
+        transfer_id = self._transfer_ids.get(dtid, 0)
+        self._transfer_ids[dtid] = (transfer_id + 1) & 0x1F
+        for frame in codec.encode(payload, source_node_id=self.node_id, transfer_id=transfer_id, priority=priority):
+            self.bus.send(frame)
+
+    # ------------------------------------------------------------------ receiving
+    def receive(self, timeout: float | None = None) -> codec.Transfer | None:
+        """The next complete transfer from another node, or None after ``timeout`` s.
+
+        ``timeout`` is an I/O wait on the wall clock (None: wait forever, 0: poll).
+        """
+        deadline = None if timeout is None else time.monotonic() + timeout
+        remaining = timeout
+        while True:
+            frame = self.bus.recv(remaining)
+            if frame is None:
+                return None
+            transfer = self.accept(frame)
+            if transfer is not None:
+                return transfer
+            if deadline is not None:
+                remaining = max(0.0, deadline - time.monotonic())
+
+    def accept(self, frame: can.Message) -> codec.Transfer | None:
+        """Process one frame read from the bus: listeners, own-frame filter, reassembly."""
+        for listener in self.listeners:
+            listener.on_message_received(frame)
+        if frame.is_extended_id and (frame.arbitration_id & 0x7F) == self.node_id:
+            return None
+        transfer = self._reassembler.feed(frame)
+        if transfer is not None and transfer.source_node_id not in _KNOWN_NODES:
+            self.errors["unknown_node"] += 1
+        return transfer
+
+    def drain(self) -> list[codec.Transfer]:
+        """Every transfer already waiting on the bus (does not block)."""
+        out = []
+        while (transfer := self.receive(0.0)) is not None:
+            out.append(transfer)
+        return out
+
+    # ------------------------------------------------------------------ lifetime
+    def close(self) -> None:
+        """Stop the listeners and shut the bus down (safe to call twice)."""
+        for listener in self.listeners:
+            listener.stop()
+        self.listeners = []
+        self.bus.shutdown()
+
+    def __enter__(self) -> Node:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+
+class NodeStatusClock:
+    """Publishes uavcan.protocol.NodeStatus once per ``period_s`` of simulated time."""
+
+    def __init__(self, node: Node, period_s: float = 1.0) -> None:
+        if period_s <= 0:
+            raise ValueError(f"NodeStatusClock: period_s must be > 0 s, got {period_s}")
+        self.node = node
+        self.period_s = period_s
+        self._next_s: float | None = None
+
+    def tick(self, sim_time_s: float, health: int = 0, mode: int = 0, vendor_status: int = 0) -> bool:
+        """Publish if a period has passed since the last NodeStatus; True if it did.
+
+        ``health``/``mode`` are NodeStatus constants (0: HEALTH_OK, MODE_OPERATIONAL);
+        ``uptime_sec`` is the simulated time in whole seconds.
+        """
+        if self._next_s is not None and sim_time_s < self._next_s:
+            return False
+        self._next_s = (sim_time_s if self._next_s is None else self._next_s) + self.period_s
+        if self._next_s <= sim_time_s:  # a long gap: do not publish a burst
+            self._next_s = sim_time_s + self.period_s
+        self.node.publish(
+            codec.message(
+                ids.DataTypeId.NODE_STATUS,
+                uptime_sec=int(sim_time_s),
+                health=health,
+                mode=mode,
+                vendor_specific_status_code=vendor_status,
+            ),
+            priority=ids.PRIORITY_LOW,
+        )
+        return True
+
+
+class NodeMonitor:
+    """Which nodes are alive, from their NodeStatus, on simulated time.
+
+    A node is online from its first NodeStatus until ``timeout_s`` of
+    simulated time pass without one (DroneCAN: 3 s).  ``expected`` nodes that
+    never spoke count as offline once ``timeout_s`` has passed since the
+    monitor's first observation.
+    """
+
+    def __init__(self, expected: Iterable[int] = (), timeout_s: float = OFFLINE_TIMEOUT_S) -> None:
+        self.expected = frozenset(int(n) for n in expected)
+        self.timeout_s = timeout_s
+        self.last_seen_s: dict[int, float] = {}
+        self.last_status: dict[int, Any] = {}
+        self._start_s: float | None = None
+
+    def handle(self, transfer: codec.Transfer, sim_time_s: float) -> bool:
+        """Note one received transfer; True if it was a NodeStatus."""
+        self._start(sim_time_s)
+        if transfer.data_type_id != ids.DataTypeId.NODE_STATUS:
+            return False
+        self.last_seen_s[transfer.source_node_id] = sim_time_s
+        self.last_status[transfer.source_node_id] = transfer.payload
+        return True
+
+    def _start(self, sim_time_s: float) -> None:
+        if self._start_s is None:
+            self._start_s = sim_time_s
+
+    def online(self, sim_time_s: float) -> set[int]:
+        return {n for n, seen in self.last_seen_s.items() if sim_time_s - seen <= self.timeout_s}
+
+    def offline(self, sim_time_s: float) -> set[int]:
+        """Nodes silent for more than ``timeout_s`` (and expected ones never heard, after that long)."""
+        self._start(sim_time_s)
+        silent = {n for n, seen in self.last_seen_s.items() if sim_time_s - seen > self.timeout_s}
+        if sim_time_s - self._start_s > self.timeout_s:
+            silent |= self.expected - set(self.last_seen_s)
+        return silent
+
+    def health(self, node_id: int) -> int | None:
+        """Last reported health of a node (NodeStatus HEALTH_*), None if never heard."""
+        status = self.last_status.get(node_id)
+        return None if status is None else status.health
