@@ -1,0 +1,219 @@
+"""State estimation from the bus's sensor messages: what (21) needs for each subsystem.
+
+Per AHRS sample (time t from its timestamp, simulated seconds) the estimator gives
+x, x' and x'' of the four subsystems:
+
+- Attitude eta_2 = (phi, theta, psi) from the ahrs.Solution quaternion
+  (orientation_xyzw, scalar last, the rotation of {b} in NED, so that it maps body
+  vectors to NED: R(q) = R_b^n = (R_I^B)^T of (1)).
+- Euler rates eta_2' = T(eta_2)^-1 nu_2 from the gyro body rates (p, q, r): the exact
+  inverse of (2), not the small-angle eta' ~ nu of Section 3 (they agree near level).
+- Euler accelerations eta_2'' by a first-order filtered derivative of eta_2'
+  (s / (tau s + 1), tau = 1 / (2 pi f_c), f_c = ``angular_accel_cutoff_hz``).
+- Depth of the body origin z from air_data.StaticPressure:
+  z = (p - p_atm) / (rho g) - (R_b^n r_sensor)_z, the sensor port being at r_sensor in {b}.
+- Vertical acceleration from the accelerometer's specific force f (body, m/s^2):
+  z'' = (R_b^n f)_z + g in NED (z down); at rest f = (0, 0, -g) gives 0.  A first-order
+  low-pass of cut-off ``linear_accel_cutoff_hz`` smooths it.
+- Vertical velocity z' by a complementary filter: the filtered derivative of z at
+  low frequency, the integral of z'' above the cut-off ``depth_rate_cutoff_hz``:
+      z'_k = a (z'_{k-1} + (z''_{k-1} + z''_k) dt / 2) + (1 - a) (z_k - z_{k-1}) / dt,   a = exp(-dt / tau).
+  With ``depth_rate_accel_aided = False`` the z'' term is left out and this is the plain
+  filtered derivative.
+
+Every filter runs on the message timestamps (dt from one sample to the next), never
+on the wall clock.  A pressure sample is taken at the next AHRS sample's time.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping, Sequence
+
+import numpy as np
+
+
+class FilteredDerivative:
+    """First-order filtered derivative y = s / (tau s + 1) x on irregular timestamps.
+
+    The finite difference over each sample interval is held and low-passed exactly:
+    y_k = a y_{k-1} + (1 - a) (x_k - x_{k-1}) / dt, a = exp(-dt / tau).  The first
+    sample gives 0.  ``cutoff_hz`` is f_c = 1 / (2 pi tau).
+    """
+
+    def __init__(self, cutoff_hz: float):
+        if not cutoff_hz > 0.0:
+            raise ValueError(f"filtered derivative: cutoff_hz={cutoff_hz!r}; expected > 0 Hz")
+        self.tau_s = 1.0 / (2.0 * math.pi * cutoff_hz)
+        self.reset()
+
+    def reset(self) -> None:
+        self.t_s: float | None = None
+        self.x = 0.0
+        self.y = 0.0
+        self.feedthrough = 0.0
+
+    def update(self, t_s: float, x: float, feedthrough: float = 0.0) -> float:
+        """Add the sample x at time t_s (s); ``feedthrough`` (units of y per s) is integrated
+        into the prediction (the complementary-filter form, trapezoidal rule).  A
+        repeated or older timestamp replaces the sample without advancing the filter."""
+        if self.t_s is None:
+            self.t_s, self.x, self.feedthrough = t_s, x, feedthrough
+            return self.y
+        dt = t_s - self.t_s
+        if dt <= 0.0:
+            self.x, self.feedthrough = x, feedthrough
+            return self.y
+        a = math.exp(-dt / self.tau_s)
+        self.y = a * (self.y + 0.5 * (self.feedthrough + feedthrough) * dt) + (1.0 - a) * (x - self.x) / dt
+        self.t_s, self.x, self.feedthrough = t_s, x, feedthrough
+        return self.y
+
+
+class LowPass:
+    """First-order low-pass 1 / (tau s + 1), exact for a held input, on timestamps.
+
+    ``cutoff_hz`` None passes the input through unfiltered.
+    """
+
+    def __init__(self, cutoff_hz: float | None):
+        if cutoff_hz is not None and not cutoff_hz > 0.0:
+            raise ValueError(f"low-pass: cutoff_hz={cutoff_hz!r}; expected > 0 Hz or None")
+        self.tau_s = None if cutoff_hz is None else 1.0 / (2.0 * math.pi * cutoff_hz)
+        self.reset()
+
+    def reset(self) -> None:
+        self.t_s: float | None = None
+        self.y = 0.0
+
+    def update(self, t_s: float, x: float) -> float:
+        if self.tau_s is None or self.t_s is None:
+            self.t_s, self.y = t_s, x
+            return self.y
+        dt = t_s - self.t_s
+        if dt > 0.0:
+            a = math.exp(-dt / self.tau_s)
+            self.y = a * self.y + (1.0 - a) * x
+            self.t_s = t_s
+        return self.y
+
+
+def rotation_from_quaternion(q_xyzw: Sequence[float]) -> np.ndarray:
+    """R_b^n (body -> NED) of the unit quaternion (x, y, z, w); normalised first."""
+    x, y, z, w = (float(c) for c in q_xyzw)
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    if not n > 1e-6 or not math.isfinite(n):
+        raise ValueError(f"ahrs.Solution.orientation_xyzw={tuple(q_xyzw)!r}: expected a non-zero quaternion")
+    x, y, z, w = x / n, y / n, z / n, w / n
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def euler_from_rotation(R_bn: np.ndarray) -> tuple[float, float, float]:
+    """(phi, theta, psi) in rad of R_b^n = (R_I^B)^T (1), zyx convention."""
+    phi = math.atan2(R_bn[2, 1], R_bn[2, 2])
+    theta = -math.asin(max(-1.0, min(1.0, R_bn[2, 0])))
+    psi = math.atan2(R_bn[1, 0], R_bn[0, 0])
+    return phi, theta, psi
+
+
+def euler_rates(eta2: Sequence[float], nu2: Sequence[float]) -> np.ndarray:
+    """eta_2' = T(eta_2)^-1 nu_2 (rad/s): the inverse of (2).  Singular at theta = +-pi/2,
+    where cos(theta) is held at 1e-3 so that the estimate stays finite."""
+    phi, theta, _ = eta2
+    p, q, r = nu2
+    c_th = math.cos(theta)
+    c_th = math.copysign(max(abs(c_th), 1e-3), c_th)
+    s_ph, c_ph, t_th = math.sin(phi), math.cos(phi), math.sin(theta) / c_th
+    return np.array(
+        [
+            p + s_ph * t_th * q + c_ph * t_th * r,
+            c_ph * q - s_ph * r,
+            (s_ph * q + c_ph * r) / c_th,
+        ]
+    )
+
+
+@dataclass(frozen=True)
+class EstimatorSettings:
+    """Cut-off frequencies (Hz) of the estimator's filters."""
+
+    depth_rate_cutoff_hz: float = 1.0
+    depth_rate_accel_aided: bool = True
+    linear_accel_cutoff_hz: float | None = 5.0
+    angular_accel_cutoff_hz: float = 5.0
+
+
+@dataclass(frozen=True)
+class State:
+    """Estimated state at ``time_s`` (s).  x, x', x'' in the subsystem order
+    depth (m, m/s, m/s^2), roll, pitch, yaw (rad, rad/s, rad/s^2)."""
+
+    time_s: float
+    x: np.ndarray
+    x_dot: np.ndarray
+    x_ddot: np.ndarray
+
+
+class Estimator:
+    """Turns sensor messages into the state of the four subsystems (see the module doc).
+
+    ``plant`` gives p_atm (Pa), rho (kg/m^3), g (m/s^2) and the sensor port
+    sensor_x/y/z (m, in {b}).
+    """
+
+    def __init__(self, plant: Mapping[str, float], settings: EstimatorSettings = EstimatorSettings()):
+        self.p_atm, self.rho, self.g = plant["p_atm"], plant["rho"], plant["g"]
+        self.r_sensor = np.array([plant["sensor_x"], plant["sensor_y"], plant["sensor_z"]])
+        self.settings = settings
+        self._depth_rate = FilteredDerivative(settings.depth_rate_cutoff_hz)
+        self._accel_z = LowPass(settings.linear_accel_cutoff_hz)
+        self._euler_accel = [FilteredDerivative(settings.angular_accel_cutoff_hz) for _ in range(3)]
+        self._pressure_pa: float | None = None
+        self.depth_m: float | None = None
+
+    def reset(self) -> None:
+        """Forget the filter histories and the depth (after a sensor outage); a pressure
+        sample not used yet is kept."""
+        self._depth_rate.reset()
+        self._accel_z.reset()
+        for f in self._euler_accel:
+            f.reset()
+        self.depth_m = None
+
+    @property
+    def pressure_pending(self) -> bool:
+        """A pressure sample waits for the next AHRS sample."""
+        return self._pressure_pa is not None
+
+    def pressure(self, static_pressure_pa: float) -> None:
+        """A new air_data.StaticPressure sample (absolute Pa), used at the next AHRS sample."""
+        if not math.isfinite(static_pressure_pa):
+            raise ValueError(f"air_data.StaticPressure.static_pressure={static_pressure_pa!r}: expected a finite Pa")
+        self._pressure_pa = float(static_pressure_pa)
+
+    def update(self, t_s: float, q_xyzw, angular_velocity_radps, specific_force_mps2) -> State:
+        """One ahrs.Solution sample at simulated time t_s (s): the state of the subsystems."""
+        R_bn = rotation_from_quaternion(q_xyzw)
+        eta2 = euler_from_rotation(R_bn)
+        eta2_dot = euler_rates(eta2, angular_velocity_radps)
+        eta2_ddot = [f.update(t_s, rate) for f, rate in zip(self._euler_accel, eta2_dot)]
+        z_ddot = self._accel_z.update(t_s, float(R_bn[2] @ np.asarray(specific_force_mps2, dtype=float)) + self.g)
+        if self._pressure_pa is not None:
+            # depth of the body origin from the sensor port's depth and the attitude
+            self.depth_m = (self._pressure_pa - self.p_atm) / (self.rho * self.g) - float(R_bn[2] @ self.r_sensor)
+            self._pressure_pa = None
+            aid = z_ddot if self.settings.depth_rate_accel_aided else 0.0
+            self._depth_rate.update(t_s, self.depth_m, aid)
+        z = self.depth_m if self.depth_m is not None else math.nan
+        return State(
+            time_s=t_s,
+            x=np.array([z, *eta2]),
+            x_dot=np.array([self._depth_rate.y, *eta2_dot]),
+            x_ddot=np.array([z_ddot, *eta2_ddot]),
+        )
