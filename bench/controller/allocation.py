@@ -1,0 +1,157 @@
+"""Thrust allocation: wrench [F_Z, tau_X, tau_Y, tau_Z] -> four thrusts -> esc.RawCommand.
+
+The rows Z, K, M, N of B(alpha) (15) form a 4x4 matrix B_r that is invertible
+(its sign pattern is a Hadamard matrix), so the four thrusts that produce the
+wrench are f = B_r^-1 w.  The remaining rows do not vanish: X = sin(alpha) (-1, 1, 1, -1) f
+is the surge force that pitching produces (drone-style planar motion), Y = 0.
+
+Saturation: each thrust is limited to [-F_rev, F_fwd] by the T200 curve.  When the
+exact solution violates them, the yaw torque tau_Z is scaled down first (closed
+form, the largest scale in [0, 1] that is feasible), keeping depth and attitude;
+if depth and attitude alone are infeasible, yaw is dropped and the remaining
+wrench is scaled uniformly (direction kept).  The saturation code is that of
+udrobot.ControllerStatus.
+"""
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+
+from bench.canbus.ids import RAW_COMMAND_FULL_SCALE
+
+
+class Saturation(enum.IntEnum):
+    """Saturation codes of udrobot.ControllerStatus.saturation."""
+
+    NONE = 0      # SATURATION_NONE: wrench met exactly
+    YAW = 1       # SATURATION_YAW: yaw torque reduced, depth and attitude kept
+    ATTITUDE = 2  # SATURATION_ATTITUDE: depth/attitude scaled too, yaw dropped
+
+
+def allocation_rows(alpha_rad: float, x_bar_m: float, y_bar_m: float) -> np.ndarray:
+    """Rows Z, K, M, N of B(alpha) (15), a 4x4 matrix (N and N m per N of thrust)."""
+    c, s = math.cos(alpha_rad), math.sin(alpha_rad)
+    return np.array(
+        [
+            [c, c, c, c],                                          # Z (heave force)
+            [-c * y_bar_m, -c * y_bar_m, c * y_bar_m, c * y_bar_m],  # K (roll torque)
+            [c * x_bar_m, -c * x_bar_m, -c * x_bar_m, c * x_bar_m],  # M (pitch torque)
+            [s * y_bar_m, -s * y_bar_m, s * y_bar_m, -s * y_bar_m],  # N (yaw torque)
+        ]
+    )
+
+
+@dataclass(frozen=True)
+class Allocation:
+    """Result of one allocation: achieved wrench (N, N m), thrusts (N), saturation code."""
+
+    wrench: np.ndarray
+    thrust: np.ndarray
+    saturation: Saturation
+
+
+class Allocator:
+    """Allocate a wrench to four thrusts within the thrust limits.
+
+    ``limits_n`` is (F_rev, F_fwd): the largest reverse and forward thrust (N, both > 0).
+    """
+
+    def __init__(self, rows: np.ndarray, limits_n: tuple[float, float]):
+        self.rows = np.asarray(rows, dtype=float)
+        if self.rows.shape != (4, 4) or abs(np.linalg.det(self.rows)) < 1e-12:
+            raise ValueError(f"allocation rows: expected an invertible 4x4 matrix, got {self.rows!r}")
+        self.inverse = np.linalg.inv(self.rows)
+        self.lower, self.upper = -float(limits_n[0]), float(limits_n[1])
+        if not (self.lower < 0.0 < self.upper):
+            raise ValueError(f"thrust limits: expected (F_rev > 0, F_fwd > 0) N, got {limits_n!r}")
+
+    def thrusts(self, wrench) -> np.ndarray:
+        """Unlimited thrusts f = B_r^-1 w (N)."""
+        return self.inverse @ np.asarray(wrench, dtype=float)
+
+    def allocate(self, wrench) -> Allocation:
+        """Thrusts within the limits, yaw given up first (see the module doc)."""
+        w = np.asarray(wrench, dtype=float)
+        if w.shape != (4,) or not np.all(np.isfinite(w)):
+            raise ValueError(f"wrench: expected 4 finite values [F_Z, tau_X, tau_Y, tau_Z], got {wrench!r}")
+        f_attitude = self.inverse[:, :3] @ w[:3]
+        f_yaw = self.inverse[:, 3] * w[3]
+        f = f_attitude + f_yaw
+        if self._feasible(f):
+            return Allocation(w.copy(), f, Saturation.NONE)
+        if self._feasible(f_attitude):
+            s = self._largest_scale(f_attitude, f_yaw)
+            f = f_attitude + s * f_yaw
+            return Allocation(np.array([w[0], w[1], w[2], s * w[3]]), f, Saturation.YAW)
+        s = self._largest_scale(np.zeros(4), f_attitude)
+        return Allocation(np.array([s * w[0], s * w[1], s * w[2], 0.0]), s * f_attitude, Saturation.ATTITUDE)
+
+    def _feasible(self, f: np.ndarray) -> bool:
+        eps = 1e-9
+        return bool(np.all(f >= self.lower - eps) and np.all(f <= self.upper + eps))
+
+    def _largest_scale(self, base: np.ndarray, direction: np.ndarray) -> float:
+        """Largest s in [0, 1] with lower <= base + s direction <= upper (base feasible)."""
+        s = 1.0
+        for b, d in zip(base, direction):
+            if d > 0.0:
+                s = min(s, (self.upper - b) / d)
+            elif d < 0.0:
+                s = min(s, (self.lower - b) / d)
+        return max(0.0, s)
+
+
+# TODO: switch to bench.t200 (rpm_from_command / command_from_rpm, the bus engineer's
+# shared T200 curve) once it exists; until then this is the same curve as the ESC's
+# [esc] parameters describe it: dead band of half-width ``deadband`` around zero, then
+# linear in the command up to n_max forward and reverse_gain * n_max in reverse.
+def rpm_from_command(unity: float, esc: Mapping[str, float]) -> float:
+    """Steady rotor speed (rpm) for a command in [-1, 1] (fraction of full scale)."""
+    u = max(-1.0, min(1.0, float(unity)))
+    db = esc["deadband"]
+    if abs(u) <= db:
+        return 0.0
+    n = esc["n_max"] * (abs(u) - db) / (1.0 - db)
+    return n if u > 0 else -esc["reverse_gain"] * n
+
+
+def command_from_rpm(rpm: float, esc: Mapping[str, float]) -> float:
+    """Command in [-1, 1] for a steady rotor speed (rpm): the inverse of rpm_from_command."""
+    if rpm == 0.0:
+        return 0.0
+    n_max = esc["n_max"] if rpm > 0 else esc["reverse_gain"] * esc["n_max"]
+    db = esc["deadband"]
+    u = db + (1.0 - db) * min(1.0, abs(rpm) / n_max)
+    return math.copysign(u, rpm)
+
+
+class ThrustCurve:
+    """The inverse T200 curve: thrust (N) -> rotor speed (rpm) -> esc.RawCommand value.
+
+    Thrust F = K_f n|n| forward and K_r n|n| in reverse (the plant's model), so
+    n = sign(F) sqrt(|F| / K); the command for that speed comes from the shared
+    T200 curve (bench.command_from_rpm), which accounts for the ESC's dead band.
+    """
+
+    def __init__(self, plant: Mapping[str, float], esc: Mapping[str, float]):
+        self.K_f, self.K_r = float(plant["K_f"]), float(plant["K_r"])
+        self.esc = dict(esc)
+        n_fwd = rpm_from_command(1.0, self.esc)
+        n_rev = rpm_from_command(-1.0, self.esc)
+        self.limits_n = (self.K_r * n_rev**2, self.K_f * n_fwd**2)
+
+    def rpm(self, thrust_n: float) -> float:
+        """Signed rotor speed (rpm) that produces ``thrust_n`` (N)."""
+        k = self.K_f if thrust_n >= 0.0 else self.K_r
+        return math.copysign(math.sqrt(abs(thrust_n) / k), thrust_n)
+
+    def raw(self, thrust_n: float) -> int:
+        """esc.RawCommand value (-8191..8191) for ``thrust_n`` (N); 0 N gives 0."""
+        if thrust_n == 0.0:
+            return 0
+        unity = command_from_rpm(self.rpm(thrust_n), self.esc)
+        return int(max(-RAW_COMMAND_FULL_SCALE, min(RAW_COMMAND_FULL_SCALE, round(unity * RAW_COMMAND_FULL_SCALE))))
