@@ -1,0 +1,101 @@
+"""Numbers, pictures and documents of a recorded run (``bench report DIR``).
+
+A run directory holds ``summary.json`` and ``telemetry.csv`` written by the
+co-simulation master; :func:`write_report` turns them into the plots
+(``depth.png``, ``attitude.png``, ``thrusters.png``, ``path.png``), a
+self-contained ``report.html`` and a ``junit.xml``, from those two files
+alone, also for a run that aborted (verdict "error").
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Mapping
+
+from bench.report.html import write_html
+from bench.report.junit import write_junit
+from bench.report.plots import PlotOptions, Zone, write_plots
+from bench.report.telemetry import Telemetry, TelemetryError
+
+__all__ = ["ReportError", "load_summary", "plot_options", "write_report", "Telemetry", "TelemetryError"]
+
+SUMMARY = "summary.json"
+TELEMETRY = "telemetry.csv"
+VERDICTS = ("pass", "fail", "error")
+
+
+class ReportError(Exception):
+    """A run directory that cannot be reported on (missing or unreadable files); the CLI exits 2."""
+
+
+def load_summary(path: str | Path) -> dict:
+    """Read and check a ``summary.json``: an object with a verdict and, if present, a list of bounds."""
+    path = Path(path)
+    try:
+        summary = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ReportError(f"{path.parent}: no {path.name} (is this a run directory?)") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ReportError(f"{path}: cannot read: {exc}") from exc
+    except json.JSONDecodeError as exc:
+        raise ReportError(f"{path}: not valid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}") from exc
+    if not isinstance(summary, dict):
+        raise ReportError(f"{path}: expected a JSON object, found {type(summary).__name__}")
+    if summary.get("verdict") not in VERDICTS:
+        raise ReportError(f"{path}: verdict must be one of {', '.join(VERDICTS)}, found {summary.get('verdict')!r}")
+    bounds = summary.get("bounds", [])
+    if not isinstance(bounds, list) or not all(isinstance(b, dict) for b in bounds):
+        raise ReportError(f"{path}: bounds must be a list of objects")
+    for key in ("metrics", "versions"):
+        if not isinstance(summary.get(key, {}), dict):
+            raise ReportError(f"{path}: {key} must be an object")
+    return summary
+
+
+def _target(summary: Mapping) -> Zone | None:
+    """The release zone: summary["target"] = {x_m, y_m, radius_m}, or the parameters of a
+    release_in_zone bound, or a release_distance_m bound (its limit is the radius)."""
+    target = summary.get("target")
+    if isinstance(target, Mapping):
+        return Zone(float(target["x_m"]), float(target["y_m"]), float(target.get("radius_m", 0.0)))
+    for bound in summary.get("bounds") or []:
+        params = bound.get("params") or {}
+        if {"target_x_m", "target_y_m"} <= set(params):
+            radius = params.get("radius_m", bound.get("limit") if bound.get("metric") == "release_distance_m" else 0.0)
+            return Zone(float(params["target_x_m"]), float(params["target_y_m"]), float(radius or 0.0))
+    return None
+
+
+def plot_options(summary: Mapping) -> PlotOptions:
+    """Plot options from a summary: title, target zone and, if given as ``pool = {x_m: [..], y_m: [..]}``,
+    the walls (otherwise a 4 m x 2 m pool centred on the origin)."""
+    pool = summary.get("pool") or {}
+    try:
+        walls = {f"pool_{axis}": tuple(float(v) for v in pool[axis]) for axis in ("x_m", "y_m") if axis in pool}
+        return PlotOptions(title=str(summary.get("scenario", "")), target=_target(summary), **walls)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ReportError(f"summary.json: bad pool or target ({exc}); expected pool = {{x_m: [min, max], "
+                          f"y_m: [min, max]}} and target = {{x_m, y_m, radius_m}} in m") from exc
+
+
+def write_report(run_dir: str | Path) -> list[Path]:
+    """Write the plots, ``report.html`` and ``junit.xml`` of a run directory; returns the paths written.
+
+    Raises :class:`ReportError` when summary.json or telemetry.csv is missing or unreadable.
+    """
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise ReportError(f"{run_dir}: not a directory")
+    summary = load_summary(run_dir / SUMMARY)
+    if not (run_dir / TELEMETRY).is_file():
+        raise ReportError(f"{run_dir}: no {TELEMETRY} (is this a run directory?)")
+    try:
+        telemetry = Telemetry.load(run_dir / TELEMETRY)
+        plots = write_plots(telemetry, run_dir, plot_options(summary))
+        junit = write_junit(run_dir / "junit.xml", summary)
+        report = write_html(run_dir / "report.html", summary, telemetry, plots)
+    except TelemetryError as exc:
+        raise ReportError(str(exc)) from exc
+    except OSError as exc:
+        raise ReportError(f"{run_dir}: cannot write the report: {exc}") from exc
+    return [*plots, report, junit]
