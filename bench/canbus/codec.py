@@ -98,7 +98,8 @@ def message(data_type_id: int, **fields: Any) -> CompoundValue:
     """A new message of the given data type id with the given field values.
 
     ``message(DataTypeId.ESC_RAW_COMMAND, cmd=[0, 100, -100, 0])``.  Nested
-    compound fields take a mapping: ``timestamp={"usec": 10_000}``.
+    compound fields take a mapping, arrays of compounds a list of mappings:
+    ``timestamp={"usec": 10_000}``, ``commands=[{"actuator_id": 0, "command_value": 1.0}]``.
     Raises ValueError for a field the type does not have.
     """
     payload = new_payload(data_type(data_type_id))
@@ -129,6 +130,11 @@ def assign(payload: CompoundValue, fields: Mapping[str, Any]) -> CompoundValue:
         ):
             for item, number in zip(target._ArrayValue__items, value):
                 set_float16(item, number)
+        elif isinstance(target, ArrayValue) and isinstance(target._type.value_type, dsdl.CompoundType):
+            item_type = target._type.value_type
+            setattr(payload, name, [
+                assign(new_payload(item_type), item) if isinstance(item, Mapping) else item for item in value
+            ])
         else:
             setattr(payload, name, value)
     return payload
@@ -385,5 +391,6 @@ class Reassembler:
 
     def _error(self, kind: str, msg: can.Message, detail: str = "") -> None:
         self.errors[kind] += 1
-        log.debug("dropped frame/transfer (%s%s): %s", kind, f", {detail}" if detail else "", msg)
+        level = logging.WARNING if self.errors[kind] == 1 else logging.DEBUG  # warn once per kind
+        log.log(level, "dropped frame/transfer (%s%s): %s", kind, f", {detail}" if detail else "", msg)
         return None

@@ -1,0 +1,236 @@
+"""The DroneCAN codec: every message type through frames and back, equal to stock dronecan."""
+from __future__ import annotations
+
+import random
+import struct
+from pathlib import Path
+
+import can
+import dronecan
+import pytest
+from dronecan import dsdl
+from dronecan.transport import CompoundValue, Frame
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from bench.canbus import codec, ids
+from bench.canbus.ids import DataTypeId
+
+codec.register_vendor_types()
+MESSAGE_TYPES = sorted(
+    (dtype for (dtid, kind), dtype in dronecan.DATATYPES.items() if kind == codec.KIND_MESSAGE),
+    key=lambda t: t.default_dtid,
+)
+SERVICE_TYPES = sorted(
+    (dtype for (dtid, kind), dtype in dronecan.DATATYPES.items() if kind == codec.KIND_SERVICE),
+    key=lambda t: t.default_dtid,
+)
+
+
+# ---------------------------------------------------------------------- random values of any type
+def random_primitive(ptype, rnd: random.Random):
+    if ptype.kind == dsdl.PrimitiveType.KIND_BOOLEAN:
+        return rnd.random() < 0.5
+    if ptype.kind == dsdl.PrimitiveType.KIND_UNSIGNED_INT:
+        return rnd.getrandbits(ptype.bitlen)
+    if ptype.kind == dsdl.PrimitiveType.KIND_SIGNED_INT:
+        return rnd.getrandbits(ptype.bitlen) - (1 << (ptype.bitlen - 1))
+    scale = 1000.0 if ptype.bitlen == 16 else 1e6
+    return rnd.uniform(-scale, scale)
+
+
+def random_field(ftype, rnd: random.Random):
+    if isinstance(ftype, dsdl.PrimitiveType):
+        return random_primitive(ftype, rnd)
+    if isinstance(ftype, dsdl.ArrayType):
+        size = ftype.max_size if ftype.mode == dsdl.ArrayType.MODE_STATIC else rnd.randint(0, min(ftype.max_size, 12))
+        return [random_field(ftype.value_type, rnd) for _ in range(size)]
+    return random_compound(ftype, rnd)
+
+
+def random_compound(dtype, rnd: random.Random, mode: str | None = None) -> CompoundValue:
+    value = CompoundValue(dtype, _mode=mode)  # stock construction on purpose
+    if mode == "request":
+        fields, union = dtype.request_fields, dtype.request_union
+    elif mode == "response":
+        fields, union = dtype.response_fields, dtype.response_union
+    else:
+        fields, union = dtype.fields, dtype.union
+    fields = [f for f in fields if not isinstance(f.type, dsdl.VoidType)]
+    if union and fields:
+        fields = [rnd.choice(fields)]
+    for field in fields:
+        setattr(value, field.name, random_field(field.type, rnd))
+    return value
+
+
+def stock_frames(payload, source, tid, priority):
+    transfer = dronecan.transport.Transfer(
+        transfer_id=tid, source_node_id=source, payload=payload, transfer_priority=priority
+    )
+    return transfer.to_frames()
+
+
+def stock_decode(frames):
+    transfer = dronecan.transport.Transfer()
+    transfer.from_frames([Frame(f.arbitration_id, f.data) for f in frames])
+    return transfer
+
+
+def feed_all(reassembler, frames):
+    out = [t for t in (reassembler.feed(f) for f in frames) if t is not None]
+    assert len(out) <= 1
+    return out[0] if out else None
+
+
+# ---------------------------------------------------------------------- ids and types
+def test_every_bench_id_matches_its_dsdl_definition():
+    for dtid, name in ids.TYPE_NAMES.items():
+        dtype = codec.data_type(dtid)
+        assert dtype.full_name == name
+        assert dtype.default_dtid == dtid
+    assert set(ids.TYPE_NAMES) == set(DataTypeId)
+
+
+def test_vendor_types_come_from_the_package_not_the_home_directory():
+    files = sorted(p.name for p in codec.vendor_dsdl_dir().glob("*.uavcan"))
+    assert files == [f"{int(DataTypeId.PILOT_SETPOINT)}.PilotSetpoint.uavcan",
+                     f"{int(DataTypeId.CONTROLLER_STATUS)}.ControllerStatus.uavcan"]
+    dtype = dronecan.TYPENAMES["udrobot.PilotSetpoint"]
+    assert dronecan.DATATYPES[(int(DataTypeId.PILOT_SETPOINT), codec.KIND_MESSAGE)] is dtype
+    assert dtype.base_crc == dsdl.crc16_from_bytes(struct.pack("<Q", dtype.get_data_type_signature()))
+    codec.register_vendor_types()  # idempotent
+    assert dronecan.TYPENAMES["udrobot.PilotSetpoint"] is dtype
+
+
+def test_a_vendor_type_taking_a_used_id_is_refused(tmp_path: Path):
+    namespace = tmp_path / "clash"
+    namespace.mkdir()
+    (namespace / "20000.Clash.uavcan").write_text("uint8 x\n")
+    with pytest.raises(ValueError, match="20000 of clash.Clash is already used by ardupilot"):
+        codec.register_vendor_types(namespace)
+    assert "clash.Clash" not in dronecan.TYPENAMES
+
+
+def test_message_builds_by_id_and_names_bad_fields():
+    raw = codec.message(DataTypeId.ESC_RAW_COMMAND, cmd=[0, 8191, -8191, 100])
+    assert list(raw.cmd) == [0, 8191, -8191, 100]
+    sol = codec.message(DataTypeId.AHRS_SOLUTION, timestamp={"usec": 1234}, orientation_xyzw=[0, 0, 0, 1])
+    assert sol.timestamp.usec == 1234 and list(sol.orientation_xyzw) == [0, 0, 0, 1]
+    with pytest.raises(ValueError, match="RawCommand has no field 'cmdd'"):
+        codec.message(DataTypeId.ESC_RAW_COMMAND, cmdd=[1])
+    with pytest.raises(KeyError, match="data type id 4242"):
+        codec.message(4242)
+
+
+def test_new_payloads_are_independent_and_equal_to_stock_construction():
+    for dtype in MESSAGE_TYPES:
+        a, b = codec.new_payload(dtype), codec.new_payload(dtype)
+        assert repr(a) == repr(CompoundValue(dtype))
+        assert codec.payload_bytes(a) == bytes(dronecan.transport.Transfer(payload=CompoundValue(dtype), source_node_id=1).payload or b"")
+    a = codec.message(DataTypeId.AHRS_SOLUTION)
+    b = codec.message(DataTypeId.AHRS_SOLUTION)
+    a.angular_velocity[0] = 1.0
+    a.timestamp.usec = 5
+    assert b.angular_velocity[0] == 0.0 and b.timestamp.usec == 0
+
+
+# ---------------------------------------------------------------------- round trips
+@pytest.mark.parametrize("seed", range(3))
+def test_every_message_type_round_trips_and_matches_stock_dronecan(seed):
+    rnd = random.Random(seed)
+    fast, stock = codec.Reassembler(), codec.Reassembler(stock=True)
+    for dtype in MESSAGE_TYPES:
+        payload = random_compound(dtype, rnd)
+        source, tid, prio = rnd.randint(1, 127), rnd.randint(0, 31), rnd.randint(0, 31)
+        frames = codec.encode(payload, source_node_id=source, transfer_id=tid, priority=prio)
+        expected = stock_frames(payload, source, tid, prio)
+        assert [(f.arbitration_id, bytes(f.data)) for f in frames] == [
+            (f.message_id, bytes(f.bytes)) for f in expected
+        ], dtype.full_name
+        assert all(f.is_extended_id and not f.is_fd and f.dlc <= 8 for f in frames)
+        for reassembler in (fast, stock):
+            got = feed_all(reassembler, frames)
+            assert got is not None, (dtype.full_name, reassembler.errors)
+            assert (got.data_type_id, got.source_node_id, got.transfer_id, got.priority) == (
+                dtype.default_dtid, source, tid, prio)
+            assert codec.payload_bytes(got.payload) == codec.payload_bytes(payload), dtype.full_name
+        by_stock = stock_decode(frames)
+        assert repr(by_stock.payload) == repr(got.payload), dtype.full_name
+    assert not fast.errors and not stock.errors
+
+
+@pytest.mark.parametrize("request_not_response", [True, False])
+def test_service_transfers_decode_like_stock(request_not_response):
+    rnd = random.Random(7)
+    reassembler = codec.Reassembler()
+    for dtype in SERVICE_TYPES:
+        mode = "request" if request_not_response else "response"
+        payload = random_compound(dtype, rnd, mode)
+        transfer = dronecan.transport.Transfer(
+            transfer_id=3, source_node_id=100, dest_node_id=21, payload=payload, transfer_priority=20,
+            service_not_message=True, request_not_response=request_not_response,
+        )
+        frames = [can.Message(arbitration_id=f.message_id, data=f.bytes, is_extended_id=True) for f in transfer.to_frames()]
+        got = feed_all(reassembler, frames)
+        assert got is not None, dtype.full_name
+        assert (got.dest_node_id, got.request, got.source_node_id) == (21, request_not_response, 100)
+        assert repr(got.payload) == repr(stock_decode(frames).payload)
+    assert not reassembler.errors
+
+
+def test_bench_messages_round_trip_with_their_values():
+    cases = {
+        DataTypeId.ESC_RAW_COMMAND: dict(cmd=[8191, -8191, 0, 1234]),
+        DataTypeId.ESC_STATUS: dict(error_count=3, voltage=16.0, current=12.5, temperature=293.25, rpm=-3200,
+                                    power_rating_pct=50, esc_index=2),
+        DataTypeId.HARDPOINT_COMMAND: dict(hardpoint_id=ids.GRIPPER_HARDPOINT_ID, command=ids.GRIPPER_GRIP),
+        DataTypeId.HARDPOINT_STATUS: dict(hardpoint_id=0, payload_weight=4.5, payload_weight_variance=0.0625, status=1),
+        DataTypeId.ACTUATOR_ARRAY_COMMAND: dict(commands=[{"actuator_id": 0, "command_type": 0, "command_value": 1.0}]),
+        DataTypeId.AHRS_SOLUTION: dict(timestamp={"usec": 123_450_000}, orientation_xyzw=[0.0, 0.0, 0.5, 0.75],
+                                       angular_velocity=[0.25, -0.5, 0.125], linear_acceleration=[0.0, 0.5, -9.8125]),
+        DataTypeId.STATIC_PRESSURE: dict(static_pressure=111_111.0, static_pressure_variance=400.0),
+        DataTypeId.NODE_STATUS: dict(uptime_sec=42, health=1, mode=0, vendor_specific_status_code=7),
+        DataTypeId.PILOT_SETPOINT: dict(timestamp={"usec": 10_000}, depth=1.5, roll=0.25, pitch=-0.125, yaw=3.0,
+                                        gripper=1, armed=True),
+        DataTypeId.CONTROLLER_STATUS: dict(timestamp={"usec": 20_000}, wrench=[1.0, 0.5, 0.25, 0.125],
+                                           thrust=[10.0, -10.0, 5.0, -5.0], saturation=1, mode=1),
+    }
+    assert set(cases) == set(DataTypeId)
+    reassembler = codec.Reassembler()
+    for tid, (dtid, fields) in enumerate(cases.items()):
+        frames = codec.encode(codec.message(dtid, **fields), source_node_id=10, transfer_id=tid, priority=16)
+        got = feed_all(reassembler, frames).payload
+        for name, value in fields.items():
+            decoded = getattr(got, name)
+            if isinstance(value, dict):
+                assert {k: getattr(decoded, k) for k in value} == value
+            elif isinstance(value, list) and isinstance(value[0], dict):
+                assert [{k: getattr(item, k) for k in value[0]} for item in decoded] == value
+            elif isinstance(value, list):
+                assert list(decoded) == pytest.approx(value, rel=1e-6)
+            else:
+                assert decoded == pytest.approx(value, rel=1e-6), name
+
+
+# ---------------------------------------------------------------------- accelerations equal stock
+@settings(max_examples=300, deadline=None)
+@given(st.floats(allow_nan=True, allow_infinity=True, width=32))
+def test_float16_conversion_equals_stock(value):
+    assert codec.f16_from_f32(value) == dronecan.transport.f16_from_f32(value)
+    stock_item = dronecan.transport.PrimitiveValue(dsdl.PrimitiveType(dsdl.PrimitiveType.KIND_FLOAT, 16,
+                                                                      dsdl.PrimitiveType.CAST_MODE_SATURATED))
+    fast_item = dronecan.transport.PrimitiveValue(stock_item._type)
+    stock_item.value = value
+    codec.set_float16(fast_item, value)
+    assert fast_item._bits == stock_item._bits
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.binary(max_size=300))
+def test_bytes_and_bits_helpers_equal_stock(data):
+    assert codec._bits_from_bytes(data) == dronecan.transport.bits_from_bytes(data)
+    bits = dronecan.transport.bits_from_bytes(data)
+    assert codec._bytes_from_bits(bits) == bytes(dronecan.transport.bytes_from_bits(bits))
+    assert codec._bytes_from_bits(bits[:-3] if bits else bits) == bytes(dronecan.transport.bytes_from_bits(bits[:-3] if bits else bits))
+    assert codec.transfer_crc(data, 0x1234) == dsdl.crc16_from_bytes(data, initial=0x1234)
