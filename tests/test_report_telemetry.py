@@ -86,8 +86,9 @@ def test_missing_file_and_missing_column_are_clear(tmp_path):
         Telemetry.load(tmp_path / "nope.csv")
     with pytest.raises(TelemetryError, match="no column 'depth_m'"):
         small()["depth_m"]
-    with pytest.raises(AttributeError):
+    with pytest.raises(AttributeError, match="no column 'depth_m'"):
         small().depth_m
+    assert not hasattr(small(), "depth_m") and hasattr(small(), "stage")
 
 
 def test_columns_are_read_only_and_lengths_must_agree():

@@ -72,6 +72,8 @@ def plot_options(summary: Mapping) -> PlotOptions:
     pool = summary.get("pool") or {}
     try:
         walls = {f"pool_{axis}": tuple(float(v) for v in pool[axis]) for axis in ("x_m", "y_m") if axis in pool}
+        if any(len(w) != 2 or not w[0] < w[1] for w in walls.values()):
+            raise ValueError(f"walls {walls} are not [min, max] pairs")
         return PlotOptions(title=str(summary.get("scenario", "")), target=_target(summary), **walls)
     except (KeyError, TypeError, ValueError) as exc:
         raise ReportError(f"summary.json: bad pool or target ({exc}); expected pool = {{x_m: [min, max], "

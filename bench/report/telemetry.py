@@ -44,6 +44,13 @@ class TelemetryError(ValueError):
     """Telemetry that cannot be read or used (names the file, line or column)."""
 
 
+class MissingColumn(TelemetryError, KeyError, AttributeError):
+    """A column the caller needs is not in the recording (item or attribute access)."""
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
 @dataclass(frozen=True)
 class StageInterval:
     """One stage of the procedure: recorded from ``start_s`` to ``end_s`` (s, simulated time)."""
@@ -161,15 +168,13 @@ class Telemetry:
         try:
             return self._columns[name]
         except KeyError:
-            raise TelemetryError(
-                f"{self.source}: no column {name!r} (columns: {', '.join(self._columns)})"
-            ) from None
+            raise MissingColumn(f"{self.source}: no column {name!r} (columns: {', '.join(self._columns)})") from None
 
     def __getattr__(self, name: str) -> np.ndarray:
         columns = self.__dict__.get("_columns")
-        if columns is not None and name in columns:
-            return columns[name]
-        raise AttributeError(f"Telemetry has no column or attribute {name!r}")
+        if columns is None or name.startswith("__"):
+            raise AttributeError(name)
+        return self[name]
 
     def __repr__(self) -> str:
         span = f"{self.time_s[0]:.2f}..{self.time_s[-1]:.2f} s" if len(self) else "empty"
