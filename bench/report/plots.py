@@ -127,7 +127,7 @@ def _mark_procedure(telemetry: Telemetry, axes: list[Axes]) -> None:
                 ax.axvline(e.time_s, color="#7f7f7f", lw=0.8, ls=":")
                 if i == 0:
                     ax.text(e.time_s, 0.03, f" {e.detail.removeprefix('grasp ')} ", transform=ax.get_xaxis_transform(),
-                            rotation=90, ha="left", va="bottom", fontsize=7, color="#555555")
+                            rotation=90, ha="right", va="bottom", fontsize=7, color="#555555")
             if e.kind not in EVENT_STYLE:
                 continue
             colour, label = EVENT_STYLE[e.kind]

@@ -110,8 +110,16 @@ def synthetic_telemetry(
     s1, s4 = _smoothstep(t, times[1], times[3]), _smoothstep(t, times[10], t_release - 1.0 * scale)
     x = _START_XY[0] + (_OBJECT_XY[0] - _START_XY[0]) * s1 + (_TARGET_XY[0] - _OBJECT_XY[0]) * s4
     y = _START_XY[1] + (_OBJECT_XY[1] - _START_XY[1]) * s1 + (_TARGET_XY[1] - _OBJECT_XY[1]) * s4
-    pitch = -0.15 * np.gradient(np.gradient(x, t), t) * scale  # drone-like: lean to accelerate
-    roll = 0.15 * np.gradient(np.gradient(y, t), t) * scale - 0.03 * attached  # offset with the load
+    # Drone-like attitude (Section 5.1): the pilot pitches to move and rolls to side-step; the
+    # response is second order plus a slow disturbance, and the load adds a roll offset (Section 6.1.2).
+    moving = ((t >= times[1]) & (t < times[3])) | ((t >= times[10]) & (t < t_release - 1.0 * scale))
+    ref_pitch = np.where(moving, -0.12, 0.0)
+    ref_roll = np.where(moving & (t >= times[10]), 0.08, 0.0)
+    kernel = np.exp(-np.arange(300) * dt_s / 0.8)
+    wander = lambda sigma: np.convolve(rng.normal(0.0, sigma, n), kernel)[:n]  # noqa: E731
+    pitch = _respond(t, ref_pitch, 0.5, 3.0) + wander(0.004)
+    load = _smoothstep(t, t_grasp, t_grasp + 2.0) - _smoothstep(t, t_release, t_release + 2.0)
+    roll = _respond(t, ref_roll, 0.5, 3.0) + wander(0.004) - 0.03 * load
     # Velocities in {b}: nu_1 = R_I^B(eta_2) eta_1-dot, (1) and (4) (small roll and pitch: yaw only).
     xd, yd, zd = np.gradient(x, t), np.gradient(y, t), np.gradient(depth, t)
     u, v = np.cos(yaw) * xd + np.sin(yaw) * yd, -np.sin(yaw) * xd + np.cos(yaw) * yd
@@ -135,7 +143,7 @@ def synthetic_telemetry(
     noise = lambda sigma: rng.normal(0.0, sigma, n)  # noqa: E731
     columns = {
         "time_s": t, "stage": stage, "try": tries,
-        "ref_depth_m": ref_depth, "ref_roll_rad": np.zeros(n), "ref_pitch_rad": np.zeros(n),
+        "ref_depth_m": ref_depth, "ref_roll_rad": ref_roll, "ref_pitch_rad": ref_pitch,
         "ref_yaw_rad": np.angle(np.exp(1j * ref_yaw)), "gripper_cmd": gripper_cmd,
         "x_m": x, "y_m": y, "z_m": depth, "roll_rad": roll, "pitch_rad": pitch,
         "yaw_rad": np.angle(np.exp(1j * yaw)), "u_mps": u, "v_mps": v, "w_mps": zd,
