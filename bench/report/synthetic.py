@@ -132,10 +132,12 @@ def synthetic_telemetry(
     obj_z = np.where(t < t_grasp, 1.9, np.where(t < t_release, carried_z,
                      carried_z[np.searchsorted(t, t_release)] * (1 - falling) + 1.9 * falling))
 
-    # Actuators: a PD-like command on the depth error, four equal thrusters plus a yaw share.
+    # Actuators: a PD-like command on the depth error shared by the four thrusters, plus attitude shares.
     unity = np.clip(0.25 + 0.9 * (ref_depth - depth) - 0.4 * zd, -1.0, 1.0)
     yaw_share = np.clip(0.3 * (ref_yaw - yaw), -0.3, 0.3)
-    cmd = [np.clip(unity + sign * yaw_share, -1.0, 1.0) for sign in (1, -1, 1, -1)]
+    pitch_share, roll_share = 1.5 * (ref_pitch - pitch), 1.5 * (ref_roll - roll)
+    signs = ((1, 1, 1), (-1, 1, -1), (1, -1, -1), (-1, -1, 1))  # (yaw, pitch, roll) per thruster
+    cmd = [np.clip(unity + a * yaw_share + b * pitch_share + c * roll_share, -1.0, 1.0) for a, b, c in signs]
     rpm = [esc["n_max"] * c for c in cmd]
     thrust = [np.where(r >= 0, plant["K_f"], plant["K_r"]) * r * np.abs(r) for r in rpm]
     saturation = np.where(np.abs(unity) >= 1.0, 2.0, np.where(np.abs(yaw_share) >= 0.3, 1.0, 0.0))
