@@ -9,7 +9,7 @@ release are vertical lines.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -55,7 +55,7 @@ class PlotOptions:
     title: str = ""
     dpi: int = 110
     max_points: int = 6000
-    floor_depth_m: float | None = field(default=None)
+    floor_depth_m: float | None = None
 
 
 PlotFunction = Callable[[Telemetry, PlotOptions], Figure]

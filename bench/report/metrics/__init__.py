@@ -13,7 +13,7 @@ from dataclasses import asdict
 
 from bench.report.metrics.registry import METRICS, evaluate, lookup, metric, parameters
 from bench.report.metrics.tracking import (
-    TRACKED, ReferenceStep, StepResponse, Tracked, reference_steps, rmse, step_responses,
+    TRACKED, ReferenceStep, StepResponse, Tracked, reference_steps, rmse, step_responses, tracked,
     tracking_error, wrap_angle,
 )
 from bench.report.metrics.procedure import (
@@ -23,7 +23,7 @@ from bench.report.telemetry import Telemetry
 
 __all__ = [
     "METRICS", "evaluate", "lookup", "metric", "parameters", "summary_metrics",
-    "TRACKED", "Tracked", "ReferenceStep", "StepResponse", "reference_steps", "rmse", "step_responses",
+    "TRACKED", "Tracked", "tracked", "ReferenceStep", "StepResponse", "reference_steps", "rmse", "step_responses",
     "tracking_error", "wrap_angle", "downward_speed_mps", "first_grasp_index", "first_release_index",
     "floor_contact_force_N",
 ]

@@ -40,7 +40,16 @@ TRACKED = {
     "yaw": Tracked("yaw_rad", "ahrs_yaw_rad", "ref_yaw_rad", True, "rad"),
 }
 
+
 # ---------------------------------------------------------------- building blocks
+def tracked(axis: str) -> Tracked:
+    """The :data:`TRACKED` entry of ``axis``; KeyError naming the axes otherwise."""
+    try:
+        return TRACKED[axis]
+    except KeyError:
+        raise KeyError(f"unknown axis {axis!r}; expected one of {', '.join(TRACKED)}") from None
+
+
 def wrap_angle(angle_rad: np.ndarray | float) -> np.ndarray:
     """Angles wrapped into (-pi, pi] (rad)."""
     return np.pi - np.mod(np.pi - np.asarray(angle_rad, dtype=float), 2.0 * np.pi)
@@ -75,18 +84,14 @@ def tracking_error(
     ``exclude_after_step_s`` seconds after a reference change larger than
     ``step_threshold`` (unit of the axis).  Angle errors of yaw are wrapped.
     """
-    try:
-        tracked = TRACKED[axis]
-    except KeyError:
-        raise KeyError(f"unknown axis {axis!r}; expected one of {', '.join(TRACKED)}") from None
-    signal = telemetry[tracked.measured if measured else tracked.signal]
-    error = signal - telemetry[tracked.reference]
-    if tracked.wraps:
+    dof = tracked(axis)
+    error = telemetry[dof.measured if measured else dof.signal] - telemetry[dof.reference]
+    if dof.wraps:
         error = wrap_angle(error)
     mask = telemetry.stage_mask(stages)
     if exclude_after_step_s > 0.0:
         t = telemetry.time_s
-        for step in reference_steps(telemetry, tracked.reference, step_threshold, wraps=tracked.wraps):
+        for step in reference_steps(telemetry, dof.reference, step_threshold, wraps=dof.wraps, stages=stages):
             mask &= ~((t >= t[step.start]) & (t < t[step.start] + exclude_after_step_s))
     return error[mask]
 
@@ -170,15 +175,15 @@ def step_responses(
     stages: tuple[int, ...] = PROCEDURE,
 ) -> list[StepResponse]:
     """Overshoot and settling of every reference step of ``axis`` at least ``threshold`` large."""
-    tracked = TRACKED[axis]
+    dof = tracked(axis)
     t = telemetry.time_s
-    y = telemetry[tracked.measured if measured else tracked.signal]
+    y = telemetry[dof.measured if measured else dof.signal]
     responses = []
-    for step in reference_steps(telemetry, tracked.reference, threshold, merge_s=merge_s,
-                                wraps=tracked.wraps, stages=stages):
+    for step in reference_steps(telemetry, dof.reference, threshold, merge_s=merge_s,
+                                wraps=dof.wraps, stages=stages):
         window = slice(step.start, step.window_end)
         error = y[window] - step.final
-        if tracked.wraps:
+        if dof.wraps:
             error = wrap_angle(error)
         beyond = np.sign(step.size) * error
         k = int(np.argmax(beyond))
@@ -198,7 +203,11 @@ def step_responses(
 # ---------------------------------------------------------------- tracking metrics
 @metric("rmse_depth_m")
 def rmse_depth_m(telemetry: Telemetry, measured: bool = False, exclude_after_step_s: float = 0.0) -> float:
-    """RMS depth error (m) over stages 1-4: depth_m - ref_depth_m (paper: 0.0432 m for the ball)."""
+    """RMS depth error (m) over stages 1-4: depth_m - ref_depth_m (paper: 0.0432 m for the ball).
+
+    ``measured``: use the depth sensor instead; ``exclude_after_step_s``: leave out that many
+    seconds after each depth reference step of 0.2 m or more.
+    """
     return rmse(tracking_error(telemetry, "depth", measured=measured, exclude_after_step_s=exclude_after_step_s,
                                step_threshold=0.2), 0.0)
 
@@ -250,7 +259,8 @@ def max_settling_time_s(telemetry: Telemetry, axis: str = "depth", threshold: fl
 @metric("reference_step_count")
 def reference_step_count(telemetry: Telemetry, axis: str = "depth", threshold: float = 0.2) -> float:
     """Number of reference steps of ``axis`` at least ``threshold`` (m or rad) large in stages 1-4."""
-    return float(len(reference_steps(telemetry, TRACKED[axis].reference, threshold, wraps=TRACKED[axis].wraps)))
+    dof = tracked(axis)
+    return float(len(reference_steps(telemetry, dof.reference, threshold, wraps=dof.wraps)))
 
 
 @metric("max_depth_m")
