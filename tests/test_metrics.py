@@ -233,3 +233,33 @@ def test_summary_metrics_recover_the_synthetic_run():
     assert summary["stages_reached"] == 4.0
     assert summary["max_overshoot_pct"] == pytest.approx(20.0, abs=0.5)
     assert len(summary["depth_steps"]) >= 4
+
+
+def test_every_metric_has_a_unit():
+    from bench.report.metrics import metric_units
+    units = metric_units()
+    assert set(units) == set(METRICS)
+    assert units["rmse_depth_m"] == "m" and units["max_overshoot_pct"] == "%" and units["grasp_tries"] == "1"
+    assert units["floor_impact_speed_mps"] == "m/s" and units["max_floor_force_N"] == "N"
+
+
+def test_context_gives_the_scenario_plant_to_the_metrics_that_take_it():
+    plant = load_parameters().values("plant")
+    n = 100
+    z = np.full(n, 1.8 - plant["skid_z"] + 0.02)           # 2 cm into a 1.8 m floor, well above 2 m
+    tel = telemetry(n, z_m=z, depth_m=z, ref_depth_m=z)
+    assert evaluate(tel, "max_floor_force_N") == 0.0        # packaged floor_depth: no contact
+    context = {"floor_depth": 1.8, "tether_k": 0.05}        # tether_k: taken by no metric, ignored
+    assert evaluate(tel, "max_floor_force_N", context) == pytest.approx(plant["floor_k"] * 0.02)
+    assert evaluate(tel, "rmse_depth_m", context) == 0.0
+    assert evaluate(tel, "max_floor_force_N", context, floor_depth=2.5) == 0.0   # params win
+
+
+def test_summary_metrics_are_json_ready():
+    import json
+    tel = synthetic_telemetry(np.random.default_rng(5), duration_s=40.0)
+    summary = summary_metrics(tel)
+    text = json.dumps(summary, allow_nan=False)              # raises on nan / inf
+    assert summary["max_settling_time_s"] is None            # the step into the floor never settles
+    assert any(step["settling_time_s"] is None for step in summary["depth_steps"])
+    assert json.loads(text)["rmse"]["depth_m"] > 0

@@ -175,3 +175,18 @@ def test_plot_options_from_summary_target_and_pool():
 def test_telemetry_without_the_columns_the_plots_need_is_a_report_error(tmp_path):
     with pytest.raises(ReportError, match="no column 'ref_depth_m'"):
         write_report(write_summary(tmp_path, '{"verdict": "pass"}'))
+
+
+def test_min_max_bound_and_undefined_value_in_junit_and_html():
+    bound = {"name": "tries", "metric": "grasp_tries", "value": None, "limit": [1, 6], "comparator": "in",
+             "unit": "1", "passed": False}
+    summary = {"scenario": "s", "verdict": "fail", "bounds": [bound]}
+    failure = build(summary).getroot().find("testsuite/testcase/failure")
+    assert failure.get("message") == "grasp_tries = undefined, limit in [1, 6]"
+    page = render(summary, Telemetry.from_arrays(time_s=[0.0, 0.01], stage=[1, 1]), {})
+    assert "in [1, 6]" in page and '<tr class="failed">' in page
+
+
+def test_floor_of_the_scenario_reaches_the_plots():
+    assert plot_options({"plant": {"floor_depth": 1.8}}).floor_depth_m == 1.8
+    assert plot_options({}).floor_depth_m is None

@@ -67,14 +67,17 @@ def _target(summary: Mapping) -> Zone | None:
 
 
 def plot_options(summary: Mapping) -> PlotOptions:
-    """Plot options from a summary: title, target zone and, if given as ``pool = {x_m: [..], y_m: [..]}``,
-    the walls (otherwise a 4 m x 2 m pool centred on the origin)."""
+    """Plot options from a summary: title, target zone, the floor depth of the run's [plant]
+    overrides (``plant = {floor_depth: ..}``, else udrobot.toml) and, if given as
+    ``pool = {x_m: [..], y_m: [..]}``, the walls (else a 4 m x 2 m pool centred on the origin)."""
     pool = summary.get("pool") or {}
     try:
         walls = {f"pool_{axis}": tuple(float(v) for v in pool[axis]) for axis in ("x_m", "y_m") if axis in pool}
         if any(len(w) != 2 or not w[0] < w[1] for w in walls.values()):
             raise ValueError(f"walls {walls} are not [min, max] pairs")
-        return PlotOptions(title=str(summary.get("scenario", "")), target=_target(summary), **walls)
+        floor = (summary.get("plant") or {}).get("floor_depth")
+        return PlotOptions(title=str(summary.get("scenario", "")), target=_target(summary),
+                           floor_depth_m=None if floor is None else float(floor), **walls)
     except (KeyError, TypeError, ValueError) as exc:
         raise ReportError(f"summary.json: bad pool or target ({exc}); expected pool = {{x_m: [min, max], "
                           f"y_m: [min, max]}} and target = {{x_m, y_m, radius_m}} in m") from exc

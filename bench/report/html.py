@@ -22,7 +22,7 @@ from bench.report.metrics import StepResponse, step_responses
 from bench.report.plots import PLOTS
 from bench.report.telemetry import Telemetry
 
-COMPARATORS = {"le": "\u2264", "lt": "<", "ge": "\u2265", "gt": ">", "eq": "=", "ne": "\u2260"}
+COMPARATORS = {"le": "\u2264", "lt": "<", "ge": "\u2265", "gt": ">", "eq": "=", "ne": "\u2260", "in": "in"}
 VERDICT_CLASSES = {"pass": "pass", "fail": "fail", "error": "error"}
 
 
@@ -79,15 +79,22 @@ def run_table(summary: Mapping, telemetry: Telemetry) -> str:
     return _kv_table(pairs)
 
 
+def limit_text(bound: Mapping) -> str:
+    """The limit of a bound (escaped): "≤ 0.05", "≥ 1" or "in [1, 6]" for a min and max."""
+    comparator, limit = str(bound.get("comparator", "")), bound.get("limit")
+    if isinstance(limit, (list, tuple)) and len(limit) == 2:
+        return f"in [{fmt(limit[0])}, {fmt(limit[1])}]"
+    return f"{COMPARATORS.get(comparator, html.escape(comparator))} {fmt(limit)}"
+
+
 def bounds_table(bounds: Sequence[Mapping]) -> str:
     rows, classes = [], []
     for b in bounds:
         passed = b.get("passed")
         verdict = ('<span class="ok">PASS</span>' if passed else '<span class="ko">FAIL</span>'
                    if passed is not None else '<span class="na">not evaluated</span>')
-        comparator = COMPARATORS.get(str(b.get("comparator")), html.escape(str(b.get("comparator", ""))))
         rows.append([fmt(b.get("name")), f"<code>{fmt(b.get('metric'))}</code>", fmt(b.get("value")),
-                     f"{comparator} {fmt(b.get('limit'))}", fmt(b.get("unit")), verdict])
+                     limit_text(b), fmt(b.get("unit")), verdict])
         classes.append("failed" if passed is False else "")
     return _table(["bound", "metric", "value", "limit", "unit", "verdict"], rows, classes, numeric=(2, 3))
 

@@ -21,11 +21,16 @@ def _number(value: object) -> str:
 
 
 def describe(bound: Mapping) -> str:
-    """``name: value unit (limit: comparator limit unit)``, as a failure message."""
+    """``metric = value unit, limit <= x unit`` (or ``limit in [a, b]``), as a failure message."""
     unit = f" {bound['unit']}" if bound.get("unit") not in (None, "", "1") else ""
-    comparator = COMPARATORS.get(str(bound.get("comparator")), str(bound.get("comparator")))
-    return (f"{bound.get('metric', '?')} = {_number(bound.get('value'))}{unit}, "
-            f"limit {comparator} {_number(bound.get('limit'))}{unit}")
+    limit = bound.get("limit")
+    if isinstance(limit, (list, tuple)) and len(limit) == 2:
+        expected = f"limit in [{_number(limit[0])}, {_number(limit[1])}]{unit}"
+    else:
+        comparator = COMPARATORS.get(str(bound.get("comparator")), str(bound.get("comparator")))
+        expected = f"limit {comparator} {_number(limit)}{unit}"
+    value = bound.get("value")
+    return f"{bound.get('metric', '?')} = {'undefined' if value is None else _number(value)}{unit}, {expected}"
 
 
 def build(summary: Mapping) -> ET.ElementTree:

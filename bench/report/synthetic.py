@@ -16,7 +16,7 @@ import numpy as np
 
 from bench.canbus.ids import RAW_COMMAND_FULL_SCALE
 from bench.params import load as load_parameters
-from bench.report.metrics import evaluate, summary_metrics
+from bench.report.metrics import evaluate, json_safe, summary_metrics
 from bench.report.telemetry import COLUMNS, Telemetry
 
 #: Script of the synthetic procedure on a 120 s time base (scaled to the duration):
@@ -191,13 +191,13 @@ def write_synthetic_run(run_dir: str | Path, telemetry: Telemetry, *, error: str
     bounds = []
     for name, metric_name, params, comparator, limit, unit in ([] if error else SYNTHETIC_BOUNDS):
         value = evaluate(telemetry, metric_name, **params)
-        bounds.append({"name": name, "metric": metric_name, "params": params, "value": value, "limit": limit,
+        bounds.append({"name": name, "metric": metric_name, "params": params, "value": json_safe(value), "limit": limit,
                        "comparator": comparator, "unit": unit, "passed": bool(_COMPARE[comparator](value, limit))})
     verdict = "error" if error else ("pass" if all(b["passed"] for b in bounds) else "fail")
     sim = float(telemetry.time_s[-1]) if len(telemetry) else 0.0
     summary = {
         "scenario": "synthetic", "scenario_file": "scenarios/synthetic.toml", "verdict": verdict, "error": error,
-        "bounds": bounds, "metrics": summary_metrics(telemetry), "grasp_tries": evaluate(telemetry, "grasp_tries"),
+        "bounds": bounds, "metrics": summary_metrics(telemetry), "grasp_tries": json_safe(evaluate(telemetry, "grasp_tries")),
         "sim_time_s": sim, "wall_time_s": sim / 50.0, "real_time_factor": 50.0, "seed": 0,
         "versions": {"bench": "synthetic", "fmu": "none", "controller": "none"},
         "stages": [{"stage": s.stage, "start_s": s.start_s, "end_s": s.end_s} for s in telemetry.stages()],
@@ -205,5 +205,5 @@ def write_synthetic_run(run_dir: str | Path, telemetry: Telemetry, *, error: str
         "target": {"x_m": _TARGET_XY[0], "y_m": _TARGET_XY[1], "radius_m": 0.3},
         "files": {"telemetry": "telemetry.csv"},
     }
-    (run_dir / "summary.json").write_text(json.dumps(summary, indent=2), encoding="utf-8")
+    (run_dir / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False), encoding="utf-8")
     return run_dir

@@ -9,23 +9,25 @@ the ``metrics`` block of ``summary.json``.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import asdict
+from typing import Mapping
 
-from bench.report.metrics.registry import METRICS, evaluate, lookup, metric, parameters
+from bench.report.metrics.registry import METRICS, UNITS, evaluate, lookup, metric, metric_units, parameters
 from bench.report.metrics.tracking import (
     TRACKED, ReferenceStep, StepResponse, Tracked, reference_steps, rmse, step_responses, tracked,
     tracking_error, wrap_angle,
 )
 from bench.report.metrics.procedure import (
-    downward_speed_mps, first_grasp_index, first_release_index, floor_contact_force_N,
+    downward_speed_mps, first_grasp_index, first_release_index, floor_contact_force_N, plant_values,
 )
 from bench.report.telemetry import Telemetry
 
 __all__ = [
-    "METRICS", "evaluate", "lookup", "metric", "parameters", "summary_metrics",
+    "METRICS", "UNITS", "evaluate", "lookup", "metric", "metric_units", "parameters", "summary_metrics",
     "TRACKED", "Tracked", "tracked", "ReferenceStep", "StepResponse", "reference_steps", "rmse", "step_responses",
     "tracking_error", "wrap_angle", "downward_speed_mps", "first_grasp_index", "first_release_index",
-    "floor_contact_force_N",
+    "floor_contact_force_N", "plant_values", "json_safe",
 ]
 
 #: The metrics of summary.json besides ``rmse`` and ``depth_steps``: those without required parameters.
@@ -36,13 +38,28 @@ SUMMARY_METRICS = (
 )
 
 
-def summary_metrics(telemetry: Telemetry) -> dict:
+def json_safe(value):
+    """``value`` with every non-finite float (nan: undefined, inf: never settled) as None, for JSON."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    return value
+
+
+def summary_metrics(telemetry: Telemetry, context: Mapping[str, float] | None = None) -> dict:
     """The ``metrics`` block of summary.json: ``rmse`` per axis, the depth step responses and
-    every metric of :data:`SUMMARY_METRICS` with its default parameters (nan where undefined)."""
+    every metric of :data:`SUMMARY_METRICS` with its default parameters.
+
+    ``context``: the scenario's [plant] overrides (see :func:`evaluate`).  Ready
+    for ``json.dumps(..., allow_nan=False)``: undefined values are None.
+    """
     result: dict = {
-        "rmse": {TRACKED[axis].signal: evaluate(telemetry, f"rmse_{TRACKED[axis].signal}")
+        "rmse": {TRACKED[axis].signal: evaluate(telemetry, f"rmse_{TRACKED[axis].signal}", context)
                  for axis in ("depth", "pitch", "roll", "yaw")},
         "depth_steps": [asdict(step) for step in step_responses(telemetry, "depth")],
     }
-    result.update({name: evaluate(telemetry, name) for name in SUMMARY_METRICS})
-    return result
+    result.update({name: evaluate(telemetry, name, context) for name in SUMMARY_METRICS})
+    return json_safe(result)

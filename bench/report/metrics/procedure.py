@@ -6,7 +6,7 @@ release distance of a run that never released), so bounds on them fail.
 from __future__ import annotations
 
 import math
-from pathlib import Path
+from typing import Mapping
 
 import numpy as np
 
@@ -23,15 +23,24 @@ def downward_speed_mps(telemetry: Telemetry) -> np.ndarray:
             + np.cos(phi) * np.cos(theta) * telemetry.w_mps)
 
 
-def floor_contact_force_N(telemetry: Telemetry, params_file: str | Path | None = None) -> np.ndarray:
+def plant_values(**overrides: float | None) -> dict[str, float]:
+    """[plant] of the packaged udrobot.toml with the given (non-None) overrides of a scenario."""
+    plant = load_parameters().values("plant")
+    unknown = sorted(set(overrides) - set(plant))
+    if unknown:
+        raise KeyError(f"not parameters of [plant] in udrobot.toml: {', '.join(unknown)}")
+    plant.update({k: float(v) for k, v in overrides.items() if v is not None})
+    return plant
+
+
+def floor_contact_force_N(telemetry: Telemetry, plant: Mapping[str, float]) -> np.ndarray:
     """Floor reaction force proxy (N, >= 0) of every sample: floor_k d + floor_c d-dot while d > 0.
 
     d (m) is how far the skids are below the floor: z + skid_z cos(phi) cos(theta)
     - floor_depth (the z row of (1) applied to the point (0, 0, skid_z) of {b}),
-    d-dot its rate from (1), (4).  Constants from [plant] of the parameter file
-    (the packaged udrobot.toml unless ``params_file`` names another).
+    d-dot its rate from (1), (2), (4).  ``plant``: the [plant] values of the run
+    (floor_depth, skid_z, floor_k, floor_c), see :func:`plant_values`.
     """
-    plant = load_parameters(params_file).values("plant")
     phi, theta = telemetry.roll_rad, telemetry.pitch_rad
     lever = plant["skid_z"] * np.cos(phi) * np.cos(theta)
     depth = telemetry.z_m + lever - plant["floor_depth"]
@@ -58,7 +67,7 @@ def first_release_index(telemetry: Telemetry) -> int | None:
     return int(fall[0]) if fall.size else None
 
 
-@metric("grasp_tries")
+@metric("grasp_tries", "1")
 def grasp_tries(telemetry: Telemetry) -> float:
     """Grasp try number (``try``) at the first capture (payload_attached 0 -> 1); nan if never captured.
 
@@ -68,14 +77,14 @@ def grasp_tries(telemetry: Telemetry) -> float:
     return float(telemetry["try"][k]) if k is not None else math.nan
 
 
-@metric("grasp_time_s")
+@metric("grasp_time_s", "s")
 def grasp_time_s(telemetry: Telemetry) -> float:
     """Simulated time (s) of the first capture; nan if never captured."""
     k = first_grasp_index(telemetry)
     return float(telemetry.time_s[k]) if k is not None else math.nan
 
 
-@metric("release_distance_m")
+@metric("release_distance_m", "m")
 def release_distance_m(telemetry: Telemetry, target_x_m: float, target_y_m: float,
                        settle_s: float | None = None) -> float:
     """Horizontal distance (m) of the released object from the target point (target_x_m, target_y_m).
@@ -92,7 +101,7 @@ def release_distance_m(telemetry: Telemetry, target_x_m: float, target_y_m: floa
     return float(math.hypot(telemetry.object_x_m[at] - target_x_m, telemetry.object_y_m[at] - target_y_m))
 
 
-@metric("release_in_zone")
+@metric("release_in_zone", "1")
 def release_in_zone(telemetry: Telemetry, target_x_m: float, target_y_m: float, radius_m: float,
                     settle_s: float | None = None) -> float:
     """1.0 when the released object lies within ``radius_m`` (m) of the target point, else 0.0
@@ -101,7 +110,7 @@ def release_in_zone(telemetry: Telemetry, target_x_m: float, target_y_m: float, 
     return math.nan if math.isnan(distance) else float(distance <= radius_m)
 
 
-@metric("floor_impact_speed_mps")
+@metric("floor_impact_speed_mps", "m/s")
 def floor_impact_speed_mps(telemetry: Telemetry, window_s: float = 0.05) -> float:
     """Largest downward speed z-dot (m/s) at a floor touchdown: over the ``window_s`` seconds up to
     and including each first contact sample (contact 0 -> 1), max over touchdowns; 0.0 without one."""
@@ -113,14 +122,18 @@ def floor_impact_speed_mps(telemetry: Telemetry, window_s: float = 0.05) -> floa
     return float(max(0.0, max(speed[s:k + 1].max() for s, k in zip(starts, rise))))
 
 
-@metric("max_floor_force_N")
-def max_floor_force_N(telemetry: Telemetry, params_file: str | None = None) -> float:
-    """Largest floor reaction force proxy (N) of :func:`floor_contact_force_N` over the recording."""
-    force = floor_contact_force_N(telemetry, params_file)
+@metric("max_floor_force_N", "N")
+def max_floor_force_N(telemetry: Telemetry, floor_depth: float | None = None, skid_z: float | None = None,
+                      floor_k: float | None = None, floor_c: float | None = None) -> float:
+    """Largest floor reaction force proxy (N) of :func:`floor_contact_force_N` over the recording;
+    floor_depth (m), skid_z (m), floor_k (N/m), floor_c (N.s/m) override udrobot.toml [plant]
+    (pass the scenario's [plant] as ``context`` to :func:`evaluate`)."""
+    plant = plant_values(floor_depth=floor_depth, skid_z=skid_z, floor_k=floor_k, floor_c=floor_c)
+    force = floor_contact_force_N(telemetry, plant)
     return float(force.max()) if force.size else math.nan
 
 
-@metric("saturation_fraction")
+@metric("saturation_fraction", "1")
 def saturation_fraction(telemetry: Telemetry, min_code: int = 1) -> float:
     """Fraction (0..1) of the samples of stages 1-4 with a saturation code >= ``min_code``
     (udrobot.ControllerStatus: 1 yaw reduced, 2 depth/attitude clipped); nan without samples."""
@@ -128,7 +141,7 @@ def saturation_fraction(telemetry: Telemetry, min_code: int = 1) -> float:
     return float(np.mean(saturated)) if saturated.size else math.nan
 
 
-@metric("max_stage_saturation_fraction")
+@metric("max_stage_saturation_fraction", "1")
 def max_stage_saturation_fraction(telemetry: Telemetry, min_code: int = 1) -> float:
     """Largest per-stage fraction (0..1) of samples with saturation code >= ``min_code``, over
     stages 1-4 (the worst stage); nan without samples."""
@@ -137,13 +150,13 @@ def max_stage_saturation_fraction(telemetry: Telemetry, min_code: int = 1) -> fl
     return max(fractions, default=math.nan)
 
 
-@metric("stages_reached")
+@metric("stages_reached", "1")
 def stages_reached(telemetry: Telemetry) -> float:
     """Highest stage number (0..4) recorded: 4 when the procedure got to carrying and releasing."""
     return float(telemetry.stage.max()) if len(telemetry) else 0.0
 
 
-@metric("duration_s")
+@metric("duration_s", "s")
 def duration_s(telemetry: Telemetry) -> float:
     """Recorded simulated time span (s), first to last sample; 0.0 with fewer than two samples."""
     t = telemetry.time_s

@@ -201,7 +201,7 @@ def step_responses(
 
 
 # ---------------------------------------------------------------- tracking metrics
-@metric("rmse_depth_m")
+@metric("rmse_depth_m", "m")
 def rmse_depth_m(telemetry: Telemetry, measured: bool = False, exclude_after_step_s: float = 0.0) -> float:
     """RMS depth error (m) over stages 1-4: depth_m - ref_depth_m (paper: 0.0432 m for the ball).
 
@@ -212,25 +212,25 @@ def rmse_depth_m(telemetry: Telemetry, measured: bool = False, exclude_after_ste
                                step_threshold=0.2), 0.0)
 
 
-@metric("rmse_roll_rad")
+@metric("rmse_roll_rad", "rad")
 def rmse_roll_rad(telemetry: Telemetry, measured: bool = False) -> float:
     """RMS roll error phi - phi_ref (rad) over stages 1-4 (paper: 0.0407 rad for the ball)."""
     return rmse(tracking_error(telemetry, "roll", measured=measured), 0.0)
 
 
-@metric("rmse_pitch_rad")
+@metric("rmse_pitch_rad", "rad")
 def rmse_pitch_rad(telemetry: Telemetry, measured: bool = False) -> float:
     """RMS pitch error theta - theta_ref (rad) over stages 1-4 (paper: 0.0133 rad for the ball)."""
     return rmse(tracking_error(telemetry, "pitch", measured=measured), 0.0)
 
 
-@metric("rmse_yaw_rad")
+@metric("rmse_yaw_rad", "rad")
 def rmse_yaw_rad(telemetry: Telemetry, measured: bool = False) -> float:
     """RMS yaw error psi - psi_ref wrapped into (-pi, pi] (rad) over stages 1-4."""
     return rmse(tracking_error(telemetry, "yaw", measured=measured), 0.0)
 
 
-@metric("max_abs_depth_error_m")
+@metric("max_abs_depth_error_m", "m")
 def max_abs_depth_error_m(telemetry: Telemetry, exclude_after_step_s: float = 0.0) -> float:
     """Largest |depth_m - ref_depth_m| (m) over stages 1-4, optionally leaving out
     ``exclude_after_step_s`` seconds after each depth step of 0.2 m or more; nan without samples."""
@@ -238,7 +238,7 @@ def max_abs_depth_error_m(telemetry: Telemetry, exclude_after_step_s: float = 0.
     return float(np.max(np.abs(error))) if error.size else math.nan
 
 
-@metric("max_overshoot_pct")
+@metric("max_overshoot_pct", "%")
 def max_overshoot_pct(telemetry: Telemetry, axis: str = "depth", threshold: float = 0.2,
                       merge_s: float = 1.0) -> float:
     """Largest overshoot (% of the step size) over the reference steps of ``axis`` of at least
@@ -247,7 +247,7 @@ def max_overshoot_pct(telemetry: Telemetry, axis: str = "depth", threshold: floa
     return max((s.overshoot_pct for s in steps), default=math.nan)
 
 
-@metric("max_settling_time_s")
+@metric("max_settling_time_s", "s")
 def max_settling_time_s(telemetry: Telemetry, axis: str = "depth", threshold: float = 0.2,
                         band_fraction: float = 0.05) -> float:
     """Longest settling time (s) into +-band_fraction x step of the final value over the steps of
@@ -256,14 +256,14 @@ def max_settling_time_s(telemetry: Telemetry, axis: str = "depth", threshold: fl
     return max((s.settling_time_s for s in steps), default=math.nan)
 
 
-@metric("reference_step_count")
+@metric("reference_step_count", "1")
 def reference_step_count(telemetry: Telemetry, axis: str = "depth", threshold: float = 0.2) -> float:
     """Number of reference steps of ``axis`` at least ``threshold`` (m or rad) large in stages 1-4."""
     dof = tracked(axis)
     return float(len(reference_steps(telemetry, dof.reference, threshold, wraps=dof.wraps)))
 
 
-@metric("max_depth_m")
+@metric("max_depth_m", "m")
 def max_depth_m(telemetry: Telemetry) -> float:
     """Deepest true depth of the body origin (m) in stages 1-4; nan without samples."""
     depth = telemetry.depth_m[telemetry.stage_mask()]
