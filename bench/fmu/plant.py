@@ -1,0 +1,242 @@
+"""Run the UDrobot plant FMU through fmpy, fast: one fmi2SetReal, one fmi2DoStep and
+one fmi2GetReal per communication step, on preallocated ctypes arrays."""
+from __future__ import annotations
+
+import ctypes
+import shutil
+from collections import deque
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import fmpy
+import numpy as np
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+from .build import ensure_built
+from .variables import INDEX, NO_PAYLOAD, OUTPUTS, PAYLOAD, REQUIRED, ROTORS, START, Payload, fmu_parameter_name
+
+
+class FmuError(Exception):
+    """The file is not a usable UDrobot plant FMU (missing, not an FMU, lacks variables)."""
+
+
+class PlantError(RuntimeError):
+    """The FMU returned an error status; the message carries the FMU's log."""
+
+
+class PlantOutputs:
+    """One sample of the outputs: ``out.z``, ``out["z"]``, or the array ``out.values`` (OUTPUTS order)."""
+
+    __slots__ = ("values",)
+
+    def __init__(self, values: np.ndarray):
+        self.values = values
+
+    def __getattr__(self, name: str) -> float:
+        try:
+            return float(self.values[INDEX[name]])
+        except KeyError:
+            raise AttributeError(f"no plant output {name!r}; outputs are {', '.join(OUTPUTS)}") from None
+
+    def __getitem__(self, name: str) -> float:
+        return self.__getattr__(name)
+
+    @property
+    def eta(self) -> np.ndarray:
+        """(x, y, z, phi, theta, psi): m, rad."""
+        return self.values[0:6]
+
+    @property
+    def nu(self) -> np.ndarray:
+        """(u, v, w, p, q, r): m/s, rad/s."""
+        return self.values[6:12]
+
+    def as_dict(self) -> dict[str, float]:
+        return {name: float(v) for name, v in zip(OUTPUTS, self.values)}
+
+
+def _model_description(path: Path):
+    if not path.is_file():
+        raise FmuError(f"{path}: no such FMU file")
+    try:
+        md = fmpy.read_model_description(str(path))
+    except Exception as exc:   # fmpy raises plain Exceptions for broken archives and XML
+        raise FmuError(f"{path}: not an FMU ({exc})") from None
+    if md.fmiVersion != "2.0" or md.coSimulation is None:
+        raise FmuError(f"{path}: expected an FMI 2.0 Co-Simulation FMU, got FMI {md.fmiVersion}"
+                       f"{'' if md.coSimulation else ' without Co-Simulation'}")
+    names = {v.name for v in md.modelVariables}
+    missing = [n for n in REQUIRED if n not in names]
+    if missing:
+        raise FmuError(f"{path}: not a UDrobot plant FMU, missing variables: {', '.join(missing)}")
+    return md
+
+
+class Plant:
+    """The plant FMU as a context manager, stepped in simulated time.
+
+    ``parameters`` uses the names of bench/udrobot.toml (or the FMU's own names, e.g.
+    ``h_int``); ``start`` sets the initial eta by component name (x, y, z, phi, theta, psi).
+    """
+
+    def __init__(self, fmu_path: str | Path | None = None, parameters: Mapping[str, float] | None = None,
+                 start: Mapping[str, float] | None = None, *, start_time_s: float = 0.0,
+                 stop_time_s: float | None = None, instance_name: str = "udrobot"):
+        path = Path(fmu_path) if fmu_path is not None else ensure_built()
+        self.model_description = md = _model_description(path)
+        self._vr = {v.name: v.valueReference for v in md.modelVariables}
+        self._settings = self._initial_settings(parameters or {}, start or {})
+        self.start_time_s, self.stop_time_s = float(start_time_s), stop_time_s
+        self.log: deque[str] = deque(maxlen=50)
+        self._unzipdir = fmpy.extract(str(path))
+        try:
+            self._fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._unzipdir,
+                                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
+        except Exception as exc:
+            shutil.rmtree(self._unzipdir, ignore_errors=True)
+            raise FmuError(f"{path}: cannot load the binary for {fmpy.platform} ({exc})") from None
+        self._callbacks = self._make_callbacks()
+        self._fmu.instantiate(callbacks=self._callbacks)
+        dll = self._fmu.dll
+        self._c, self._set, self._get, self._step = self._fmu.component, dll.fmi2SetReal, dll.fmi2GetReal, dll.fmi2DoStep
+        self._rotor_vr = self._vrs(ROTORS)
+        self._rotor_buf = (ctypes.c_double * len(ROTORS))()
+        self._payload_vr = self._vrs(PAYLOAD)
+        self._out_vr = self._vrs(OUTPUTS)
+        self._out_buf = (ctypes.c_double * len(OUTPUTS))()
+        self._out = np.frombuffer(self._out_buf, dtype=np.float64)
+        try:
+            self._initialize()
+        except BaseException:
+            self.close()
+            raise
+
+    # ---------------------------------------------------------------- set-up
+
+    def _initial_settings(self, parameters: Mapping[str, float], start: Mapping[str, float]) -> dict[str, float]:
+        settings = {}
+        causality = {v.name: v.causality for v in self.model_description.modelVariables}
+        for key, value in parameters.items():
+            name = fmu_parameter_name(key)
+            if causality.get(name) != "parameter":
+                raise ValueError(f"Plant parameters: {key!r} is not a parameter of the FMU")
+            settings[name] = float(value)
+        for key, value in start.items():
+            if key not in START:
+                raise ValueError(f"Plant start: {key!r} is not one of {', '.join(START)}")
+            settings[START[key]] = float(value)
+        return settings
+
+    def _make_callbacks(self) -> fmi2CallbackFunctions:
+        labels = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
+
+        def logger(env, instance, status, category, message):
+            self.log.append(f"[{labels[status] if 0 <= status < 6 else status}] "
+                            f"{message.decode('utf-8', 'replace') if message else ''}")
+
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(logger)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
+        from fmpy.logging import addLoggerProxy   # formats printf-style messages before they reach Python
+        addLoggerProxy(ctypes.byref(cb))
+        return cb
+
+    def _vrs(self, names: Sequence[str]):
+        return (ctypes.c_uint32 * len(names))(*(self._vr[n] for n in names))
+
+    def _check(self, function: str, status: int) -> None:
+        if status > 1:   # fmi2Warning is fine
+            detail = self.log[-1] if self.log else "(no log message)"
+            raise PlantError(f"{function} failed at t = {self.time_s:.6g} s: {detail}")
+
+    def _initialize(self) -> None:
+        stop = self.stop_time_s
+        self._check("fmi2SetupExperiment", self._fmu.fmi2SetupExperiment(
+            self._c, 0, 0.0, self.start_time_s, stop is not None, 0.0 if stop is None else float(stop)))
+        self._check("fmi2EnterInitializationMode", self._fmu.fmi2EnterInitializationMode(self._c))
+        self.set_variables(self._settings)
+        self._check("fmi2ExitInitializationMode", self._fmu.fmi2ExitInitializationMode(self._c))
+        self._t0, self._n, self._h = self.start_time_s, 0, 0.0
+        self._payload = NO_PAYLOAD
+        self._check("fmi2GetReal", self._get(self._c, self._out_vr, len(OUTPUTS), self._out_buf))
+
+    def reset(self) -> None:
+        """Back to the initial state, parameters and start time given at construction."""
+        self._t0, self._n, self._h = self.start_time_s, 0, 0.0
+        self._check("fmi2Reset", self._fmu.fmi2Reset(self._c))
+        self._initialize()
+
+    # ---------------------------------------------------------------- stepping
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time: start + n h, without accumulated rounding."""
+        return self._t0 + self._n * self._h
+
+    def set_rotor_speeds(self, n_rpm: Sequence[float]) -> None:
+        """The four signed rotor speeds (rpm) of thrusters 1..4, held until the next call."""
+        buf = self._rotor_buf
+        buf[0], buf[1], buf[2], buf[3] = n_rpm
+        self._check("fmi2SetReal", self._set(self._c, self._rotor_vr, 4, buf))
+
+    def set_payload(self, payload: Payload | None) -> None:
+        """Attach (or with None release) a payload at run time."""
+        values = NO_PAYLOAD if payload is None else payload.values()
+        if values != self._payload:
+            self._check("fmi2SetReal", self._set(self._c, self._payload_vr, len(PAYLOAD),
+                                                 (ctypes.c_double * len(PAYLOAD))(*values)))
+            self._payload = values
+
+    def do_step(self, h_s: float) -> None:
+        """Advance by h_s seconds (RK4 inside, internal steps <= h_int)."""
+        if h_s != self._h:
+            self._t0, self._n, self._h = self.time_s, 0, h_s
+        self._check("fmi2DoStep", self._step(self._c, self._t0 + self._n * h_s, h_s, 1))
+        self._n += 1
+        self._check("fmi2GetReal", self._get(self._c, self._out_vr, len(OUTPUTS), self._out_buf))
+
+    @property
+    def outputs(self) -> PlantOutputs:
+        """The outputs at time_s (a copy)."""
+        return PlantOutputs(self._out.copy())
+
+    # ---------------------------------------------------------------- any variable by name
+
+    def get(self, names: Sequence[str]) -> list[float]:
+        """Current values of FMU variables by their FMU names."""
+        vr = self._vrs(names)
+        buf = (ctypes.c_double * len(names))()
+        self._check("fmi2GetReal", self._get(self._c, vr, len(names), buf))
+        return list(buf)
+
+    def set_variables(self, values: Mapping[str, float]) -> None:
+        """Set FMU variables (parameters before initialization, inputs any time) by FMU name."""
+        if not values:
+            return
+        names = list(values)
+        buf = (ctypes.c_double * len(names))(*(float(values[n]) for n in names))
+        self._check("fmi2SetReal", self._set(self._c, self._vrs(names), len(names), buf))
+
+    # ---------------------------------------------------------------- life cycle
+
+    def close(self) -> None:
+        if getattr(self, "_fmu", None) is None:
+            return
+        self._fmu.dll.fmi2Terminate(self._c)   # status ignored: the instance is freed either way
+        self._fmu.freeInstance()
+        self._fmu = None
+        shutil.rmtree(self._unzipdir, ignore_errors=True)
+
+    def __enter__(self) -> Plant:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self) -> None:
+        try:
+            self.close()
+        except Exception:
+            pass
