@@ -190,3 +190,15 @@ def test_min_max_bound_and_undefined_value_in_junit_and_html():
 def test_floor_of_the_scenario_reaches_the_plots():
     assert plot_options({"plant": {"floor_depth": 1.8}}).floor_depth_m == 1.8
     assert plot_options({}).floor_depth_m is None
+
+
+def test_plots_survive_non_finite_samples(tmp_path):
+    from bench.report.plots import write_plots
+    full = synthetic_telemetry(np.random.default_rng(9), duration_s=20.0)
+    columns = {name: np.array(full[name]) for name in full}
+    for name in ("depth_m", "x_m", "y_m", "yaw_rad", "thrust1_N"):
+        columns[name][-50:] = np.nan                 # the plant diverged at the end
+    columns["x_m"][-1] = np.inf
+    paths = write_plots(Telemetry(columns), tmp_path)
+    assert [p.name for p in paths] == list(PLOT_FILES)
+    assert all(png_size(p.read_bytes())[0] > 700 for p in paths)

@@ -93,7 +93,8 @@ def bounds_table(bounds: Sequence[Mapping]) -> str:
         passed = b.get("passed")
         verdict = ('<span class="ok">PASS</span>' if passed else '<span class="ko">FAIL</span>'
                    if passed is not None else '<span class="na">not evaluated</span>')
-        rows.append([fmt(b.get("name")), f"<code>{fmt(b.get('metric'))}</code>", fmt(b.get("value")),
+        name = fmt(b.get("name")) + (f'<br><span class="na">{fmt(b["doc"])}</span>' if b.get("doc") else "")
+        rows.append([name, f"<code>{fmt(b.get('metric'))}</code>", fmt(b.get("value")),
                      limit_text(b), fmt(b.get("unit")), verdict])
         classes.append("failed" if passed is False else "")
     return _table(["bound", "metric", "value", "limit", "unit", "verdict"], rows, classes, numeric=(2, 3))

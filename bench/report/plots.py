@@ -139,6 +139,14 @@ def _mark_procedure(telemetry: Telemetry, axes: list[Axes]) -> None:
         axes[-1].set_xlim(telemetry.time_s[0], telemetry.time_s[-1])
 
 
+def _span(values: np.ndarray, low: float, high: float) -> tuple[float, float]:
+    """(min, max) of the finite ``values`` widened to include [low, high] (a diverged run has nan/inf)."""
+    finite = np.asarray(values)[np.isfinite(values)]
+    if finite.size == 0:
+        return low, high
+    return min(low, float(finite.min())), max(high, float(finite.max()))
+
+
 def _break_wraps(angle_rad: np.ndarray) -> np.ndarray:
     """Wrapped angles with a gap (nan) where they jump by more than pi, so no line crosses the plot."""
     out = np.array(angle_rad, dtype=float)
@@ -173,7 +181,7 @@ def depth_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
         ax.plot(t, telemetry.sensor_depth_m[k], color=MEASURED, lw=0.8, label="depth sensor")
     ax.plot(t, telemetry.ref_depth_m[k], color=REFERENCE, lw=1.2, ls="--", label="reference")
     ax.plot(t, telemetry.depth_m[k], color=RESPONSE, lw=1.4, label="depth")
-    low = min(0.0, float(np.nanmin(telemetry.depth_m)))
+    low = _span(telemetry.depth_m, 0.0, 0.0)[0]
     ax.set_ylim(floor + 0.1, low - 0.1)  # inverted: down is deeper
     ax.set_ylabel("Depth (m)")
     _mark_procedure(telemetry, [ax])
@@ -261,8 +269,9 @@ def path_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
             ax.plot(x[i], y[i], marker="D", color=colour, ms=7, ls="none")
             ax.annotate(label, (x[i], y[i]), xytext=(6, 6), textcoords="offset points", color=colour, fontsize=9)
     margin = 0.25
-    ax.set_xlim(min(x0, np.nanmin(x)) - margin, max(x1, np.nanmax(x)) + margin)
-    ax.set_ylim(max(y1, np.nanmax(y)) + margin, min(y0, np.nanmin(y)) - margin)  # y east points down
+    (xa, xb), (ya, yb) = _span(x, x0, x1), _span(y, y0, y1)
+    ax.set_xlim(xa - margin, xb + margin)
+    ax.set_ylim(yb + margin, ya - margin)  # y east points down
     ax.set_aspect("equal")
     ax.set_xlabel("x north (m)")
     ax.set_ylabel("y east (m)")
