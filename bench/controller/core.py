@@ -114,6 +114,7 @@ class Controller:
         self._start_s: float | None = None
         self._ahrs_s: float | None = None
         self._pressure_s: float | None = None
+        self._warned_time = False
 
     # ------------------------------------------------------------------ inputs
     def on_setpoint(self, setpoint: Setpoint) -> Command | None:
@@ -143,6 +144,9 @@ class Controller:
             raise ValueError(f"ahrs.Solution.timestamp={time_s!r}: expected a finite time in s")
         if self._ahrs_s is not None and time_s - self._ahrs_s > self.config.sensor_timeout_s:
             self.estimator.reset()            # an outage: old filter histories mean nothing
+        if self._ahrs_s is not None and time_s <= self._ahrs_s and not self._warned_time:
+            log.warning("ahrs.Solution timestamp %.6f s does not advance (last %.6f s): filters hold", time_s, self._ahrs_s)
+            self._warned_time = True
         self._advance(time_s)
         if self.estimator.pressure_pending:
             self._pressure_s = time_s

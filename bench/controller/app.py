@@ -1,0 +1,203 @@
+"""The controller as a process on the bus: ``python -m bench.controller --bus SPEC``.
+
+Reads udrobot.PilotSetpoint, air_data.StaticPressure, ahrs.Solution, esc.Status,
+uavcan.protocol.NodeStatus and hardpoint.Status; for every ahrs.Solution it
+publishes, in this order,
+
+1. hardpoint.Command  when the pilot's gripper request changes, and again every 1 s,
+2. udrobot.ControllerStatus  at ``status_rate_hz`` (10 Hz) of simulated time,
+3. uavcan.protocol.NodeStatus  at 1 Hz of simulated time (uptime = simulated s),
+4. esc.RawCommand  exactly one, always last: the bench's lockstep barrier.
+
+In failsafe (AHRS silent for more than 0.5 s of simulated time) the same sequence,
+with a zero RawCommand, answers every PilotSetpoint.  SIGTERM and SIGINT end the
+loop; the bus is closed and the process exits 0.
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+import signal
+import sys
+import threading
+from typing import Callable, Sequence
+
+import can
+
+from bench.canbus import codec, ids
+from bench.canbus.bus import BusSpec, open_bus
+from bench.canbus.codec import Transfer
+from bench.canbus.ids import DataTypeId
+from bench.canbus.node import Node, NodeStatusClock
+from bench.controller.config import ConfigError, ControllerConfig, load_config
+from bench.controller.core import Command, Controller, Setpoint
+from bench.controller.schedule import OnChange, Periodic
+
+log = logging.getLogger("bench.controller")
+
+#: NodeStatus.MODE_OPERATIONAL
+MODE_OPERATIONAL = 0
+#: udrobot.PilotSetpoint.gripper -> hardpoint.Command.command
+GRIPPER_COMMANDS = {False: ids.GRIPPER_RELEASE, True: ids.GRIPPER_GRIP}
+
+
+def _constant(data_type_id: DataTypeId, name: str) -> int:
+    """A constant of a DSDL type (the DSDL file is its one definition)."""
+    return next(int(c.value) for c in codec.data_type(data_type_id).constants if c.name == name)
+
+
+def _time_s(timestamp) -> float | None:
+    """uavcan.Timestamp to s; 0 (Timestamp.UNKNOWN) gives None."""
+    return timestamp.usec * 1e-6 if timestamp.usec else None
+
+
+class ControllerNode:
+    """A :class:`Controller` on a :class:`bench.canbus.node.Node`: transfers in, messages out."""
+
+    def __init__(self, node: Node, controller: Controller):
+        self.node = node
+        self.controller = controller
+        config = controller.config
+        self._gripper_close = _constant(DataTypeId.PILOT_SETPOINT, "GRIPPER_CLOSE")
+        self._status = Periodic(1.0 / config.status_rate_hz)
+        self._node_status = NodeStatusClock(node, period_s=1.0)
+        self._gripper = OnChange(repeat_s=1.0)
+        self._gripper_state: tuple | None = None
+        self.handlers: dict[int, Callable[[Transfer], None]] = {
+            DataTypeId.PILOT_SETPOINT: self._on_setpoint,
+            DataTypeId.STATIC_PRESSURE: self._on_pressure,
+            DataTypeId.AHRS_SOLUTION: self._on_ahrs,
+            DataTypeId.ESC_STATUS: self._on_esc_status,
+            DataTypeId.NODE_STATUS: self._on_node_status,
+            DataTypeId.HARDPOINT_STATUS: self._on_hardpoint_status,
+        }
+
+    def handle(self, transfer: Transfer) -> None:
+        """Dispatch one received transfer by data type id (others are ignored)."""
+        handler = self.handlers.get(transfer.data_type_id)
+        if handler is not None:
+            handler(transfer)
+
+    def run(self, stopped: Callable[[], bool], poll_s: float = 0.1) -> None:
+        """Receive and handle transfers until ``stopped()`` (checked every ``poll_s`` s of I/O wait)."""
+        while not stopped():
+            transfer = self.node.receive(poll_s)
+            if transfer is not None:
+                self.handle(transfer)
+
+    # ------------------------------------------------------------------ handlers
+    def _on_setpoint(self, transfer: Transfer) -> None:
+        m = transfer.payload
+        setpoint = Setpoint(_time_s(m.timestamp), m.depth, m.roll, m.pitch, m.yaw,
+                            gripper_close=m.gripper == self._gripper_close, armed=bool(m.armed))
+        command = self.controller.on_setpoint(setpoint)
+        if command is not None:                  # failsafe: a zero command per setpoint
+            self._publish(command)
+
+    def _on_pressure(self, transfer: Transfer) -> None:
+        self.controller.on_pressure(transfer.payload.static_pressure)
+
+    def _on_ahrs(self, transfer: Transfer) -> None:
+        m = transfer.payload
+        # The sample time drives every filter.  0 is Timestamp.UNKNOWN in DroneCAN but
+        # also the first instant of a simulation, so it is read as t = 0 s here.
+        t = m.timestamp.usec * 1e-6
+        command = self.controller.on_ahrs(t, list(m.orientation_xyzw), list(m.angular_velocity),
+                                          list(m.linear_acceleration))
+        self._publish(command)
+
+    def _on_esc_status(self, transfer: Transfer) -> None:
+        self.controller.on_esc_status(transfer.payload.esc_index, transfer.payload.error_count)
+
+    def _on_node_status(self, transfer: Transfer) -> None:
+        self.controller.on_node_status(transfer.source_node_id, transfer.payload.health)
+
+    def _on_hardpoint_status(self, transfer: Transfer) -> None:
+        m = transfer.payload
+        state = (m.hardpoint_id, m.status)
+        if state != self._gripper_state:
+            log.info("gripper (hardpoint %d): status %d, payload weight %.2f N", m.hardpoint_id, m.status, m.payload_weight)
+            self._gripper_state = state
+
+    # ------------------------------------------------------------------ output
+    def _publish(self, command: Command) -> None:
+        """The messages of one sample, RawCommand last (nothing may follow it)."""
+        t = command.time_s
+        setpoint = self.controller.setpoint
+        request = None if setpoint is None else setpoint.gripper_close
+        if self._gripper.due(t, request):
+            self.node.publish(codec.message(DataTypeId.HARDPOINT_COMMAND, hardpoint_id=ids.GRIPPER_HARDPOINT_ID,
+                                            command=GRIPPER_COMMANDS[request]), priority=ids.PRIORITY_MEDIUM)
+        if self._status.due(t):
+            self.node.publish(codec.message(
+                DataTypeId.CONTROLLER_STATUS, timestamp={"usec": round(t * 1e6)},
+                wrench=[float(v) for v in command.wrench], thrust=[float(v) for v in command.thrust],
+                saturation=int(command.saturation), mode=int(command.mode)), priority=ids.PRIORITY_MEDIUM)
+        self._node_status.tick(t, int(self.controller.health), MODE_OPERATIONAL)
+        self.node.publish(codec.message(DataTypeId.ESC_RAW_COMMAND, cmd=list(command.raw)), priority=ids.PRIORITY_HIGH)
+
+
+# ---------------------------------------------------------------------- process
+def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(
+        prog="udrobot-controller",
+        description="UDrobot controller (decoupled acceleration-feedback control, Cely et al. Section 4) on a DroneCAN bus.",
+    )
+    parser.add_argument("--bus", help="bus spec, e.g. 'udp_multicast:[ff11::1]:43000' or 'socketcan:vcan0'")
+    parser.add_argument("--config", help="TOML file with a [controller] section")
+    parser.add_argument("--node-id", type=int, help=f"own node id (default {int(ids.NodeId.CONTROLLER)})")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="override a configuration key, e.g. depth.zeta=0.6 or model.Z_wdot=5 (repeatable)")
+    parser.add_argument("--log-level", default="INFO", choices=["DEBUG", "INFO", "WARNING", "ERROR"])
+    return parser.parse_args(argv)
+
+
+def configure(args: argparse.Namespace) -> tuple[ControllerConfig, BusSpec]:
+    """Configuration and bus spec from the options; ConfigError/ValueError on bad input."""
+    overrides = list(args.set)
+    if args.bus is not None:
+        overrides.append(f"bus={_toml_string(args.bus)}")
+    if args.node_id is not None:
+        overrides.append(f"node_id={args.node_id}")
+    config = load_config(args.config, overrides)
+    if not config.bus:
+        raise ConfigError("no bus given: use --bus SPEC or bus = \"...\" in the [controller] section of --config")
+    try:
+        spec = BusSpec.parse(config.bus)
+    except ValueError as exc:
+        raise ConfigError(f"--bus {config.bus}: {exc}") from None
+    return config, spec
+
+
+def _toml_string(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point: 0 after SIGTERM/SIGINT, 2 for bad options or configuration, 1 if the bus fails."""
+    args = parse_args(argv)
+    logging.basicConfig(level=args.log_level, format="%(asctime)s %(name)s %(levelname)s: %(message)s")
+    try:
+        config, spec = configure(args)
+        controller = Controller(config)
+    except (ConfigError, ValueError) as exc:
+        print(f"udrobot-controller: error: {exc}", file=sys.stderr)
+        return 2
+    stop = threading.Event()
+    for signum in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(signum, lambda *_: stop.set())
+    try:
+        bus = open_bus(spec)
+    except (can.CanError, OSError, ValueError) as exc:
+        print(f"udrobot-controller: error: cannot open bus {spec}: {exc}", file=sys.stderr)
+        return 1
+    with Node(bus, config.node_id) as node:
+        log.info("node %d on %s; gains %s", config.node_id, spec,
+                 {axis: {k: round(v, 4) for k, v in vars(g).items()} for axis, g in controller.gains.items()})
+        try:
+            ControllerNode(node, controller).run(stop.is_set)
+        except can.CanError as exc:
+            log.error("bus failure: %s", exc)
+            return 1
+    log.info("stopped")
+    return 0
