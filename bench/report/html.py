@@ -47,7 +47,7 @@ def fmt(value: object) -> str:
 
 
 def _table(headers: Sequence[str], rows: Iterable[Sequence[str]], classes: Iterable[str] | None = None,
-           numeric: Sequence[int] = (), kind: str = "") -> str:
+           numeric: Sequence[int] = ()) -> str:
     """An HTML table of already escaped cells; ``numeric`` columns are right-aligned."""
     head = "".join(f"<th>{html.escape(h)}</th>" for h in headers)
     body = []
@@ -56,8 +56,7 @@ def _table(headers: Sequence[str], rows: Iterable[Sequence[str]], classes: Itera
         body.append(f'<tr class="{cls}">{cells}</tr>' if cls else f"<tr>{cells}</tr>")
     if not body:
         body.append(f'<tr><td colspan="{len(headers)}" class="na">none</td></tr>')
-    attr = f' class="{kind}"' if kind else ""
-    return f"<table{attr}><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
 
 
 def _kv_table(pairs: Iterable[tuple[str, object]]) -> str:
@@ -76,6 +75,8 @@ def run_table(summary: Mapping, telemetry: Telemetry) -> str:
         ("real-time factor", summary.get("real_time_factor")), ("grasp tries", summary.get("grasp_tries")),
         ("telemetry rows", len(telemetry)),
     ]
+    if summary.get("bus"):
+        pairs.insert(3, ("CAN bus", summary["bus"]))
     return _kv_table(pairs)
 
 
