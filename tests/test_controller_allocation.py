@@ -7,7 +7,7 @@ from hypothesis import given, settings, strategies as st
 
 from bench import params
 from bench.canbus.ids import RAW_COMMAND_FULL_SCALE
-from bench.controller import allocation
+from bench import t200
 from bench.controller.allocation import Allocator, Saturation, ThrustCurve, allocation_rows
 
 ROBOT = params.load()
@@ -106,7 +106,7 @@ def test_bad_wrench_is_a_clear_error(allocator):
 def test_raw_command_gives_the_thrust(curve, thrust):
     raw = curve.raw(thrust)
     assert abs(raw) <= RAW_COMMAND_FULL_SCALE and math.copysign(1, raw) == math.copysign(1, thrust)
-    rpm = allocation.rpm_from_command(raw / RAW_COMMAND_FULL_SCALE, ESC)
+    rpm = t200.rpm_from_command(t200.unity_from_raw(raw), ESC)
     K = PLANT["K_f"] if rpm >= 0 else PLANT["K_r"]
     achieved = K * rpm * abs(rpm)
     # within one command step (1/8191 of full scale) of the requested rotor speed

@@ -25,7 +25,7 @@ import math
 import numpy as np
 import pytest
 
-from bench.controller import allocation
+from bench import t200
 from bench.controller.config import default_config
 from bench.controller.core import Controller, Mode, Setpoint
 from bench.controller.gains import AXES, axis_models, closed_loop, settling_time, step_overshoot
@@ -109,7 +109,7 @@ def applied_wrench(controller, raw):
     esc, p = controller.config.esc, controller.config.plant
     thrust = []
     for cmd in raw:
-        n = allocation.rpm_from_command(cmd / 8191, esc)
+        n = t200.rpm_from_command(t200.unity_from_raw(cmd), esc)
         thrust.append((p["K_f"] if n >= 0 else p["K_r"]) * n * abs(n))
     return controller.allocator.rows @ np.array(thrust)
 

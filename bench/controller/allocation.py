@@ -21,7 +21,7 @@ from typing import Mapping
 
 import numpy as np
 
-from bench.canbus.ids import RAW_COMMAND_FULL_SCALE
+from bench import t200
 
 
 class Saturation(enum.IntEnum):
@@ -105,53 +105,28 @@ class Allocator:
         return max(0.0, s)
 
 
-# TODO: switch to bench.t200 (rpm_from_command / command_from_rpm, the bus engineer's
-# shared T200 curve) once it exists; until then this is the same curve as the ESC's
-# [esc] parameters describe it: dead band of half-width ``deadband`` around zero, then
-# linear in the command up to n_max forward and reverse_gain * n_max in reverse.
-def rpm_from_command(unity: float, esc: Mapping[str, float]) -> float:
-    """Steady rotor speed (rpm) for a command in [-1, 1] (fraction of full scale)."""
-    u = max(-1.0, min(1.0, float(unity)))
-    db = esc["deadband"]
-    if abs(u) <= db:
-        return 0.0
-    n = esc["n_max"] * (abs(u) - db) / (1.0 - db)
-    return n if u > 0 else -esc["reverse_gain"] * n
-
-
-def command_from_rpm(rpm: float, esc: Mapping[str, float]) -> float:
-    """Command in [-1, 1] for a steady rotor speed (rpm): the inverse of rpm_from_command."""
-    if rpm == 0.0:
-        return 0.0
-    n_max = esc["n_max"] if rpm > 0 else esc["reverse_gain"] * esc["n_max"]
-    db = esc["deadband"]
-    u = db + (1.0 - db) * min(1.0, abs(rpm) / n_max)
-    return math.copysign(u, rpm)
-
-
 class ThrustCurve:
     """The inverse T200 curve: thrust (N) -> rotor speed (rpm) -> esc.RawCommand value.
 
     Thrust F = K_f n|n| forward and K_r n|n| in reverse (the plant's model), so
     n = sign(F) sqrt(|F| / K); the command for that speed comes from the shared
-    T200 curve (bench.command_from_rpm), which accounts for the ESC's dead band.
+    T200 curve (bench.t200.command_from_rpm), which jumps over the ESC's dead band.
     """
 
     def __init__(self, plant: Mapping[str, float], esc: Mapping[str, float]):
         self.K_f, self.K_r = float(plant["K_f"]), float(plant["K_r"])
         self.esc = dict(esc)
-        n_fwd = rpm_from_command(1.0, self.esc)
-        n_rev = rpm_from_command(-1.0, self.esc)
+        n_fwd = t200.rpm_from_command(1.0, self.esc)
+        n_rev = t200.rpm_from_command(-1.0, self.esc)
         self.limits_n = (self.K_r * n_rev**2, self.K_f * n_fwd**2)
 
-    def rpm(self, thrust_n: float) -> float:
-        """Signed rotor speed (rpm) that produces ``thrust_n`` (N)."""
-        k = self.K_f if thrust_n >= 0.0 else self.K_r
-        return math.copysign(math.sqrt(abs(thrust_n) / k), thrust_n)
+    def rpm(self, thrust_n):
+        """Signed rotor speed(s) (rpm) that produce ``thrust_n`` (N)."""
+        f = np.asarray(thrust_n, dtype=float)
+        n = np.sign(f) * np.sqrt(np.abs(f) / np.where(f >= 0.0, self.K_f, self.K_r))
+        return float(n) if n.ndim == 0 else n
 
-    def raw(self, thrust_n: float) -> int:
-        """esc.RawCommand value (-8191..8191) for ``thrust_n`` (N); 0 N gives 0."""
-        if thrust_n == 0.0:
-            return 0
-        unity = command_from_rpm(self.rpm(thrust_n), self.esc)
-        return int(max(-RAW_COMMAND_FULL_SCALE, min(RAW_COMMAND_FULL_SCALE, round(unity * RAW_COMMAND_FULL_SCALE))))
+    def raw(self, thrust_n) -> tuple[int, ...] | int:
+        """esc.RawCommand value(s) (-8191..8191) for thrust(s) in N; 0 N gives 0."""
+        raw = t200.raw_from_unity(t200.command_from_rpm(self.rpm(thrust_n), self.esc))
+        return int(raw) if np.ndim(raw) == 0 else tuple(int(r) for r in raw)

@@ -206,7 +206,7 @@ class Controller:
         if allocation.saturation != self.saturation:
             log.info("t=%.3f s: saturation %s -> %s", t, self.saturation.name, allocation.saturation.name)
             self.saturation = allocation.saturation
-        raw = tuple(self.curve.raw(f) for f in allocation.thrust)
+        raw = self.curve.raw(allocation.thrust)
         return Command(t, raw, allocation.wrench, allocation.thrust, allocation.saturation, Mode.ACTIVE)
 
     def _reference(self, axis: str, index: int, t_s: float) -> Reference:
