@@ -1,0 +1,130 @@
+"""Emulated DroneCAN thruster ESC (T200 motor), and the bench side of real-ESC mode.
+
+:class:`EscModel` turns ``esc.RawCommand`` into rotor speed: the T200 curve
+(:mod:`bench.t200`), a dead time, a first-order lag and AP_Periph's command
+timeout, and reports ``esc.Status``.  :class:`EscTelemetry` is used instead
+when real ESCs are on the bus: it reads their ``esc.Status`` to get the rotor
+speeds that drive the plant.
+"""
+from __future__ import annotations
+
+import collections
+import math
+from typing import Mapping
+
+from bench import t200
+from bench.canbus import codec, ids
+from bench.devices.base import HEALTH_OK, HEALTH_WARNING, Device, Outgoing, RateClock
+
+_ESC_KEYS = ("n_max", "deadband", "reverse_gain", "tau", "dead_time", "timeout", "voltage", "current_max",
+             "temperature")
+
+
+class EscModel(Device):
+    """ESC number ``index`` (esc_index 0-3 = thruster 1-4 of B(alpha), eq. 15) with its motor.
+
+    ``params`` are the ``[esc]`` values (``params.load().values("esc")``); pass a
+    changed copy to vary one, e.g. ``{**esc, "tau": 0.1}``.
+
+    Rotor speed n (rpm) follows the steady speed n_ss of the command received
+    ``dead_time`` s earlier through dn/dt = (n_ss - n)/tau, integrated exactly
+    for piecewise-constant n_ss; n_ss = 0 when no command came for ``timeout`` s.
+    """
+
+    def __init__(self, index: int, params: Mapping[str, float], *, status_rate_hz: float = 20.0) -> None:
+        if not 0 <= index < len(ids.ESC_NODES):
+            raise ValueError(f"EscModel: index must be 0..{len(ids.ESC_NODES) - 1}, got {index}")
+        missing = [key for key in _ESC_KEYS if key not in params]
+        if missing:
+            raise KeyError(f"EscModel: [esc] parameters missing: {', '.join(missing)}")
+        super().__init__(ids.ESC_NODES[index])
+        self.index = index
+        self.params = dict(params)
+        self.rpm = 0.0                       #: rotor speed now (rpm)
+        self.error_count = 0
+        self._pending: collections.deque[tuple[float, float]] = collections.deque()  # (effective at s, unity)
+        self._unity = 0.0                    # command in effect (after the dead time)
+        self._last_command_s = -math.inf     # when the last command was received
+        self._status = RateClock(status_rate_hz)
+
+    # ------------------------------------------------------------------ inputs
+    def command(self, raw: int, t: float) -> None:
+        """An esc.RawCommand value for this ESC received at ``t`` (s); acts after the dead time."""
+        self._pending.append((t + self.params["dead_time"], t200.unity_from_raw(raw)))
+        self._last_command_s = t
+
+    def handle(self, transfer: codec.Transfer, t: float) -> bool:
+        if transfer.data_type_id != ids.DataTypeId.ESC_RAW_COMMAND:
+            return False
+        cmd = transfer.payload.cmd
+        if len(cmd) <= self.index:  # as AP_Periph: a shorter array does not address this ESC
+            return False
+        self.command(cmd[self.index], t)
+        return True
+
+    # ------------------------------------------------------------------ physics
+    def step(self, t: float, h: float) -> float:
+        """Advance from ``t`` to ``t + h`` (s); the rotor speed at ``t + h`` (rpm)."""
+        end, s = t + h, t
+        tau, timeout = self.params["tau"], self.params["timeout"]
+        while True:
+            while self._pending and self._pending[0][0] <= s:
+                self._unity = self._pending.popleft()[1]
+            if s >= end:
+                break
+            stop_at = self._last_command_s + timeout
+            nxt = min(end, self._pending[0][0]) if self._pending else end
+            if s < stop_at < nxt:
+                nxt = stop_at
+            target = 0.0 if s >= stop_at else t200.rpm_from_command(self._unity, self.params)
+            decay = math.exp(-(nxt - s) / tau) if tau > 0 else 0.0
+            self.rpm = target + (self.rpm - target) * decay
+            s = nxt
+        return self.rpm
+
+    def timed_out(self, t: float) -> bool:
+        """True when no command came for ``timeout`` s (the motor is stopping or stopped)."""
+        return t >= self._last_command_s + self.params["timeout"]
+
+    # ------------------------------------------------------------------ outputs
+    def status(self, t: float) -> codec.CompoundValue:
+        """esc.Status now: rpm, supply voltage, current I = current_max (|n|/n_max)^3, temperature (K)."""
+        load = min(abs(self.rpm) / self.params["n_max"], 1.0) ** 3
+        return codec.message(
+            ids.DataTypeId.ESC_STATUS,
+            error_count=self.error_count,
+            voltage=self.params["voltage"],
+            current=self.params["current_max"] * load,
+            temperature=self.params["temperature"],
+            rpm=int(round(self.rpm)),
+            power_rating_pct=int(round(100 * load)),
+            esc_index=self.index,
+        )
+
+    def outputs(self, t: float) -> list[Outgoing]:
+        return [Outgoing(self.status(t), ids.PRIORITY_MEDIUM)] if self._status.due(t) else []
+
+    def health(self) -> int:
+        return HEALTH_WARNING if self.error_count else HEALTH_OK
+
+
+class EscTelemetry:
+    """Real-ESC mode: the rotor speeds reported by the ESCs' esc.Status (rpm, by esc_index)."""
+
+    def __init__(self, count: int = len(ids.ESC_NODES)) -> None:
+        self.rpm = [0.0] * count
+        self.updated_s = [-math.inf] * count
+
+    def handle(self, transfer: codec.Transfer, t: float) -> bool:
+        if transfer.data_type_id != ids.DataTypeId.ESC_STATUS:
+            return False
+        index = transfer.payload.esc_index
+        if index >= len(self.rpm):
+            return False
+        self.rpm[index] = float(transfer.payload.rpm)
+        self.updated_s[index] = t
+        return True
+
+    def stale(self, t: float, max_age_s: float) -> list[int]:
+        """Indices of ESCs whose last esc.Status is older than ``max_age_s`` (s)."""
+        return [i for i, seen in enumerate(self.updated_s) if t - seen > max_age_s]
