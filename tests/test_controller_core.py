@@ -182,3 +182,22 @@ def test_periodic_and_on_change():
     sends = [k for k in range(300) if g.due(k * 0.01, k >= 150)]
     assert sends == [0, 100, 150, 250]
     assert not OnChange().due(0.0, None)
+
+
+def test_unusable_messages_are_ignored_not_fatal(controller, caplog):
+    controller.on_setpoint(setpoint(0.0))
+    good = sample(controller, 0.0)
+    # a NaN reference keeps the previous setpoint
+    controller.on_setpoint(Setpoint(0.01, math.nan, 0, 0, 0, gripper_close=False, armed=True))
+    assert controller.setpoint.depth_m == 1.0
+    # a NaN pressure is dropped; a NaN gyro sample is held (last command), then counts as silence
+    controller.on_pressure(math.nan)
+    held = controller.on_ahrs(0.01, LEVEL, (math.nan, 0, 0), AT_REST)
+    assert held.raw == good.raw and held.time_s == 0.01
+    t = 0.01
+    while t < 0.6:
+        t += 0.01
+        command = controller.on_ahrs(t, (0, 0, 0, 0), (0, 0, 0), AT_REST)
+    assert command.mode == Mode.FAILSAFE and command.raw == (0, 0, 0, 0) and controller.health == Health.ERROR
+    assert controller.rejected["ahrs.Solution"] > 50 and controller.rejected["air_data.StaticPressure"] == 1
+    assert "udrobot.PilotSetpoint (1 so far)" in caplog.text

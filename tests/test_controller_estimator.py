@@ -6,8 +6,7 @@ import pytest
 
 from bench import params
 from bench.controller.estimator import (
-    Estimator, EstimatorSettings, FilteredDerivative, LowPass, euler_from_rotation, euler_rates,
-    rotation_from_quaternion,
+    Estimator, EstimatorSettings, FilteredDerivative, LowPass, attitude_from_quaternion, euler_rates,
 )
 
 PLANT = params.load().values("plant")
@@ -42,9 +41,10 @@ ATTITUDES = [(0.0, 0.0, 0.0), (0.3, -0.2, 1.0), (-0.5, 0.4, -2.8), (0.1, 1.2, 3.
 
 @pytest.mark.parametrize("eta2", ATTITUDES)
 def test_quaternion_to_rotation_and_euler(eta2):
-    R = rotation_from_quaternion(quaternion(*eta2))
+    # the test's own quaternion of the ZYX angles, read back by the controller's convention
+    eta, R = attitude_from_quaternion(quaternion(*eta2))
     np.testing.assert_allclose(R, R_IB(*eta2).T, atol=1e-12)          # R_b^n = (R_I^B)^T
-    np.testing.assert_allclose(euler_from_rotation(R), eta2, atol=1e-12)
+    np.testing.assert_allclose(eta, eta2, atol=1e-12)
 
 
 @pytest.mark.parametrize("eta2", ATTITUDES)
@@ -53,9 +53,10 @@ def test_euler_rates_invert_T(eta2):
     np.testing.assert_allclose(T(eta2[0], eta2[1]) @ euler_rates(eta2, nu2), nu2, atol=1e-12)
 
 
-def test_zero_quaternion_is_a_clear_error():
-    with pytest.raises(ValueError, match="orientation_xyzw"):
-        rotation_from_quaternion((0, 0, 0, 0))
+@pytest.mark.parametrize("q", [(0, 0, 0, 0), (0, 0, math.nan, 1)])
+def test_bad_quaternion_is_a_clear_error(q):
+    with pytest.raises(ValueError, match="orientation_xyzw.*expected a finite non-zero quaternion"):
+        attitude_from_quaternion(q)
 
 
 def specific_force(eta2, a_ned):

@@ -11,6 +11,8 @@ health ERROR; the process shell then sends a zero command on every pilot setpoin
 """
 from __future__ import annotations
 
+import collections
+import dataclasses
 import enum
 import logging
 import math
@@ -115,12 +117,19 @@ class Controller:
         self._ahrs_s: float | None = None
         self._pressure_s: float | None = None
         self._warned_time = False
+        self._last: Command | None = None
+        #: Messages ignored because a field was not usable, by message name.
+        self.rejected: collections.Counter[str] = collections.Counter()
 
     # ------------------------------------------------------------------ inputs
     def on_setpoint(self, setpoint: Setpoint) -> Command | None:
-        """A pilot setpoint.  Returns the zero command to send while in failsafe, else None."""
+        """A pilot setpoint.  Returns the zero command to send while in failsafe, else None.
+        A setpoint with a non-finite reference is ignored (the previous one stays)."""
         self._advance(setpoint.time_s)
-        self.setpoint = setpoint
+        if all(math.isfinite(v) for v in setpoint.references()):
+            self.setpoint = setpoint
+        else:
+            self._reject("udrobot.PilotSetpoint", f"references {setpoint.references()} must be finite; ignored")
         if self.now_s is not None and "ahrs" in self.stale_sensors():
             self._set_mode(Mode.FAILSAFE)
             return Command.zero(self.now_s, Mode.FAILSAFE)
@@ -128,7 +137,10 @@ class Controller:
 
     def on_pressure(self, static_pressure_pa: float) -> None:
         """An air_data.StaticPressure sample (absolute Pa); it is used at the next AHRS sample."""
-        self.estimator.pressure(static_pressure_pa)
+        try:
+            self.estimator.pressure(static_pressure_pa)
+        except ValueError as exc:
+            self._reject("air_data.StaticPressure", f"{exc}; ignored")
 
     def on_esc_status(self, esc_index: int, error_count: int) -> None:
         if self.now_s is not None:
@@ -148,12 +160,18 @@ class Controller:
             log.warning("ahrs.Solution timestamp %.6f s does not advance (last %.6f s): filters hold", time_s, self._ahrs_s)
             self._warned_time = True
         self._advance(time_s)
-        if self.estimator.pressure_pending:
+        pending = self.estimator.pressure_pending
+        try:
+            state = self.estimator.update(time_s, orientation_xyzw, angular_velocity_radps, linear_acceleration_mps2)
+        except ValueError as exc:       # an unusable sample counts as no sample: hold, or fail safe
+            self._reject("ahrs.Solution", f"{exc}; sample ignored")
+            return self._hold(time_s)
+        if pending:
             self._pressure_s = time_s
-        state = self.estimator.update(time_s, orientation_xyzw, angular_velocity_radps, linear_acceleration_mps2)
         self._ahrs_s = time_s
         self.esc_problems = self.escs.problems(time_s)
-        return self._command(state)
+        self._last = self._command(state)
+        return self._last
 
     # ------------------------------------------------------------------ status
     def stale_sensors(self) -> list[str]:
@@ -186,6 +204,19 @@ class Controller:
             reason = f" (silent: {', '.join(stale)})" if stale else ""
             log.log(level, "t=%.3f s: mode %s -> %s%s", self.now_s or 0.0, self.mode.name, mode.name, reason)
             self.mode = mode
+
+    def _reject(self, message: str, reason: str) -> None:
+        self.rejected[message] += 1
+        count = self.rejected[message]
+        if count == 1 or count % 100 == 0:
+            log.warning("%s (%d so far): %s", message, count, reason)
+
+    def _hold(self, t_s: float) -> Command:
+        """The command for a sample that could not be used: the last one, or zero in failsafe."""
+        if self.stale_sensors() or self._last is None:
+            self._set_mode(Mode.FAILSAFE if self.stale_sensors() else self.mode)
+            return Command.zero(t_s, self.mode)
+        return dataclasses.replace(self._last, time_s=t_s)
 
     def _command(self, state: State) -> Command:
         t = state.time_s

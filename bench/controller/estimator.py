@@ -4,8 +4,9 @@ Per AHRS sample (time t from its timestamp, simulated seconds) the estimator giv
 x, x' and x'' of the four subsystems:
 
 - Attitude eta_2 = (phi, theta, psi) from the ahrs.Solution quaternion
-  (orientation_xyzw, scalar last, the rotation of {b} in NED, so that it maps body
-  vectors to NED: R(q) = R_b^n = (R_I^B)^T of (1)).
+  (orientation_xyzw, scalar last, NED -> body by the ZYX angles, so that R(q) maps body
+  vectors to NED: R(q) = R_b^n = (R_I^B)^T of (1)); the convention is the bus's own,
+  bench.canbus.attitude, shared with the AHRS that publishes it.
 - Euler rates eta_2' = T(eta_2)^-1 nu_2 from the gyro body rates (p, q, r): the exact
   inverse of (2), not the small-angle eta' ~ nu of Section 3 (they agree near level).
 - Euler accelerations eta_2'' by a first-order filtered derivative of eta_2'
@@ -31,6 +32,8 @@ from dataclasses import dataclass
 from typing import Mapping, Sequence
 
 import numpy as np
+
+from bench.canbus.attitude import body_to_ned_matrix, euler_from_quaternion_xyzw
 
 
 class FilteredDerivative:
@@ -98,28 +101,14 @@ class LowPass:
         return self.y
 
 
-def rotation_from_quaternion(q_xyzw: Sequence[float]) -> np.ndarray:
-    """R_b^n (body -> NED) of the unit quaternion (x, y, z, w); normalised first."""
-    x, y, z, w = (float(c) for c in q_xyzw)
-    n = math.sqrt(x * x + y * y + z * z + w * w)
-    if not n > 1e-6 or not math.isfinite(n):
-        raise ValueError(f"ahrs.Solution.orientation_xyzw={tuple(q_xyzw)!r}: expected a non-zero quaternion")
-    x, y, z, w = x / n, y / n, z / n, w / n
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
-def euler_from_rotation(R_bn: np.ndarray) -> tuple[float, float, float]:
-    """(phi, theta, psi) in rad of R_b^n = (R_I^B)^T (1), zyx convention."""
-    phi = math.atan2(R_bn[2, 1], R_bn[2, 2])
-    theta = -math.asin(max(-1.0, min(1.0, R_bn[2, 0])))
-    psi = math.atan2(R_bn[1, 0], R_bn[0, 0])
-    return phi, theta, psi
+def attitude_from_quaternion(q_xyzw: Sequence[float]) -> tuple[tuple[float, float, float], np.ndarray]:
+    """eta_2 = (phi, theta, psi) (rad) and R_b^n = (R_I^B)^T of (1) from an ahrs.Solution quaternion,
+    in the bus's one convention (bench.canbus.attitude)."""
+    q = [float(c) for c in q_xyzw]
+    if len(q) != 4 or not all(math.isfinite(c) for c in q) or math.hypot(*q) < 1e-6:
+        raise ValueError(f"ahrs.Solution.orientation_xyzw={tuple(q_xyzw)!r}: expected a finite non-zero quaternion")
+    eta2 = euler_from_quaternion_xyzw(q)
+    return eta2, np.array(body_to_ned_matrix(*eta2))
 
 
 def euler_rates(eta2: Sequence[float], nu2: Sequence[float]) -> np.ndarray:
@@ -198,9 +187,13 @@ class Estimator:
         self._pressure_pa = float(static_pressure_pa)
 
     def update(self, t_s: float, q_xyzw, angular_velocity_radps, specific_force_mps2) -> State:
-        """One ahrs.Solution sample at simulated time t_s (s): the state of the subsystems."""
-        R_bn = rotation_from_quaternion(q_xyzw)
-        eta2 = euler_from_rotation(R_bn)
+        """One ahrs.Solution sample at simulated time t_s (s): the state of the subsystems.
+
+        A non-finite field raises ValueError (naming it) before any filter is touched."""
+        eta2, R_bn = attitude_from_quaternion(q_xyzw)
+        for name, value in (("angular_velocity", angular_velocity_radps), ("linear_acceleration", specific_force_mps2)):
+            if len(value) != 3 or not all(math.isfinite(float(v)) for v in value):
+                raise ValueError(f"ahrs.Solution.{name}={tuple(value)!r}: expected 3 finite values")
         eta2_dot = euler_rates(eta2, angular_velocity_radps)
         eta2_ddot = [f.update(t_s, rate) for f, rate in zip(self._euler_accel, eta2_dot)]
         z_ddot = self._accel_z.update(t_s, float(R_bn[2] @ np.asarray(specific_force_mps2, dtype=float)) + self.g)
