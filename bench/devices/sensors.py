@@ -1,0 +1,124 @@
+"""Emulated autopilot sensors: IMU/AHRS (ahrs.Solution) and depth sensor (air_data.StaticPressure).
+
+Noise comes from the ``numpy.random.Generator`` passed in, drawn in a fixed
+order, so a run with the same seed repeats exactly.  White noise of density
+D (unit/sqrt(Hz)) sampled at ``rate_hz`` has the standard deviation
+D * sqrt(rate_hz) per sample.  Parameters: the ``[sensors]`` values of
+``bench/udrobot.toml``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from bench.canbus import codec, ids
+from bench.canbus.attitude import body_to_ned_matrix, quaternion_xyzw_from_euler
+from bench.devices.base import Device, Outgoing, RateClock
+
+
+def specific_force_body(accel_ned_m_s2: Sequence[float], euler_rad: Sequence[float], g_m_s2: float) -> np.ndarray:
+    """What an accelerometer reads (m/s^2, body axes): f_b = R_I^B(eta_2) (a_i - (0, 0, g)), with (1).
+
+    NED has z down, so a vehicle at rest and level reads (0, 0, -g).
+    """
+    r_bi = np.array(body_to_ned_matrix(*euler_rad))  # body -> NED
+    return r_bi.T @ (np.asarray(accel_ned_m_s2, dtype=float) - np.array([0.0, 0.0, g_m_s2]))
+
+
+@dataclass(frozen=True)
+class AhrsSample:
+    """One noisy AHRS output: Euler angles (rad), body rates (rad/s), specific force (m/s^2)."""
+
+    euler_rad: np.ndarray
+    omega_rad_s: np.ndarray
+    specific_force_m_s2: np.ndarray
+
+
+class ImuAhrsModel(Device):
+    """IMU + attitude filter of the autopilot board, publishing ahrs.Solution at ``rate_hz``.
+
+    Gyro: truth + bias + white noise; accelerometer: specific force + white
+    noise; attitude: Euler angles + white noise ``attitude_noise`` (rad) each.
+    """
+
+    def __init__(self, params: Mapping[str, float], rng: np.random.Generator, rate_hz: float) -> None:
+        super().__init__(ids.NodeId.AHRS)
+        self.rng = rng
+        self.rate = RateClock(rate_hz)
+        self.gyro_sigma = params["gyro_noise_density"] * math.sqrt(rate_hz)     # rad/s
+        self.accel_sigma = params["accel_noise_density"] * math.sqrt(rate_hz)   # m/s^2
+        self.attitude_sigma = params["attitude_noise"]                          # rad
+        self.gyro_bias = np.full(3, params["gyro_bias"])                        # rad/s
+        self._truth = AhrsSample(np.zeros(3), np.zeros(3), np.zeros(3))
+
+    def set_truth(self, euler_rad: Sequence[float], omega_rad_s: Sequence[float],
+                  specific_force_m_s2: Sequence[float]) -> None:
+        """The true attitude eta_2 (rad), body rates nu_2 (rad/s) and specific force (m/s^2, body)."""
+        self._truth = AhrsSample(np.asarray(euler_rad, float), np.asarray(omega_rad_s, float),
+                                 np.asarray(specific_force_m_s2, float))
+
+    def due(self, t: float) -> bool:
+        return self.rate.due(t)
+
+    def sample(self) -> AhrsSample:
+        """A noisy reading of the truth (draws gyro, accelerometer, attitude noise in that order)."""
+        truth = self._truth
+        omega = truth.omega_rad_s + self.gyro_bias + self.rng.normal(0.0, self.gyro_sigma, 3)
+        force = truth.specific_force_m_s2 + self.rng.normal(0.0, self.accel_sigma, 3)
+        euler = truth.euler_rad + self.rng.normal(0.0, self.attitude_sigma, 3)
+        return AhrsSample(euler, omega, force)
+
+    def solution(self, t: float) -> codec.CompoundValue:
+        """ahrs.Solution of a fresh sample; timestamp = simulated time ``t`` (us)."""
+        sample = self.sample()
+        return codec.message(
+            ids.DataTypeId.AHRS_SOLUTION,
+            timestamp={"usec": int(round(t * 1e6))},
+            orientation_xyzw=quaternion_xyzw_from_euler(*sample.euler_rad),
+            angular_velocity=sample.omega_rad_s.tolist(),
+            linear_acceleration=sample.specific_force_m_s2.tolist(),
+        )
+
+    def outputs(self, t: float) -> list[Outgoing]:
+        return [Outgoing(self.solution(t), ids.PRIORITY_HIGH)] if self.due(t) else []
+
+
+class DepthSensorModel(Device):
+    """Pressure sensor (MS5837 class) publishing air_data.StaticPressure (absolute Pa) at ``rate_hz``.
+
+    Reading = round((p + noise) / depth_resolution) * depth_resolution; the
+    message's variance is depth_noise^2 + depth_resolution^2 / 12 (Pa^2).
+    """
+
+    def __init__(self, params: Mapping[str, float], rng: np.random.Generator, rate_hz: float) -> None:
+        super().__init__(ids.NodeId.DEPTH)
+        self.rng = rng
+        self.rate = RateClock(rate_hz)
+        self.resolution_Pa = params["depth_resolution"]
+        self.noise_Pa = params["depth_noise"]
+        if not self.resolution_Pa > 0:
+            raise ValueError(f"DepthSensorModel: depth_resolution must be > 0 Pa, got {self.resolution_Pa}")
+        self.variance_Pa2 = self.noise_Pa**2 + self.resolution_Pa**2 / 12
+        self.pressure_Pa = 0.0
+
+    def set_truth(self, pressure_Pa: float) -> None:
+        """True absolute pressure at the sensor port (Pa)."""
+        self.pressure_Pa = float(pressure_Pa)
+
+    def due(self, t: float) -> bool:
+        return self.rate.due(t)
+
+    def reading(self) -> float:
+        """A noisy, quantised pressure reading (Pa)."""
+        noisy = self.pressure_Pa + self.rng.normal(0.0, self.noise_Pa)
+        return round(noisy / self.resolution_Pa) * self.resolution_Pa
+
+    def static_pressure(self) -> codec.CompoundValue:
+        return codec.message(ids.DataTypeId.STATIC_PRESSURE, static_pressure=self.reading(),
+                             static_pressure_variance=self.variance_Pa2)
+
+    def outputs(self, t: float) -> list[Outgoing]:
+        return [Outgoing(self.static_pressure(), ids.PRIORITY_HIGH)] if self.due(t) else []
