@@ -149,23 +149,23 @@ class Plant:
     def _check(self, function: str, status: int) -> None:
         if status > 1:   # fmi2Warning is fine
             detail = self.log[-1] if self.log else "(no log message)"
+            self.log.clear()
             raise PlantError(f"{function} failed at t = {self.time_s:.6g} s: {detail}")
 
     def _initialize(self) -> None:
-        stop = self.stop_time_s
-        self._check("fmi2SetupExperiment", self._fmu.fmi2SetupExperiment(
-            self._c, 0, 0.0, self.start_time_s, stop is not None, 0.0 if stop is None else float(stop)))
-        self._check("fmi2EnterInitializationMode", self._fmu.fmi2EnterInitializationMode(self._c))
-        self.set_variables(self._settings)
-        self._check("fmi2ExitInitializationMode", self._fmu.fmi2ExitInitializationMode(self._c))
         self._t0, self._n, self._h = self.start_time_s, 0, 0.0
+        dll, stop = self._fmu.dll, self.stop_time_s
+        self._check("fmi2SetupExperiment", dll.fmi2SetupExperiment(
+            self._c, 0, 0.0, self.start_time_s, stop is not None, 0.0 if stop is None else float(stop)))
+        self._check("fmi2EnterInitializationMode", dll.fmi2EnterInitializationMode(self._c))
+        self.set_variables(self._settings)
+        self._check("fmi2ExitInitializationMode", dll.fmi2ExitInitializationMode(self._c))
         self._payload = NO_PAYLOAD
         self._check("fmi2GetReal", self._get(self._c, self._out_vr, len(OUTPUTS), self._out_buf))
 
     def reset(self) -> None:
         """Back to the initial state, parameters and start time given at construction."""
-        self._t0, self._n, self._h = self.start_time_s, 0, 0.0
-        self._check("fmi2Reset", self._fmu.fmi2Reset(self._c))
+        self._check("fmi2Reset", self._fmu.dll.fmi2Reset(self._c))
         self._initialize()
 
     # ---------------------------------------------------------------- stepping
