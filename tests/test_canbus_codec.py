@@ -13,7 +13,7 @@ from dronecan.transport import CompoundValue, Frame
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from bench.canbus import codec, ids
+from bench.canbus import codec, ids, messages
 from bench.canbus.ids import DataTypeId
 
 codec.register_vendor_types()
@@ -229,8 +229,8 @@ def test_float16_conversion_equals_stock(value):
 @settings(max_examples=200, deadline=None)
 @given(st.binary(max_size=300))
 def test_bytes_and_bits_helpers_equal_stock(data):
-    assert codec._bits_from_bytes(data) == dronecan.transport.bits_from_bytes(data)
+    assert messages.bits_from_bytes(data) == dronecan.transport.bits_from_bytes(data)
     bits = dronecan.transport.bits_from_bytes(data)
-    assert codec._bytes_from_bits(bits) == bytes(dronecan.transport.bytes_from_bits(bits))
-    assert codec._bytes_from_bits(bits[:-3] if bits else bits) == bytes(dronecan.transport.bytes_from_bits(bits[:-3] if bits else bits))
+    assert messages.bytes_from_bits(bits) == bytes(dronecan.transport.bytes_from_bits(bits))
+    assert messages.bytes_from_bits(bits[:-3] if bits else bits) == bytes(dronecan.transport.bytes_from_bits(bits[:-3] if bits else bits))
     assert codec.transfer_crc(data, 0x1234) == dsdl.crc16_from_bytes(data, initial=0x1234)

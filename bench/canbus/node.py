@@ -14,7 +14,6 @@ transfers, recognised by the source node id in the CAN id without decoding.
 """
 from __future__ import annotations
 
-import collections
 import time
 from typing import Any, Iterable, Sequence
 
