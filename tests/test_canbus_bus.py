@@ -116,7 +116,13 @@ def test_config_spec_without_configuration_is_a_clear_error(clean_can_config):
 def test_config_spec_obeys_the_local_only_rule(clean_can_config, monkeypatch):
     monkeypatch.setenv("CAN_INTERFACE", "udp_multicast")
     monkeypatch.setenv("CAN_CHANNEL", "ff15:7079:7468:6f6e:6465:6d6f:6d63:6173")  # python-can's default group
+    monkeypatch.setenv("CAN_CONFIG", '{"port": 43000}')
     with pytest.raises(ValueError, match="must not leave the machine"):
+        BusSpec.parse("config")
+    monkeypatch.setenv("CAN_CHANNEL", "ff11::77")
+    assert str(BusSpec.parse("config")) == "udp_multicast:[ff11::77]:43000"
+    monkeypatch.delenv("CAN_CONFIG")
+    with pytest.raises(ValueError, match="needs its own port"):
         BusSpec.parse("config")
 
 

@@ -139,8 +139,11 @@ class BusSpec:
         config.update(overrides)
         interface = config.pop("interface")
         channel = config.pop("channel", "")
-        if interface == DEFAULT_INTERFACE:
-            config.setdefault("port", 43113)  # python-can's own default port
+        if interface == DEFAULT_INTERFACE and "port" not in config:
+            raise ValueError(
+                "bus spec 'config': udp_multicast needs its own port (python-can's default port is shared by "
+                "every run): add it, e.g. CAN_CONFIG='{\"port\": 43000}'"
+            )
         return cls(interface, "" if channel is None else str(channel), config, allow_network)
 
 
