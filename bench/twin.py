@@ -18,6 +18,11 @@ from .fmu.variables import OUTPUTS, Payload
 ETA = ("x", "y", "z", "phi", "theta", "psi")
 
 
+def cross(a, b) -> np.ndarray:
+    """a x b for 3-vectors (np.cross is slow on tiny arrays)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def skew(a: np.ndarray) -> np.ndarray:
     """S(a) with S(a) b = a x b."""
     return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
@@ -131,27 +136,27 @@ class Twin:
         tau = self.B @ self.thrust(state[2], n_rpm)          # (15)
         # restoring -g(R_I^B) of (12)-(14)
         tau[:3] += (self.W - s * self.B_hull - self.B_pay) * e
-        tau[3:] += np.cross(self.W_rcom - s * self.B_hull_rcob - self.B_pay_r, e)
+        tau[3:] += cross(self.W_rcom - s * self.B_hull_rcob - self.B_pay_r, e)
         # tether (20): generalized force on psi, T(eta_2)^-T (0, 0, tau_cable) in {b}
         cable = -p["tether_k"] * (psi - p["tether_psi0"]) + p["tether_bias"]
         tau[4] += cable * math.sin(phi) / math.cos(theta)
         tau[5] += cable * math.cos(phi) / math.cos(theta)
         # payload drag at its position
         if self.Kq_pay > 0.0:
-            vp = v1 + np.cross(w, self.r_pay)
+            vp = v1 + cross(w, self.r_pay)
             Fp = -self.Kq_pay * np.linalg.norm(vp) * vp
             tau[:3] += Fp
-            tau[3:] += np.cross(self.r_pay, Fp)
+            tau[3:] += cross(self.r_pay, Fp)
         # floor: spring-damper at the skid point that only pushes, viscous friction along the floor
         contact = 0.0
         rs = np.array([0.0, 0.0, p["skid_z"]])
         penetration = state[2] + e @ rs - p["floor_depth"]
         if penetration > 0.0:
-            vn = R.T @ (v1 + np.cross(w, rs))
+            vn = R.T @ (v1 + cross(w, rs))
             normal = p["floor_k"] * penetration + p["floor_c"] * vn[2]
             Fb = R @ np.array([-p["floor_c"] * vn[0], -p["floor_c"] * vn[1], -normal if normal > 0.0 else 0.0])
             tau[:3] += Fb
-            tau[3:] += np.cross(rs, Fb)
+            tau[3:] += cross(rs, Fb)
             contact = 1.0
         nu = state[6:]
         tau -= (self.K_l + self.K_q * np.abs(nu)) * nu      # D(nu) nu of (11) and the linear term
@@ -161,7 +166,7 @@ class Twin:
         """C(nu) nu = (C_RB (7) + C_A (10)) nu = (nu_2 x a, nu_1 x a + nu_2 x b), (a, b) = M nu."""
         ab = self.M @ nu
         a, b, v1, w = ab[:3], ab[3:], nu[:3], nu[3:]
-        return np.concatenate([np.cross(w, a), np.cross(v1, a) + np.cross(w, b)])
+        return np.concatenate([cross(w, a), cross(v1, a) + cross(w, b)])
 
     def derivatives(self, state: np.ndarray, n_rpm: Sequence[float] | None = None) -> np.ndarray:
         """d(eta, nu)/dt from (4) and (16)."""
@@ -204,7 +209,7 @@ class Twin:
         dx = self.derivatives(x)
         R = rotation_i_to_b(*x[3:6])
         e = R[:, 2]
-        f = dx[6:9] + np.cross(x[9:12], x[6:9]) - p["g"] * e                # specific force a - g
+        f = dx[6:9] + cross(x[9:12], x[6:9]) - p["g"] * e                # specific force a - g
         depth = x[2] + e @ np.array([p["sensor_x"], p["sensor_y"], p["sensor_z"]])
         pressure = p["p_atm"] + p["rho"] * p["g"] * max(depth, 0.0)
         gripper = x[:3] + R.T @ np.array([p["gripper_x"], p["gripper_y"], p["gripper_z"]])
