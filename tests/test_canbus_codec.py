@@ -218,12 +218,12 @@ def test_bench_messages_round_trip_with_their_values():
 @given(st.floats(allow_nan=True, allow_infinity=True, width=32))
 def test_float16_conversion_equals_stock(value):
     assert codec.f16_from_f32(value) == dronecan.transport.f16_from_f32(value)
-    stock_item = dronecan.transport.PrimitiveValue(dsdl.PrimitiveType(dsdl.PrimitiveType.KIND_FLOAT, 16,
-                                                                      dsdl.PrimitiveType.CAST_MODE_SATURATED))
-    fast_item = dronecan.transport.PrimitiveValue(stock_item._type)
-    stock_item.value = value
-    codec.set_float16(fast_item, value)
-    assert fast_item._bits == stock_item._bits
+    for cast_mode in (dsdl.PrimitiveType.CAST_MODE_SATURATED, dsdl.PrimitiveType.CAST_MODE_TRUNCATED):
+        ptype = dsdl.PrimitiveType(dsdl.PrimitiveType.KIND_FLOAT, 16, cast_mode)
+        stock_item, fast_item = dronecan.transport.PrimitiveValue(ptype), dronecan.transport.PrimitiveValue(ptype)
+        stock_item.value = value
+        codec.set_float16(fast_item, value)
+        assert fast_item._bits == stock_item._bits
 
 
 @settings(max_examples=200, deadline=None)
@@ -234,3 +234,29 @@ def test_bytes_and_bits_helpers_equal_stock(data):
     assert messages.bytes_from_bits(bits) == bytes(dronecan.transport.bytes_from_bits(bits))
     assert messages.bytes_from_bits(bits[:-3] if bits else bits) == bytes(dronecan.transport.bytes_from_bits(bits[:-3] if bits else bits))
     assert codec.transfer_crc(data, 0x1234) == dsdl.crc16_from_bytes(data, initial=0x1234)
+
+
+def test_message_fast_paths_serialise_like_stock_setattr():
+    rnd = random.Random(11)
+    for _ in range(200):
+        fields = {
+            "timestamp": {"usec": rnd.getrandbits(40)},
+            "orientation_xyzw": [rnd.uniform(-1, 1) for _ in range(4)],
+            "angular_velocity": [rnd.uniform(-1e5, 1e5) for _ in range(3)],   # beyond float16: saturates
+            "linear_acceleration": [rnd.gauss(0, 10) for _ in range(3)],
+            "orientation_covariance": [rnd.uniform(0, 1) for _ in range(rnd.randint(0, 9))],
+        }
+        fast = codec.message(DataTypeId.AHRS_SOLUTION, **fields)
+        dtype = codec.data_type(DataTypeId.AHRS_SOLUTION)
+        stock = CompoundValue(dtype)
+        for name, value in fields.items():
+            if isinstance(value, dict):
+                for key, item in value.items():
+                    setattr(getattr(stock, name), key, item)
+            else:
+                setattr(stock, name, value)
+        assert codec.payload_bytes(fast) == codec.payload_bytes(stock)
+        voltage, current = rnd.uniform(0, 70000), rnd.gauss(0, 30)
+        status = codec.message(DataTypeId.ESC_STATUS, voltage=voltage, current=current)
+        stock_status = CompoundValue(codec.data_type(DataTypeId.ESC_STATUS), voltage=voltage, current=current)
+        assert codec.payload_bytes(status) == codec.payload_bytes(stock_status), (voltage, current)
