@@ -59,6 +59,14 @@ def test_lost_last_frame_is_noticed_when_the_next_transfer_of_that_id_starts():
     assert ok.transfer_id == 4 and r.errors == {"missing_frame": 1}
 
 
+def test_a_dropped_transfer_is_counted_once_even_without_its_last_frame():
+    r = codec.Reassembler()
+    frames = solution_frames(2)
+    assert feed(r, frames[:2] + frames[3:4]) == []                     # frame 2 and the last frame lost
+    (ok,) = feed(r, solution_frames(2))
+    assert ok.transfer_id == 2 and r.errors == {"missing_frame": 1}
+
+
 def test_lost_first_frame_counts_the_orphans():
     r = codec.Reassembler()
     assert feed(r, solution_frames(0)[1:]) == []

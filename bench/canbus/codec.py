@@ -152,7 +152,8 @@ class Reassembler:
         key = ((can_id & 0xFFFFFF) << 5) | (tail & 0x1F)
         start, end, toggle = tail & 0x80, tail & 0x40, tail & 0x20
         if start:
-            if self._partial.pop(key, None) is not None:
+            unfinished = self._partial.pop(key, None)
+            if unfinished is not None and not unfinished.dropped:  # a dropped one was counted already
                 self._error("missing_frame", msg)
             if toggle:
                 if not end:
