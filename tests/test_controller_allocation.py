@@ -61,7 +61,8 @@ def test_inverse_reproduces_feasible_wrenches(allocator, w):
     if result.saturation == Saturation.NONE:
         np.testing.assert_allclose(B[2:] @ result.thrust, w, atol=1e-9)
         np.testing.assert_allclose(result.wrench, w, atol=1e-12)
-    assert np.all(result.thrust <= allocator.upper + 1e-9) and np.all(result.thrust >= allocator.lower - 1e-9)
+    thrust = np.asarray(result.thrust)
+    assert np.all(thrust <= allocator.upper + 1e-9) and np.all(thrust >= allocator.lower - 1e-9)
     assert B[1] @ result.thrust == pytest.approx(0.0, abs=1e-12)          # no sway force ever
 
 
@@ -94,7 +95,7 @@ def test_infeasible_attitude_is_scaled_with_direction_kept(allocator):
     assert 0 < scale < 1
     np.testing.assert_allclose(result.wrench[:3], scale * w[:3], atol=1e-9)
     np.testing.assert_allclose(allocator.rows @ result.thrust, result.wrench, atol=1e-9)
-    assert np.all(result.thrust <= allocator.upper + 1e-9)
+    assert np.all(np.asarray(result.thrust) <= allocator.upper + 1e-9)
 
 
 def test_bad_wrench_is_a_clear_error(allocator):
@@ -104,7 +105,7 @@ def test_bad_wrench_is_a_clear_error(allocator):
 
 @pytest.mark.parametrize("thrust", [0.05, 1.0, 10.0, 40.0, -0.05, -3.0, -30.0])
 def test_raw_command_gives_the_thrust(curve, thrust):
-    raw = curve.raw(thrust)
+    (raw,) = curve.raw([thrust])
     assert abs(raw) <= RAW_COMMAND_FULL_SCALE and math.copysign(1, raw) == math.copysign(1, thrust)
     rpm = t200.rpm_from_command(t200.unity_from_raw(raw), ESC)
     K = PLANT["K_f"] if rpm >= 0 else PLANT["K_r"]
@@ -116,6 +117,5 @@ def test_raw_command_gives_the_thrust(curve, thrust):
 
 
 def test_zero_thrust_is_zero_command_and_full_thrust_is_full_scale(curve):
-    assert curve.raw(0.0) == 0
-    assert curve.raw(curve.limits_n[1]) == RAW_COMMAND_FULL_SCALE
-    assert curve.raw(-curve.limits_n[0]) == -RAW_COMMAND_FULL_SCALE
+    assert curve.raw([0.0, curve.limits_n[1], -curve.limits_n[0], 1.0])[:3] == (
+        0, RAW_COMMAND_FULL_SCALE, -RAW_COMMAND_FULL_SCALE)

@@ -6,7 +6,7 @@ import pytest
 
 from bench import params
 from bench.controller.estimator import (
-    Estimator, EstimatorSettings, FilteredDerivative, LowPass, attitude_from_quaternion, euler_rates,
+    Estimator, EstimatorSettings, FilteredDerivative, LowPass, attitude_from_quaternion, down_axis, euler_rates,
 )
 
 PLANT = params.load().values("plant")
@@ -42,9 +42,9 @@ ATTITUDES = [(0.0, 0.0, 0.0), (0.3, -0.2, 1.0), (-0.5, 0.4, -2.8), (0.1, 1.2, 3.
 @pytest.mark.parametrize("eta2", ATTITUDES)
 def test_quaternion_to_rotation_and_euler(eta2):
     # the test's own quaternion of the ZYX angles, read back by the controller's convention
-    eta, R = attitude_from_quaternion(quaternion(*eta2))
-    np.testing.assert_allclose(R, R_IB(*eta2).T, atol=1e-12)          # R_b^n = (R_I^B)^T
+    eta = attitude_from_quaternion(quaternion(*eta2))
     np.testing.assert_allclose(eta, eta2, atol=1e-12)
+    np.testing.assert_allclose(down_axis(eta), R_IB(*eta2).T[2], atol=1e-12)   # third row of R_b^n
 
 
 @pytest.mark.parametrize("eta2", ATTITUDES)

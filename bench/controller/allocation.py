@@ -47,10 +47,10 @@ def allocation_rows(alpha_rad: float, x_bar_m: float, y_bar_m: float) -> np.ndar
 
 @dataclass(frozen=True)
 class Allocation:
-    """Result of one allocation: achieved wrench (N, N m), thrusts (N), saturation code."""
+    """Result of one allocation: achieved wrench (N, N m), thrusts of thrusters 1-4 (N), saturation code."""
 
-    wrench: np.ndarray
-    thrust: np.ndarray
+    wrench: tuple[float, float, float, float]
+    thrust: tuple[float, float, float, float]
     saturation: Saturation
 
 
@@ -58,6 +58,7 @@ class Allocator:
     """Allocate a wrench to four thrusts within the thrust limits.
 
     ``limits_n`` is (F_rev, F_fwd): the largest reverse and forward thrust (N, both > 0).
+    Runs once per sample, so the 4x4 arithmetic is plain Python.
     """
 
     def __init__(self, rows: np.ndarray, limits_n: tuple[float, float]):
@@ -65,6 +66,7 @@ class Allocator:
         if self.rows.shape != (4, 4) or abs(np.linalg.det(self.rows)) < 1e-12:
             raise ValueError(f"allocation rows: expected an invertible 4x4 matrix, got {self.rows!r}")
         self.inverse = np.linalg.inv(self.rows)
+        self._columns = [tuple(float(v) for v in column) for column in self.inverse.T]   # B_r^-1 e_j
         self.lower, self.upper = -float(limits_n[0]), float(limits_n[1])
         if not (self.lower < 0.0 < self.upper):
             raise ValueError(f"thrust limits: expected (F_rev > 0, F_fwd > 0) N, got {limits_n!r}")
@@ -75,26 +77,27 @@ class Allocator:
 
     def allocate(self, wrench) -> Allocation:
         """Thrusts within the limits, yaw given up first (see the module doc)."""
-        w = np.asarray(wrench, dtype=float)
-        if w.shape != (4,) or not np.all(np.isfinite(w)):
+        w = tuple(float(v) for v in wrench)
+        if len(w) != 4 or not all(math.isfinite(v) for v in w):
             raise ValueError(f"wrench: expected 4 finite values [F_Z, tau_X, tau_Y, tau_Z], got {wrench!r}")
-        f_attitude = self.inverse[:, :3] @ w[:3]
-        f_yaw = self.inverse[:, 3] * w[3]
-        f = f_attitude + f_yaw
+        c = self._columns
+        f_attitude = tuple(w[0] * c[0][i] + w[1] * c[1][i] + w[2] * c[2][i] for i in range(4))
+        f_yaw = tuple(w[3] * c[3][i] for i in range(4))
+        f = tuple(a + y for a, y in zip(f_attitude, f_yaw))
         if self._feasible(f):
-            return Allocation(w.copy(), f, Saturation.NONE)
+            return Allocation(w, f, Saturation.NONE)
         if self._feasible(f_attitude):
             s = self._largest_scale(f_attitude, f_yaw)
-            f = f_attitude + s * f_yaw
-            return Allocation(np.array([w[0], w[1], w[2], s * w[3]]), f, Saturation.YAW)
-        s = self._largest_scale(np.zeros(4), f_attitude)
-        return Allocation(np.array([s * w[0], s * w[1], s * w[2], 0.0]), s * f_attitude, Saturation.ATTITUDE)
+            return Allocation((w[0], w[1], w[2], s * w[3]), tuple(a + s * y for a, y in zip(f_attitude, f_yaw)),
+                              Saturation.YAW)
+        s = self._largest_scale((0.0,) * 4, f_attitude)
+        return Allocation((s * w[0], s * w[1], s * w[2], 0.0), tuple(s * a for a in f_attitude), Saturation.ATTITUDE)
 
-    def _feasible(self, f: np.ndarray) -> bool:
+    def _feasible(self, f) -> bool:
         eps = 1e-9
-        return bool(np.all(f >= self.lower - eps) and np.all(f <= self.upper + eps))
+        return min(f) >= self.lower - eps and max(f) <= self.upper + eps
 
-    def _largest_scale(self, base: np.ndarray, direction: np.ndarray) -> float:
+    def _largest_scale(self, base, direction) -> float:
         """Largest s in [0, 1] with lower <= base + s direction <= upper (base feasible)."""
         s = 1.0
         for b, d in zip(base, direction):
@@ -120,13 +123,12 @@ class ThrustCurve:
         n_rev = t200.rpm_from_command(-1.0, self.esc)
         self.limits_n = (self.K_r * n_rev**2, self.K_f * n_fwd**2)
 
-    def rpm(self, thrust_n):
-        """Signed rotor speed(s) (rpm) that produce ``thrust_n`` (N)."""
-        f = np.asarray(thrust_n, dtype=float)
-        n = np.sign(f) * np.sqrt(np.abs(f) / np.where(f >= 0.0, self.K_f, self.K_r))
-        return float(n) if n.ndim == 0 else n
+    def rpm(self, thrust_n: float) -> float:
+        """Signed rotor speed (rpm) that produces ``thrust_n`` (N)."""
+        k = self.K_f if thrust_n >= 0.0 else self.K_r
+        return math.copysign(math.sqrt(abs(thrust_n) / k), thrust_n)
 
-    def raw(self, thrust_n) -> tuple[int, ...] | int:
-        """esc.RawCommand value(s) (-8191..8191) for thrust(s) in N; 0 N gives 0."""
-        raw = t200.raw_from_unity(t200.command_from_rpm(self.rpm(thrust_n), self.esc))
-        return int(raw) if np.ndim(raw) == 0 else tuple(int(r) for r in raw)
+    def raw(self, thrusts_n) -> tuple[int, ...]:
+        """esc.RawCommand values (-8191..8191) for thrusts in N; 0 N gives 0."""
+        unity = t200.command_from_rpm([self.rpm(f) for f in thrusts_n], self.esc)
+        return tuple(int(r) for r in t200.raw_from_unity(unity))

@@ -19,7 +19,6 @@ import math
 from dataclasses import dataclass
 from typing import Sequence
 
-import numpy as np
 
 from bench.canbus.ids import ESC_NODES
 from bench.controller.allocation import Allocator, Saturation, ThrustCurve, allocation_rows
@@ -73,14 +72,14 @@ class Command:
 
     time_s: float
     raw: tuple[int, int, int, int]
-    wrench: np.ndarray
-    thrust: np.ndarray
+    wrench: tuple[float, float, float, float]
+    thrust: tuple[float, float, float, float]
     saturation: Saturation
     mode: Mode
 
     @classmethod
     def zero(cls, time_s: float, mode: Mode) -> "Command":
-        return cls(time_s, (0, 0, 0, 0), np.zeros(4), np.zeros(4), Saturation.NONE, mode)
+        return cls(time_s, (0, 0, 0, 0), (0.0,) * 4, (0.0,) * 4, Saturation.NONE, mode)
 
 
 class Controller:
@@ -231,8 +230,8 @@ class Controller:
                 if axis in self.reference_models:
                     self.reference_models[axis].reset(state.x[i])
             self._set_mode(Mode.ACTIVE)
-        wrench = np.array([self.laws[axis](state.x[i], state.x_dot[i], state.x_ddot[i], self._reference(axis, i, t))
-                           for i, axis in enumerate(AXES)])
+        wrench = [self.laws[axis](state.x[i], state.x_dot[i], state.x_ddot[i], self._reference(axis, i, t))
+                  for i, axis in enumerate(AXES)]
         allocation = self.allocator.allocate(wrench)
         if allocation.saturation != self.saturation:
             log.info("t=%.3f s: saturation %s -> %s", t, self.saturation.name, allocation.saturation.name)

@@ -31,9 +31,8 @@ import math
 from dataclasses import dataclass
 from typing import Mapping, Sequence
 
-import numpy as np
 
-from bench.canbus.attitude import body_to_ned_matrix, euler_from_quaternion_xyzw
+from bench.canbus.attitude import euler_from_quaternion_xyzw
 
 
 class FilteredDerivative:
@@ -101,17 +100,24 @@ class LowPass:
         return self.y
 
 
-def attitude_from_quaternion(q_xyzw: Sequence[float]) -> tuple[tuple[float, float, float], np.ndarray]:
-    """eta_2 = (phi, theta, psi) (rad) and R_b^n = (R_I^B)^T of (1) from an ahrs.Solution quaternion,
-    in the bus's one convention (bench.canbus.attitude)."""
+def attitude_from_quaternion(q_xyzw: Sequence[float]) -> tuple[float, float, float]:
+    """eta_2 = (phi, theta, psi) (rad) of an ahrs.Solution quaternion, in the bus's one
+    convention (bench.canbus.attitude)."""
     q = [float(c) for c in q_xyzw]
     if len(q) != 4 or not all(math.isfinite(c) for c in q) or math.hypot(*q) < 1e-6:
         raise ValueError(f"ahrs.Solution.orientation_xyzw={tuple(q_xyzw)!r}: expected a finite non-zero quaternion")
-    eta2 = euler_from_quaternion_xyzw(q)
-    return eta2, np.array(body_to_ned_matrix(*eta2))
+    return euler_from_quaternion_xyzw(q)
 
 
-def euler_rates(eta2: Sequence[float], nu2: Sequence[float]) -> np.ndarray:
+def down_axis(eta2: Sequence[float]) -> tuple[float, float, float]:
+    """The NED down axis in {b}: R_I^B(eta_2) e_3 of (1), i.e. the third row of R_b^n.
+    (R_b^n v)_z = down_axis . v for any body vector v."""
+    phi, theta, _ = eta2
+    c_th = math.cos(theta)
+    return (-math.sin(theta), c_th * math.sin(phi), c_th * math.cos(phi))
+
+
+def euler_rates(eta2: Sequence[float], nu2: Sequence[float]) -> tuple[float, float, float]:
     """eta_2' = T(eta_2)^-1 nu_2 (rad/s): the inverse of (2).  Singular at theta = +-pi/2,
     where cos(theta) is held at 1e-3 so that the estimate stays finite."""
     phi, theta, _ = eta2
@@ -119,13 +125,7 @@ def euler_rates(eta2: Sequence[float], nu2: Sequence[float]) -> np.ndarray:
     c_th = math.cos(theta)
     c_th = math.copysign(max(abs(c_th), 1e-3), c_th)
     s_ph, c_ph, t_th = math.sin(phi), math.cos(phi), math.sin(theta) / c_th
-    return np.array(
-        [
-            p + s_ph * t_th * q + c_ph * t_th * r,
-            c_ph * q - s_ph * r,
-            (s_ph * q + c_ph * r) / c_th,
-        ]
-    )
+    return (p + s_ph * t_th * q + c_ph * t_th * r, c_ph * q - s_ph * r, (s_ph * q + c_ph * r) / c_th)
 
 
 @dataclass(frozen=True)
@@ -144,9 +144,9 @@ class State:
     depth (m, m/s, m/s^2), roll, pitch, yaw (rad, rad/s, rad/s^2)."""
 
     time_s: float
-    x: np.ndarray
-    x_dot: np.ndarray
-    x_ddot: np.ndarray
+    x: tuple[float, float, float, float]
+    x_dot: tuple[float, float, float, float]
+    x_ddot: tuple[float, float, float, float]
 
 
 class Estimator:
@@ -158,7 +158,7 @@ class Estimator:
 
     def __init__(self, plant: Mapping[str, float], settings: EstimatorSettings = EstimatorSettings()):
         self.p_atm, self.rho, self.g = plant["p_atm"], plant["rho"], plant["g"]
-        self.r_sensor = np.array([plant["sensor_x"], plant["sensor_y"], plant["sensor_z"]])
+        self.r_sensor = (plant["sensor_x"], plant["sensor_y"], plant["sensor_z"])
         self.settings = settings
         self._depth_rate = FilteredDerivative(settings.depth_rate_cutoff_hz)
         self._accel_z = LowPass(settings.linear_accel_cutoff_hz)
@@ -190,23 +190,29 @@ class Estimator:
         """One ahrs.Solution sample at simulated time t_s (s): the state of the subsystems.
 
         A non-finite field raises ValueError (naming it) before any filter is touched."""
-        eta2, R_bn = attitude_from_quaternion(q_xyzw)
-        for name, value in (("angular_velocity", angular_velocity_radps), ("linear_acceleration", specific_force_mps2)):
-            if len(value) != 3 or not all(math.isfinite(float(v)) for v in value):
-                raise ValueError(f"ahrs.Solution.{name}={tuple(value)!r}: expected 3 finite values")
-        eta2_dot = euler_rates(eta2, angular_velocity_radps)
-        eta2_ddot = [f.update(t_s, rate) for f, rate in zip(self._euler_accel, eta2_dot)]
-        z_ddot = self._accel_z.update(t_s, float(R_bn[2] @ np.asarray(specific_force_mps2, dtype=float)) + self.g)
+        eta2 = attitude_from_quaternion(q_xyzw)
+        omega = _finite3("angular_velocity", angular_velocity_radps)
+        force = _finite3("linear_acceleration", specific_force_mps2)
+        down = down_axis(eta2)
+        eta2_dot = euler_rates(eta2, omega)
+        eta2_ddot = tuple(f.update(t_s, rate) for f, rate in zip(self._euler_accel, eta2_dot))
+        z_ddot = self._accel_z.update(t_s, _dot(down, force) + self.g)           # (R_b^n f)_z + g
         if self._pressure_pa is not None:
             # depth of the body origin from the sensor port's depth and the attitude
-            self.depth_m = (self._pressure_pa - self.p_atm) / (self.rho * self.g) - float(R_bn[2] @ self.r_sensor)
+            self.depth_m = (self._pressure_pa - self.p_atm) / (self.rho * self.g) - _dot(down, self.r_sensor)
             self._pressure_pa = None
             aid = z_ddot if self.settings.depth_rate_accel_aided else 0.0
             self._depth_rate.update(t_s, self.depth_m, aid)
         z = self.depth_m if self.depth_m is not None else math.nan
-        return State(
-            time_s=t_s,
-            x=np.array([z, *eta2]),
-            x_dot=np.array([self._depth_rate.y, *eta2_dot]),
-            x_ddot=np.array([z_ddot, *eta2_ddot]),
-        )
+        return State(t_s, (z, *eta2), (self._depth_rate.y, *eta2_dot), (z_ddot, *eta2_ddot))
+
+
+def _dot(a: Sequence[float], b: Sequence[float]) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _finite3(name: str, value: Sequence[float]) -> tuple[float, float, float]:
+    values = tuple(float(v) for v in value)
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise ValueError(f"ahrs.Solution.{name}={tuple(value)!r}: expected 3 finite values")
+    return values
