@@ -219,9 +219,10 @@ class Twin:
         return out
 
     def energy(self, state: np.ndarray | None = None) -> float:
-        """Kinetic plus potential energy (J) with the thrusters off: gravity, buoyancy and tether.
+        """Kinetic plus potential energy (J) with the thrusters off: gravity, buoyancy, tether, floor spring.
 
-        Exact (dE/dt = -dissipation) away from the floor, and near the surface only if r_cob = 0."""
+        With the thrusters off dE/dt = -(damping, drag, floor damper and friction) <= 0; near the
+        surface this holds only for r_cob = 0 (the breaching hull is not tracked in attitude)."""
         p = self.p
         x = self.state if state is None else state
         e = rotation_i_to_b(*x[3:6])[:, 2]
@@ -231,4 +232,6 @@ class Twin:
         hull = self.B_hull * submerged_integral(x[2], p["height"]) + e @ self.B_hull_rcob
         payload = self.B_pay * x[2] + e @ self.B_pay_r
         tether = 0.5 * p["tether_k"] * (x[5] - p["tether_psi0"]) ** 2 - p["tether_bias"] * x[5]
-        return float(kinetic + gravity + hull + payload + tether)
+        penetration = max(0.0, x[2] + p["skid_z"] * e[2] - p["floor_depth"])
+        floor = 0.5 * p["floor_k"] * penetration ** 2
+        return float(kinetic + gravity + hull + payload + tether + floor)
