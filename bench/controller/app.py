@@ -35,6 +35,8 @@ from bench.controller.schedule import OnChange, Periodic
 
 log = logging.getLogger("bench.controller")
 
+#: NodeStatus.MODE_INITIALIZATION: announced once at start-up, before any sample
+MODE_INITIALIZATION = 1
 #: NodeStatus.MODE_OPERATIONAL
 MODE_OPERATIONAL = 0
 #: udrobot.PilotSetpoint.gripper -> hardpoint.Command.command
@@ -79,7 +81,10 @@ class ControllerNode:
             handler(transfer)
 
     def run(self, stopped: Callable[[], bool], poll_s: float = 0.1) -> None:
-        """Receive and handle transfers until ``stopped()`` (checked every ``poll_s`` s of I/O wait)."""
+        """Announce the node (NodeStatus, mode INITIALIZATION, as DroneCAN nodes do when they start),
+        then receive and handle transfers until ``stopped()`` (checked every ``poll_s`` s of I/O wait)."""
+        self.node.publish(codec.message(DataTypeId.NODE_STATUS, uptime_sec=0, health=int(self.controller.health),
+                                        mode=MODE_INITIALIZATION), priority=ids.PRIORITY_LOW)
         while not stopped():
             transfer = self.node.receive(poll_s)
             if transfer is not None:

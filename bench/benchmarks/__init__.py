@@ -1,0 +1,26 @@
+"""Benchmarks: commands that print figures to compare across commits (never timed tests).
+
+``bench benchmark [NAME ...]``; each entry runs with its defaults and prints its figures.
+"""
+from __future__ import annotations
+
+from typing import Callable
+
+
+def _fmu() -> None:
+    from . import fmu
+    fmu.run()
+
+
+def _bus() -> None:
+    from . import bus
+    bus.run()
+
+
+def _run() -> None:
+    from . import run
+    run.run()
+
+
+#: name -> callable printing its figures (modules are imported only when run).
+BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run}

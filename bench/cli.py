@@ -1,0 +1,164 @@
+"""``bench``: run scenarios, build the FMU, regenerate reports, decode CAN logs, benchmark.
+
+Exit statuses of ``bench run``: 0 every bound passed, 1 a bound failed,
+2 bad input (scenario, FMU, bus spec, options), 3 the run aborted
+(controller crash or timeout, FMU error, interruption).
+"""
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+from pathlib import Path
+from typing import Callable, Sequence
+
+from . import __version__
+
+EXIT_BAD_INPUT = 2
+
+
+class BadInput(Exception):
+    """Input the user can fix; printed as one line, exit status 2."""
+
+
+def _bad_input_types() -> tuple[type[BaseException], ...]:
+    from .fmu import FmuError
+    from .scenario.schema import ScenarioError
+    from .cosim.process import ControllerProcessError
+    from .report import ReportError
+    return (BadInput, ScenarioError, FmuError, ControllerProcessError, ReportError)
+
+
+def scenarios_dir() -> Path:
+    """The scenarios shipped in the repository."""
+    return Path(__file__).resolve().parent.parent / "scenarios"
+
+
+def resolve_scenario(name: str) -> Path:
+    """A path, or the name of a shipped scenario (``ball`` -> scenarios/ball.toml)."""
+    path = Path(name)
+    if path.exists() or path.suffix == ".toml":
+        return path
+    shipped = scenarios_dir() / f"{name}.toml"
+    return shipped if shipped.exists() else path
+
+
+# ------------------------------------------------------------------ commands
+def cmd_run(args: argparse.Namespace) -> int:
+    from .cosim.runner import RunOptions, run_scenario
+    from .scenario.loader import load
+
+    scenario = load(resolve_scenario(args.scenario))
+    options = RunOptions(out_dir=Path(args.out) if args.out else None, controller=args.controller, bus=args.bus,
+                         seed=args.seed, realtime=args.realtime, real_esc=args.real_esc,
+                         progress=not args.quiet)
+    return run_scenario(scenario, options).exit_status
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    from .scenario.loader import load
+
+    for path in sorted(scenarios_dir().glob("*.toml")):
+        s = load(path)
+        print(f"{path.stem:10s} {s.info.duration_s:6.0f} s  {len(s.bounds):2d} bounds  {s.info.description}")
+    return 0
+
+
+def cmd_build(args: argparse.Namespace) -> int:
+    from .fmu import build
+
+    path = build(Path(args.out) if args.out else None, force=args.force)
+    print(path)
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from .report import write_report
+
+    for path in write_report(Path(args.dir)):
+        print(path)
+    return 0
+
+
+def cmd_decode(args: argparse.Namespace) -> int:
+    from .canbus.log import decode_command
+
+    try:
+        return decode_command(Path(args.log))
+    except (FileNotFoundError, ValueError) as exc:
+        raise BadInput(f"{args.log}: {exc}") from None
+    except BrokenPipeError:            # bench decode LOG | head
+        sys.stderr.close()
+        return 0
+
+
+def cmd_benchmark(args: argparse.Namespace) -> int:
+    from .benchmarks import BENCHMARKS
+
+    for name in args.which or list(BENCHMARKS):
+        BENCHMARKS[name]()
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="bench", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"udrobot-bench {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    run = sub.add_parser("run", help="run a scenario (lockstep co-simulation) and check its bounds")
+    run.add_argument("scenario", help="scenario file, or the name of a shipped one (ball, bottle, plant)")
+    run.add_argument("--out", help="run directory (default runs/<scenario>-<time>)")
+    run.add_argument("--controller", help="controller command line, 'default' or 'none' (overrides the scenario)")
+    run.add_argument("--bus", help="bus spec, e.g. udp_multicast, socketcan:vcan0, config (overrides the scenario)")
+    run.add_argument("--seed", type=int, help="random seed (overrides the scenario)")
+    run.add_argument("--realtime", action="store_true", help="pace the loop by the wall clock (hardware in the loop)")
+    run.add_argument("--real-esc", action="store_true", help="take rotor speeds from real ESCs' esc.Status")
+    run.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    run.set_defaults(func=cmd_run)
+
+    sub.add_parser("list", help="list the shipped scenarios").set_defaults(func=cmd_list)
+
+    build = sub.add_parser("build", help="compile the UDrobot FMU for this machine")
+    build.add_argument("--out", help="where to put UDrobot.fmu")
+    build.add_argument("--force", action="store_true", help="rebuild even if up to date")
+    build.set_defaults(func=cmd_build)
+
+    report = sub.add_parser("report", help="regenerate plots, report.html and junit.xml of a run directory")
+    report.add_argument("dir")
+    report.set_defaults(func=cmd_report)
+
+    decode = sub.add_parser("decode", help="print a CAN log (.log, .asc, .blf) as decoded DroneCAN messages")
+    decode.add_argument("log")
+    decode.set_defaults(func=cmd_decode)
+
+    bench = sub.add_parser("benchmark", help="print performance figures (fmu, bus, run, soak)")
+    bench.add_argument("which", nargs="*", help="which benchmarks (default: all but soak)")
+    bench.set_defaults(func=cmd_benchmark)
+    return parser
+
+
+def _terminate_on_sigterm() -> Callable[[], None]:
+    """Turn SIGTERM into KeyboardInterrupt so that cleanup runs; returns a restore function."""
+    def handler(signum, frame):
+        raise KeyboardInterrupt(f"signal {signum}")
+    previous = signal.signal(signal.SIGTERM, handler)
+    return lambda: signal.signal(signal.SIGTERM, previous)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    restore = _terminate_on_sigterm()
+    try:
+        return args.func(args)
+    except _bad_input_types() as exc:
+        print(f"bench: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("bench: interrupted", file=sys.stderr)
+        return 130
+    finally:
+        restore()
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,216 @@
+"""The co-simulation master: lockstep on simulated time, FMU + restbus + pilot + controller.
+
+One communication step of ``h`` seconds (10 ms by default), at t_k = k h:
+
+1. read the plant outputs y(t_k); the pilot looks and sets its references;
+2. the restbus nodes publish: pilot setpoint, status messages, the depth
+   sensor, and last the AHRS sample, stamped t_k;
+3. lockstep: wait (wall-clock timeout) for the controller's esc.RawCommand
+   answering that sample; everything else it sent arrives before it;
+4. the ESC models turn commands into rotor speeds over [t_k, t_k+1], the
+   gripper moves, the object is caught or released, the FMU steps;
+5. one telemetry row.
+
+Simulated time is k h (no accumulation).  The wall clock is read only for
+timeouts, the progress bar, the run time, and to pace ``realtime`` runs.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from .. import __version__, params as robot_params
+from ..canbus import ids
+from ..canbus.bus import BusSpec, open_bus
+from ..canbus.log import SimTimeLogger
+from ..fmu import INDEX, Plant, PlantError, ensure_built
+from ..scenario.loader import Scenario
+from .faults import FaultInjector
+from .pilot import ScriptedPilot, View
+from .port import BenchPort
+from .process import ControllerProcess
+from .progress import Progress
+from .recorder import TelemetryRecorder
+from .restbus import Restbus, planar_effectiveness
+from .verdict import RunRecord
+from .world import GraspObject, rotation_b_to_n
+
+
+class RunAborted(Exception):
+    """The run cannot go on (controller crash or silence, FMU error, interruption)."""
+
+
+class CoSimulation:
+    """One run of one scenario; ``run()`` returns the :class:`RunRecord` and leaves every file on disk."""
+
+    def __init__(self, scenario: Scenario, out_dir: Path, *, bus: BusSpec, controller_argv: Sequence[str] | None,
+                 realtime: bool = False, real_esc: bool = False, progress: bool = True):
+        self.s = scenario
+        self.out = Path(out_dir)
+        self.bus_spec = bus
+        self.controller_argv = controller_argv
+        self.realtime = realtime or real_esc
+        self.real_esc = real_esc
+        self.progress = Progress(scenario.info.duration_s, enabled=progress)
+        self.h = scenario.info.step_s
+        self.t = 0.0
+        self.record = RunRecord(scenario, self.out, scenario.info.seed, bus=str(bus))
+
+    # ------------------------------------------------------------------ setup
+    def _plant_parameters(self) -> dict[str, float]:
+        return dict(self.s.plant)
+
+    def _start(self) -> dict[str, float]:
+        st = self.s.start
+        return {"x": st.x_m, "y": st.y_m, "z": st.depth_m, "psi": st.yaw_rad}
+
+    def run(self) -> RunRecord:
+        rec = self.record
+        wall0 = time.perf_counter()
+        robot = robot_params.load()
+        plant_values = {**robot.values("plant"), **self.s.plant}
+        rng = np.random.default_rng(self.s.info.seed)
+        fmu_path = ensure_built()
+        rec.versions = {"bench": __version__, "fmu": "unknown", "controller": "unknown"}
+        logger = SimTimeLogger(self.out / "bus.log", clock=lambda: self.t)
+        controller = None
+        try:
+            with open_bus(self.bus_spec) as bus, Plant(fmu_path, self._plant_parameters(), self._start()) as plant, \
+                    TelemetryRecorder(self.out / "telemetry.csv") as telemetry:
+                md = plant.model_description
+                rec.versions["fmu"] = f"{md.modelName} {md.version or ''} ({md.guid})".replace("  ", " ")
+                port = BenchPort(bus, Restbus.NODE_IDS, clock=lambda: self.t, listeners=[logger])
+                restbus = Restbus(self.s, robot, port, rng, real_esc=self.real_esc)
+                faults = FaultInjector(self.s.faults, port, restbus, rng)
+                obj = GraspObject(self.s.object, plant_values["floor_depth"], plant_values["rho"], plant_values["g"])
+                gripper_b = (plant_values["gripper_x"], plant_values["gripper_y"], plant_values["gripper_z"])
+                pilot = ScriptedPilot(self.s, gripper_b[2], planar_effectiveness(plant_values, obj),
+                                      rng, restbus.gripper_time_s)
+                if self.controller_argv is not None:
+                    controller = ControllerProcess(self.controller_argv, str(self.bus_spec), self.out / "controller.log")
+                    controller.start()
+                    faults.controller = controller
+                self._await_controller(port, restbus, controller)
+                self._loop(plant, restbus, port, pilot, obj, gripper_b, telemetry, faults, controller)
+        except RunAborted as exc:
+            rec.error = str(exc)
+        except PlantError as exc:
+            rec.error = f"FMU error: {exc}"
+        except KeyboardInterrupt as exc:
+            rec.error = f"interrupted ({exc})" if str(exc) else "interrupted"
+        finally:
+            if controller is not None:
+                code = controller.stop()
+                rec.counters["controller_exit_code"] = code
+            logger.stop()
+            self.progress.close()
+            rec.wall_time_s = time.perf_counter() - wall0
+        return rec
+
+    # ------------------------------------------------------------------ the loop
+    def _loop(self, plant, restbus, port, pilot, obj, gripper_b, telemetry, faults, controller) -> None:
+        rec, h = self.record, self.h
+        steps = int(round(self.s.info.duration_s / h))
+        timeout = self.s.run.lockstep_timeout_s
+        ix = INDEX
+        i_x, i_y, i_z, i_phi, i_th, i_psi = (ix[n] for n in ("x", "y", "z", "phi", "theta", "psi"))
+        i_u, i_v, i_w = ix["u"], ix["v"], ix["w"]
+        i_gx, i_gy, i_gz = ix["gripper_x"], ix["gripper_y"], ix["gripper_z"]
+        pace0 = time.perf_counter()
+        held_before = False
+        for k in range(steps):
+            self.t = t = k * h
+            if self.realtime:
+                self._pace(pace0, t)
+            y = plant.outputs.values.tolist()
+            eta_2 = (y[i_phi], y[i_th], y[i_psi])
+            vel_n = _body_to_world(eta_2, (y[i_u], y[i_v], y[i_w]))
+            sp = pilot.update(View(t, y[i_x], y[i_y], y[i_z], y[i_psi], vel_n[0], vel_n[1],
+                                   restbus.gripper.position, obj.held))
+            faults.apply(t)
+            sampled = restbus.publish(t, y, sp, pilot.stage)
+            if sampled and not self.realtime:
+                self._await_command(port, restbus, controller, t, timeout)
+            else:
+                self._drain(port, restbus, t)
+            # physics over [t_k, t_k+1]
+            rpm = restbus.step(t, h)
+            plant.set_rotor_speeds(rpm)
+            if restbus.gripper_closed() and not obj.held:
+                if obj.try_capture((y[i_gx], y[i_gy], y[i_gz]), gripper_b, eta_2):
+                    rec.events.append({"time_s": t, "kind": "grasp", "detail": f"try {pilot.try_number}"})
+                    restbus.hold(obj.net_weight_N)
+            elif obj.held and restbus.gripper_open_enough():
+                obj.release()
+                restbus.hold(0.0)
+                rec.events.append({"time_s": t, "kind": "release", "detail": f"at x={y[i_x]:.2f} y={y[i_y]:.2f}"})
+            if obj.held != held_before:
+                plant.set_payload(obj.payload())
+                held_before = obj.held
+            obj.update(h, (y[i_x], y[i_y], y[i_z]), eta_2)
+            telemetry.write(restbus.row(t, y, sp, pilot, obj))
+            plant.do_step(h)
+            self.progress.update(t, pilot.stage, pilot.try_number)
+        self.t = steps * h
+        rec.sim_time_s = self.t
+        rec.grasp_tries = pilot.tries_at_capture
+        rec.versions["controller"] = restbus.controller_version or rec.versions["controller"]
+        rec.counters.update(restbus.counters())
+
+    def _await_controller(self, port, restbus, controller) -> None:
+        """Before t = 0: wait until the controller node speaks (its start-up NodeStatus)."""
+        timeout_s = self.s.run.startup_timeout_s
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            transfer = port.receive(0.1)
+            if transfer is not None and transfer.source_node_id == ids.NodeId.CONTROLLER:
+                restbus.handle(transfer, 0.0)
+                return
+            if controller is not None and controller.exit_code() is not None:
+                raise RunAborted(f"the controller exited with status {controller.exit_code()} before the run "
+                                 f"started (see controller.log)")
+        raise RunAborted(f"no controller (node {int(ids.NodeId.CONTROLLER)}) on the bus within {timeout_s:g} s")
+
+    def _await_command(self, port, restbus, controller, t: float, timeout_s: float) -> None:
+        """Block until the controller's RawCommand for the sample at ``t`` (lockstep barrier)."""
+        deadline = time.monotonic() + timeout_s
+        while True:
+            transfer = port.receive(0.05)
+            if transfer is not None:
+                if restbus.handle(transfer, t):
+                    return
+                continue
+            if controller is not None and controller.exit_code() is not None:
+                raise RunAborted(f"the controller exited with status {controller.exit_code()} at t = {t:.2f} s "
+                                 f"(see controller.log)")
+            if time.monotonic() > deadline:
+                raise RunAborted(f"the controller did not answer the sensor sample at t = {t:.2f} s "
+                                 f"within {timeout_s:g} s (lockstep timeout)")
+
+    def _drain(self, port, restbus, t: float) -> None:
+        while (transfer := port.receive(0.0)) is not None:
+            restbus.handle(transfer, t)
+
+    def _pace(self, pace0: float, t: float) -> None:
+        """Real-time mode: wait for the wall-clock deadline of this step; count lateness."""
+        lag = time.perf_counter() - pace0 - t
+        if lag < 0:
+            time.sleep(-lag)
+            lag = time.perf_counter() - pace0 - t
+        rt = self.record.realtime or {"max_jitter_s": 0.0, "sum_jitter_s": 0.0, "missed_deadlines": 0, "steps": 0}
+        rt["steps"] += 1
+        rt["max_jitter_s"] = max(rt["max_jitter_s"], lag)
+        rt["sum_jitter_s"] += lag
+        rt["missed_deadlines"] += int(lag > self.h)
+        self.record.realtime = rt
+
+
+def _body_to_world(eta_2, nu_1):
+    """Velocity in {n} from the body velocity nu_1 (eq. 4 with R_B^I)."""
+    R = rotation_b_to_n(*eta_2)
+    return tuple(R[i][0] * nu_1[0] + R[i][1] * nu_1[1] + R[i][2] * nu_1[2] for i in range(3))

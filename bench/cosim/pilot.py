@@ -1,0 +1,190 @@
+"""The scripted pilot: the four stages of the paper's procedure (Section 5.1).
+
+The pilot sees what a pilot at the pool side sees (the robot's true position
+from camera and sonar, whether the object is in the gripper) and commands what
+the paper's pilot commanded: depth, roll, pitch and yaw references and the
+gripper.  Planar motion is drone-style: the pilot tilts the robot (roll and
+pitch references) so that the thrust of the depth loop pushes it sideways.
+
+Stages: 1 descend and approach the object; 2 grasp, retrying after a miss;
+3 take off to several depths while turning with yaw references, carrying the
+object; 4 carry it to the release point and open the gripper.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import Enum, auto
+
+import numpy as np
+
+from ..scenario.loader import Scenario
+
+
+@dataclass(frozen=True)
+class Setpoint:
+    """What the pilot station sends (udrobot.PilotSetpoint)."""
+
+    depth_m: float
+    roll_rad: float
+    pitch_rad: float
+    yaw_rad: float
+    gripper_close: bool
+    armed: bool = True
+
+
+@dataclass(frozen=True)
+class View:
+    """What the pilot sees at time t."""
+
+    t: float
+    x_m: float
+    y_m: float
+    depth_m: float
+    yaw_rad: float
+    vx_mps: float
+    vy_mps: float
+    gripper_pos: float          # 0 open .. 1 closed
+    holding: bool               # the object is in the gripper
+
+
+class Phase(Enum):
+    APPROACH = auto()     # stage 1, at approach depth, move over the object
+    DESCEND = auto()      # stage 1, down to the object
+    CLOSE = auto()        # stage 2, close and look
+    BACK_OFF = auto()     # stage 2, missed: open, rise, aim again
+    TAKE_OFF = auto()     # stage 3
+    CARRY = auto()        # stage 4, move to the release point
+    RELEASE = auto()      # stage 4, open and watch
+    DONE = auto()
+
+STAGE = {Phase.APPROACH: 1, Phase.DESCEND: 1, Phase.CLOSE: 2, Phase.BACK_OFF: 2,
+         Phase.TAKE_OFF: 3, Phase.CARRY: 4, Phase.RELEASE: 4, Phase.DONE: 4}
+
+
+class ScriptedPilot:
+    """Deterministic pilot; ``update(view)`` once per step returns the setpoint."""
+
+    SETTLE_S = 3.0          # how long the pilot waits for the robot to be steady
+    POSITION_TOL_M = 0.04   # horizontal aim tolerance before going down
+    DEPTH_TOL_M = 0.06
+
+    def __init__(self, scenario: Scenario, gripper_z_m: float, planar_effectiveness, rng: np.random.Generator,
+                 gripper_time_s: float):
+        """``planar_effectiveness(holding) -> (N/rad for pitch -> x_body, N/rad for roll -> y_body)``."""
+        self.s = scenario
+        self.p = scenario.pilot
+        self.rng = rng
+        self.effectiveness = planar_effectiveness
+        self.gripper_time_s = gripper_time_s
+        obj = scenario.object
+        floor = scenario.floor_depth_m
+        self.object_xy = (obj.x_m, obj.y_m)
+        #: depth of the body origin that puts the grasp point at the object's centre
+        self.grasp_depth_m = floor - obj.height_m / 2 - gripper_z_m
+        self.phase = Phase.APPROACH
+        self.phase_start = 0.0
+        self.try_number = 0
+        self.tries_at_capture = 0
+        self.aim = self._new_aim()
+        self.hold_xy = self.object_xy
+        self.carry_index = 0
+        self.yaw_ref = scenario.start.yaw_rad
+        self.depth_ref = self.p.approach_depth_m
+        self.close = False
+        self._steady_since: float | None = None
+
+    # -------------------------------------------------------------- helpers
+    @property
+    def stage(self) -> int:
+        return STAGE[self.phase]
+
+    def _new_aim(self) -> tuple[float, float]:
+        dx, dy = self.rng.normal(0.0, self.p.aim_error_m, 2)
+        return self.object_xy[0] + dx, self.object_xy[1] + dy
+
+    def _goto(self, phase: Phase, t: float) -> None:
+        self.phase, self.phase_start, self._steady_since = phase, t, None
+
+    def _steady(self, v: View, target_xy, tol_xy: float) -> bool:
+        """True once the robot has been within tolerance for SETTLE_S."""
+        ok = (math.hypot(v.x_m - target_xy[0], v.y_m - target_xy[1]) < tol_xy
+              and abs(v.depth_m - self.depth_ref) < self.DEPTH_TOL_M)
+        if not ok:
+            self._steady_since = None
+            return False
+        if self._steady_since is None:
+            self._steady_since = v.t
+        return v.t - self._steady_since >= self.SETTLE_S
+
+    def _tilt(self, v: View, target_xy) -> tuple[float, float]:
+        """Planar guidance: PD on the horizontal error in {n}, turned into roll and pitch references."""
+        kp, kd = 0.8 * self.p.horizontal_gain, 4.0 * self.p.horizontal_gain   # N/m, N s/m
+        fx = kp * (target_xy[0] - v.x_m) - kd * v.vx_mps
+        fy = kp * (target_xy[1] - v.y_m) - kd * v.vy_mps
+        c, s = math.cos(v.yaw_rad), math.sin(v.yaw_rad)
+        fxb, fyb = c * fx + s * fy, -s * fx + c * fy          # the wanted force in {b}
+        g_pitch, g_roll = self.effectiveness(v.holding)
+        lim = self.p.max_tilt_rad
+        pitch = float(np.clip(fxb / g_pitch, -lim, lim)) if abs(g_pitch) > 1e-3 else 0.0
+        roll = float(np.clip(fyb / g_roll, -lim, lim)) if abs(g_roll) > 1e-3 else 0.0
+        return roll, pitch
+
+    # -------------------------------------------------------------- the script
+    def update(self, v: View) -> Setpoint:
+        t, p = v.t, self.p
+        target = self.hold_xy
+        if self.phase is Phase.APPROACH:
+            self.depth_ref, target = p.approach_depth_m, self.aim
+            if self._steady(v, target, self.POSITION_TOL_M):
+                self.try_number = max(self.try_number, 1)
+                self.depth_ref = self.grasp_depth_m
+                self._goto(Phase.DESCEND, t)
+        elif self.phase is Phase.DESCEND:
+            self.depth_ref, target = self.grasp_depth_m, self.aim
+            if self._steady(v, target, 2 * self.POSITION_TOL_M) or t - self.phase_start > 40.0:
+                self.close = True
+                self._goto(Phase.CLOSE, t)
+        elif self.phase is Phase.CLOSE:
+            target = self.aim
+            if t - self.phase_start >= self.gripper_time_s + 1.0:
+                if v.holding:
+                    self.tries_at_capture = self.try_number
+                    self.hold_xy = (v.x_m, v.y_m)
+                    self._goto(Phase.TAKE_OFF, t)
+                elif self.try_number >= p.max_tries:
+                    self.close = False
+                    self.hold_xy = (v.x_m, v.y_m)
+                    self._goto(Phase.TAKE_OFF, t)
+                else:
+                    self.close = False
+                    self.depth_ref = self.grasp_depth_m - 0.3
+                    self._goto(Phase.BACK_OFF, t)
+        elif self.phase is Phase.BACK_OFF:
+            target = self.aim
+            if t - self.phase_start > 6.0:
+                self.try_number += 1
+                self.aim = self._new_aim()
+                self.depth_ref = self.grasp_depth_m
+                self._goto(Phase.DESCEND, t)
+        elif self.phase is Phase.TAKE_OFF:
+            n = len(p.carry_depths_m)
+            self.carry_index = min(int((t - self.phase_start) // p.carry_hold_s), n)
+            if self.carry_index >= n:
+                self._goto(Phase.CARRY, t)
+            else:
+                self.depth_ref = p.carry_depths_m[self.carry_index]
+                if p.carry_yaws_rad:
+                    self.yaw_ref = p.carry_yaws_rad[self.carry_index % len(p.carry_yaws_rad)]
+        elif self.phase is Phase.CARRY:
+            self.depth_ref = p.release_depth_m
+            target = self.hold_xy = (p.release_x_m, p.release_y_m)
+            if self._steady(v, target, max(self.POSITION_TOL_M, p.release_radius_m / 3)) or t - self.phase_start > 150.0:
+                self.close = False
+                self.hold_xy = (v.x_m, v.y_m)
+                self._goto(Phase.RELEASE, t)
+        elif self.phase is Phase.RELEASE:
+            if t - self.phase_start > 10.0:
+                self._goto(Phase.DONE, t)
+        roll, pitch = self._tilt(v, target)
+        return Setpoint(self.depth_ref, roll, pitch, self.yaw_ref, self.close)

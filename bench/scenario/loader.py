@@ -1,0 +1,213 @@
+"""Scenario files (TOML): the object, the pool, the pilot's procedure, faults and bounds.
+
+``load(path)`` returns a frozen :class:`Scenario` or raises
+:class:`~bench.scenario.schema.ScenarioError` naming the file, the key and what
+was expected.  Every section is declared once, as a dataclass with its rules.
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any, Mapping
+
+from .. import params as robot_params
+from .bounds import Bound, parse_bound
+from .faults import Fault, parse_fault
+from .schema import ScenarioError, check_value, parse, parse_list, rule
+
+POOL_LENGTH_M = 4.0   # x extent of the pool, centred on the origin (paper, Section 5)
+POOL_WIDTH_M = 2.0    # y extent
+
+
+@dataclass(frozen=True)
+class Info:
+    name: str = field(metadata=rule(str))
+    duration_s: float = field(metadata=rule(float, "s", minimum=1.0, maximum=7200.0))
+    description: str = field(default="", metadata=rule(str))
+    seed: int = field(default=0, metadata=rule(int, minimum=0))
+    step_s: float = field(default=0.01, metadata=rule(float, "s", minimum=0.001, maximum=0.1))
+
+
+@dataclass(frozen=True)
+class Run:
+    """How the run is wired: bus, controller process, lockstep timeout."""
+
+    bus: str = field(default="udp_multicast", metadata=rule(str))
+    controller: str = field(default="default", metadata=rule(str, doc="'default', 'none' or a command line"))
+    controller_config: str = field(default="", metadata=rule(str))
+    lockstep_timeout_s: float = field(default=5.0, metadata=rule(float, "s", minimum=0.05, maximum=600.0))
+    startup_timeout_s: float = field(default=30.0, metadata=rule(float, "s", minimum=0.1, maximum=600.0))
+    real_esc: bool = field(default=False, metadata=rule(bool))
+
+
+@dataclass(frozen=True)
+class Start:
+    x_m: float = field(default=0.0, metadata=rule(float, "m"))
+    y_m: float = field(default=0.0, metadata=rule(float, "m"))
+    depth_m: float = field(default=0.05, metadata=rule(float, "m", minimum=0.0))
+    yaw_rad: float = field(default=0.0, metadata=rule(float, "rad", minimum=-math.pi, maximum=math.pi))
+
+
+@dataclass(frozen=True)
+class Object:
+    """An object of Table 1, lying on the pool floor."""
+
+    name: str = field(metadata=rule(str))
+    mass_kg: float = field(metadata=rule(float, "kg", minimum=0.0, exclusive_minimum=True))
+    volume_m3: float = field(metadata=rule(float, "m3", minimum=0.0, exclusive_minimum=True))
+    x_m: float = field(metadata=rule(float, "m"))
+    y_m: float = field(metadata=rule(float, "m"))
+    height_m: float = field(default=0.06, metadata=rule(float, "m", minimum=0.0, exclusive_minimum=True))
+    added_mass_kg: float = field(default=0.0, metadata=rule(float, "kg", minimum=0.0))
+    drag_Kq: float = field(default=0.0, metadata=rule(float, "N.s2/m2", minimum=0.0))
+    hang_m: float = field(default=0.0, metadata=rule(float, "m", minimum=0.0, doc="centre of the held object below the grasp point"))
+    capture_radius_m: float = field(default=0.05, metadata=rule(float, "m", minimum=0.0, exclusive_minimum=True))
+
+
+@dataclass(frozen=True)
+class Sensors:
+    ahrs_rate_hz: float = field(default=100.0, metadata=rule(float, "Hz", minimum=1.0))
+    depth_rate_hz: float = field(default=50.0, metadata=rule(float, "Hz", minimum=1.0))
+    noise_scale: float = field(default=1.0, metadata=rule(float, "1", minimum=0.0, maximum=100.0))
+    gyro_bias_radps: tuple[float, float, float] = field(default=(0.0, 0.0, 0.0), metadata=rule("vector", "rad/s", length=3))
+
+
+@dataclass(frozen=True)
+class Pilot:
+    """The scripted pilot of the four stages (Section 5.1)."""
+
+    approach_depth_m: float = field(default=1.0, metadata=rule(float, "m", minimum=0.0, doc="stage 1 hover depth above the object"))
+    aim_error_m: float = field(default=0.02, metadata=rule(float, "m", minimum=0.0, doc="1-sigma error of the pilot's aim at each try"))
+    max_tries: int = field(default=6, metadata=rule(int, minimum=1, maximum=50))
+    carry_depths_m: tuple[float, ...] = field(default=(1.3, 0.8, 1.3), metadata=rule("list", "m", minimum=0.0))
+    carry_yaws_rad: tuple[float, ...] = field(default=(0.0, 0.8, -0.6), metadata=rule("list", "rad", minimum=-math.pi, maximum=math.pi))
+    carry_hold_s: float = field(default=40.0, metadata=rule(float, "s", minimum=1.0))
+    release_x_m: float = field(default=0.0, metadata=rule(float, "m"))
+    release_y_m: float = field(default=0.0, metadata=rule(float, "m"))
+    release_depth_m: float = field(default=1.2, metadata=rule(float, "m", minimum=0.0))
+    release_radius_m: float = field(default=0.3, metadata=rule(float, "m", minimum=0.0, exclusive_minimum=True))
+    horizontal_gain: float = field(default=1.0, metadata=rule(float, "1", minimum=0.0, maximum=10.0, doc="scales the pilot's planar guidance"))
+    max_tilt_rad: float = field(default=0.25, metadata=rule(float, "rad", minimum=0.0, maximum=0.6))
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A loaded, validated scenario file."""
+
+    path: Path
+    info: Info
+    run: Run
+    start: Start
+    object: Object
+    sensors: Sensors
+    pilot: Pilot
+    plant: Mapping[str, float]       # FMU parameter overrides (names of bench/udrobot.toml [plant])
+    faults: tuple[Fault, ...]
+    bounds: tuple[Bound, ...]
+
+    @property
+    def name(self) -> str:
+        return self.info.name
+
+    @property
+    def floor_depth_m(self) -> float:
+        return self.plant.get("floor_depth", robot_params.load().plant["floor_depth"].value)
+
+    def with_seed(self, seed: int) -> "Scenario":
+        return replace(self, info=replace(self.info, seed=seed))
+
+
+SECTIONS = ("scenario", "run", "start", "object", "sensors", "pilot", "plant", "faults", "bounds")
+POSITIVE_PLANT = {"m", "volume", "Ixx", "Iyy", "Izz", "rho", "g", "height", "floor_depth", "floor_k", "K_f", "K_r"}
+
+
+def _plant_overrides(table: Any, path: Path, known: Mapping[str, Any]) -> Mapping[str, float]:
+    if not isinstance(table, Mapping):
+        raise ScenarioError(path, "[plant]", "a table of FMU parameter overrides", table)
+    out = {}
+    for name, value in table.items():
+        if name not in known:
+            raise ScenarioError(path, f"[plant].{name}", "a parameter of bench/udrobot.toml [plant] (unknown key)")
+        unit = known[name].unit
+        positive = name in POSITIVE_PLANT
+        r = rule(float, unit, minimum=0.0 if positive else None, exclusive_minimum=positive)["rule"]
+        out[name] = check_value(value, r, path, f"[plant].{name}")
+    return MappingProxyType(out)
+
+
+def load(path: str | Path, metric_units: Mapping[str, str] | None = None) -> Scenario:
+    """Read, validate and return the scenario at ``path``."""
+    path = Path(path)
+    try:
+        with open(path, "rb") as f:
+            doc = tomllib.load(f)
+    except FileNotFoundError:
+        raise ScenarioError(path, "(file)", "an existing scenario file") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ScenarioError(path, "(file)", f"valid TOML ({exc})") from None
+    except OSError as exc:
+        raise ScenarioError(path, "(file)", f"a readable file ({exc.strerror})") from None
+    unknown = sorted(set(doc) - set(SECTIONS))
+    if unknown:
+        raise ScenarioError(path, f"[{unknown[0]}]", "one of the sections " + ", ".join(SECTIONS) + " (unknown section)")
+    if metric_units is None:
+        from ..report.metrics import metric_units as registered_units
+        metric_units = registered_units()
+    known = robot_params.load().plant
+    scenario = Scenario(
+        path=path,
+        info=parse(Info, doc.get("scenario", {}), path, "[scenario]"),
+        run=parse(Run, doc.get("run", {}), path, "[run]"),
+        start=parse(Start, doc.get("start", {}), path, "[start]"),
+        object=parse(Object, doc.get("object", {}), path, "[object]"),
+        sensors=parse(Sensors, doc.get("sensors", {}), path, "[sensors]"),
+        pilot=parse(Pilot, doc.get("pilot", {}), path, "[pilot]"),
+        plant=_plant_overrides(doc.get("plant", {}), path, known),
+        faults=parse_list(Fault, doc.get("faults"), path, "[[faults]]", build=lambda t, k: parse_fault(t, path, k)),
+        bounds=parse_list(Bound, doc.get("bounds"), path, "[[bounds]]",
+                          build=lambda t, k: parse_bound(t, str(path), k, metric_units)),
+    )
+    _check_consistency(scenario)
+    return scenario
+
+
+def _inside_pool(path: Path, key: str, x: float, y: float) -> None:
+    if abs(x) > POOL_LENGTH_M / 2:
+        raise ScenarioError(path, f"{key}.x_m", f"a position inside the pool (|x| <= {POOL_LENGTH_M / 2:g} m)", x)
+    if abs(y) > POOL_WIDTH_M / 2:
+        raise ScenarioError(path, f"{key}.y_m", f"a position inside the pool (|y| <= {POOL_WIDTH_M / 2:g} m)", y)
+
+
+def _check_consistency(s: Scenario) -> None:
+    """Rules that span keys: positions inside the pool, depths above the floor, rates vs step."""
+    p, floor = s.path, s.floor_depth_m
+    _inside_pool(p, "[start]", s.start.x_m, s.start.y_m)
+    _inside_pool(p, "[object]", s.object.x_m, s.object.y_m)
+    _inside_pool(p, "[pilot].release", s.pilot.release_x_m, s.pilot.release_y_m)
+    if s.start.depth_m >= floor:
+        raise ScenarioError(p, "[start].depth_m", f"a depth above the floor (< {floor:g} m)", s.start.depth_m)
+    if s.object.height_m >= floor:
+        raise ScenarioError(p, "[object].height_m", f"an object that fits below the surface (< {floor:g} m)", s.object.height_m)
+    for i, depth in enumerate(s.pilot.carry_depths_m):
+        if depth >= floor:
+            raise ScenarioError(p, f"[pilot].carry_depths_m[{i}]", f"a depth above the floor (< {floor:g} m)", depth)
+    for key in ("approach_depth_m", "release_depth_m"):
+        if getattr(s.pilot, key) >= floor:
+            raise ScenarioError(p, f"[pilot].{key}", f"a depth above the floor (< {floor:g} m)", getattr(s.pilot, key))
+    if not s.pilot.carry_depths_m:
+        raise ScenarioError(p, "[pilot].carry_depths_m", "at least one depth for stage 3")
+    step_rate = 1.0 / s.info.step_s
+    for key in ("ahrs_rate_hz", "depth_rate_hz"):
+        rate = getattr(s.sensors, key)
+        if rate > step_rate + 1e-9:
+            raise ScenarioError(p, f"[sensors].{key}", f"a rate <= the communication rate 1/step_s = {step_rate:g} Hz", rate)
+    for i, fault in enumerate(s.faults):
+        if fault.start_s >= s.info.duration_s:
+            raise ScenarioError(p, f"[[faults]][{i}].start_s", f"a time before the end of the run ({s.info.duration_s:g} s)", fault.start_s)
+    names = [b.name for b in s.bounds]
+    for i, name in enumerate(names):
+        if name in names[:i]:
+            raise ScenarioError(p, f"[[bounds]][{i}].name", "a name not used by another bound", name)
