@@ -111,3 +111,12 @@ def test_unrelated_transfers_are_ignored():
     node, app = make()
     app.handle(transfer(DataTypeId.ESC_RAW_COMMAND, ids.NodeId.BENCH, cmd=[1, 2, 3, 4]))
     assert node.sent == []
+
+
+def test_benchmark_runs_and_reports(capsys):
+    from bench.controller import benchmark
+    result = benchmark.run(samples=50)
+    assert result["core_us"] > 0 and result["shell_us"] > 0
+    # one RawCommand frame per sample at least, plus the slower messages
+    assert result["frames_out_per_sample"] >= 1.0
+    assert "us per sample" in capsys.readouterr().out
