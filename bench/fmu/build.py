@@ -164,8 +164,7 @@ def _stage(stage: Path, fmus: Path, robot: params.RobotParameters, flavour: Flav
     model, framework = fmus / MODEL, fmus / "framework"
     sources = stage / "sources"
     sources.mkdir(parents=True)
-    for f in [*framework.glob("*.h"), framework / "instance.c", framework / flavour.glue,
-              model / "model.c", model / "config.h"]:
+    for f in [*framework.glob("*.h"), framework / "instance.c", framework / flavour.glue, *model.glob("*.[ch]")]:
         shutil.copy2(f, sources / f.name)
     if flavour.with_build_description:
         shutil.copy2(model / "buildDescription.xml", sources / "buildDescription.xml")

@@ -6,6 +6,7 @@
   <BuildConfiguration modelIdentifier="UDrobot" description="UDrobot plant, FMI 3.0 Co-Simulation">
     <SourceFileSet language="C99">
       <SourceFile name="model.c"/>
+      <SourceFile name="dynamics.c"/>
       <SourceFile name="instance.c"/>
       <SourceFile name="fmi3Functions.c"/>
       <PreprocessorDefinition name="DISABLE_PREFIX"/>

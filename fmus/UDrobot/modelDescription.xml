@@ -7,6 +7,7 @@
     canGetAndSetFMUstate="true" canSerializeFMUstate="true" canNotUseMemoryManagementFunctions="true">
     <SourceFiles>
       <File name="model.c"/>
+      <File name="dynamics.c"/>
       <File name="instance.c"/>
       <File name="fmi2Functions.c"/>
     </SourceFiles>
