@@ -203,3 +203,22 @@ def test_with_thrust_off_kinetic_plus_potential_energy_never_increases(fmu_path)
     assert any(contact)                                           # the payload sinks it onto the floor
     assert np.all(np.diff(energy) <= 1e-9 * np.abs(energy[1:]))
     assert energy[-1] < energy[0] - 0.1                           # and the damping does take some
+
+
+def test_without_damping_the_energy_is_conserved(fmu_path):
+    """C(nu) must be skew-symmetric and g, the tether and the surface must derive from the potential."""
+    undamped = {k: 0.0 for k in P if k.startswith(("K_l", "K_q"))}
+    parameters = {**undamped, "tether_k": 0.05, "tether_bias": 0.2}
+    load = Payload(mass_kg=0.1, volume_m3=0.0003, position_b_m=(0.03, -0.02, 0.25), added_mass_kg=0.1)   # a float
+    start = {"z": 0.6, "phi": 0.5, "theta": -0.3, "psi": 0.2}
+    twin = Twin(parameters, start)
+    twin.set_payload(load)
+    with Plant(fmu_path, parameters, start) as plant:
+        plant.set_payload(load)
+        e0 = twin.energy(plant.outputs.values[:12])
+        rows = run(plant, 10.0)
+    energy = np.array([twin.energy(row[:12]) for row in rows])
+    kinetic = max(0.5 * row[6:12] @ twin.M @ row[6:12] for row in rows)
+    assert kinetic > 0.5                                          # it does move (and breaches the surface)
+    assert col(rows, "z").min() < 0.1
+    np.testing.assert_allclose(energy, e0, atol=1e-6 * kinetic)
