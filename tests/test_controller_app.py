@@ -120,3 +120,21 @@ def test_benchmark_runs_and_reports(capsys):
     # one RawCommand frame per sample at least, plus the slower messages
     assert result["frames_out_per_sample"] >= 1.0
     assert "us per sample" in capsys.readouterr().out
+
+
+def test_setpoint_after_ahrs_gives_exactly_one_raw_command_per_step_through_an_outage():
+    """The contract's recommended order within a step: StaticPressure, ahrs.Solution, PilotSetpoint."""
+    node, app = make()
+    for k in range(300):
+        t = k * 0.01
+        outage = 100 <= k < 200                     # 1 s without AHRS: failsafe after 0.5 s, then recovery
+        node.sent.clear()
+        app.handle(pressure())
+        if not outage:
+            app.handle(ahrs(t))
+        app.handle(setpoint(t))
+        raws = [p for d, p in node.sent if d == DataTypeId.ESC_RAW_COMMAND]
+        expected = 0 if outage and t - 0.99 <= 0.5 + 1e-9 else 1
+        assert len(raws) == expected, (k, len(raws))
+        if raws:
+            assert node.sent[-1][0] == DataTypeId.ESC_RAW_COMMAND
