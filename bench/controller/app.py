@@ -170,7 +170,7 @@ def configure(args: argparse.Namespace) -> tuple[ControllerConfig, BusSpec]:
     try:
         spec = BusSpec.parse(config.bus)
     except ValueError as exc:
-        raise ConfigError(f"--bus {config.bus}: {exc}") from None
+        raise ConfigError(f"bus {config.bus!r}: {exc}") from None
     return config, spec
 
 
