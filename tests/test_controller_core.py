@@ -185,6 +185,7 @@ def test_periodic_and_on_change():
 
 
 def test_unusable_messages_are_ignored_not_fatal(controller, caplog):
+    caplog.set_level(logging.WARNING, logger="bench.controller")
     controller.on_setpoint(setpoint(0.0))
     good = sample(controller, 0.0)
     # a NaN reference keeps the previous setpoint

@@ -49,7 +49,16 @@ def _inputs(k: int, plant) -> list[tuple[int, object]]:
 
 def run(samples: int = 3000) -> dict:
     """Time ``samples`` samples of each kind; print and return the figures (us per sample)."""
-    logging.getLogger("bench.controller").setLevel(logging.ERROR)
+    logger = logging.getLogger("bench.controller")
+    level = logger.level
+    logger.setLevel(logging.ERROR)          # the ESCs are absent here: no offline warnings
+    try:
+        return _run(samples)
+    finally:
+        logger.setLevel(level)
+
+
+def _run(samples: int) -> dict:
     config = default_config()
     plant = config.plant
     controller = Controller(config)
