@@ -17,6 +17,16 @@ from .build import ensure_built
 from .variables import INDEX, NO_PAYLOAD, OUTPUTS, PAYLOAD, REQUIRED, ROTORS, START, Payload, fmu_parameter_name
 
 
+_TRUE = ctypes.c_int(1)
+
+
+def _raw(dll: ctypes.CDLL, name: str):
+    """A new pointer to an FMI function, without argtypes: arguments must be ctypes objects."""
+    function = dll[name]
+    function.restype = ctypes.c_int
+    return function
+
+
 class FmuError(Exception):
     """The file is not a usable UDrobot plant FMU (missing, not an FMU, lacks variables)."""
 
@@ -99,7 +109,10 @@ class Plant:
         self._callbacks = self._make_callbacks()
         self._fmu.instantiate(callbacks=self._callbacks)
         dll = self._fmu.dll
-        self._c, self._set, self._get, self._step = self._fmu.component, dll.fmi2SetReal, dll.fmi2GetReal, dll.fmi2DoStep
+        self._c, self._set, self._get = self._fmu.component, dll.fmi2SetReal, dll.fmi2GetReal
+        # the per-step calls: fresh function pointers without fmpy's argtypes, called with ready ctypes objects
+        self._raw_set, self._raw_get, self._raw_step = (_raw(dll, f) for f in ("fmi2SetReal", "fmi2GetReal", "fmi2DoStep"))
+        self._raw_c, self._four, self._n_out = ctypes.c_void_p(self._c), ctypes.c_size_t(4), ctypes.c_size_t(len(OUTPUTS))
         self._rotor_vr = self._vrs(ROTORS)
         self._rotor_buf = (ctypes.c_double * len(ROTORS))()
         self._payload_vr = self._vrs(PAYLOAD)
@@ -153,7 +166,7 @@ class Plant:
             raise PlantError(f"{function} failed at t = {self.time_s:.6g} s: {detail}")
 
     def _initialize(self) -> None:
-        self._t0, self._n, self._h = self.start_time_s, 0, 0.0
+        self._t0, self._n, self._h, self._h_c = self.start_time_s, 0, 0.0, ctypes.c_double(0.0)
         dll, stop = self._fmu.dll, self.stop_time_s
         self._check("fmi2SetupExperiment", dll.fmi2SetupExperiment(
             self._c, 0, 0.0, self.start_time_s, stop is not None, 0.0 if stop is None else float(stop)))
@@ -179,7 +192,8 @@ class Plant:
         """The four signed rotor speeds (rpm) of thrusters 1..4, held until the next call."""
         buf = self._rotor_buf
         buf[0], buf[1], buf[2], buf[3] = n_rpm
-        self._check("fmi2SetReal", self._set(self._c, self._rotor_vr, 4, buf))
+        if (status := self._raw_set(self._raw_c, self._rotor_vr, self._four, buf)) > 1:
+            self._check("fmi2SetReal", status)
 
     def set_payload(self, payload: Payload | None) -> None:
         """Attach (or with None release) a payload at run time."""
@@ -192,10 +206,12 @@ class Plant:
     def do_step(self, h_s: float) -> None:
         """Advance by h_s seconds (RK4 inside, internal steps <= h_int)."""
         if h_s != self._h:
-            self._t0, self._n, self._h = self.time_s, 0, h_s
-        self._check("fmi2DoStep", self._step(self._c, self._t0 + self._n * h_s, h_s, 1))
+            self._t0, self._n, self._h, self._h_c = self.time_s, 0, h_s, ctypes.c_double(h_s)
+        if (status := self._raw_step(self._raw_c, ctypes.c_double(self._t0 + self._n * h_s), self._h_c, _TRUE)) > 1:
+            self._check("fmi2DoStep", status)
         self._n += 1
-        self._check("fmi2GetReal", self._get(self._c, self._out_vr, len(OUTPUTS), self._out_buf))
+        if (status := self._raw_get(self._raw_c, self._out_vr, self._n_out, self._out_buf)) > 1:
+            self._check("fmi2GetReal", status)
 
     @property
     def outputs(self) -> PlantOutputs:
