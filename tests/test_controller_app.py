@@ -138,3 +138,31 @@ def test_setpoint_after_ahrs_gives_exactly_one_raw_command_per_step_through_an_o
         assert len(raws) == expected, (k, len(raws))
         if raws:
             assert node.sent[-1][0] == DataTypeId.ESC_RAW_COMMAND
+
+
+def test_setpoint_first_order_also_gives_one_raw_command_per_step():
+    """The bench's order (PilotSetpoint, StaticPressure, ahrs.Solution): in the step that ends
+    an outage the setpoint gets the failsafe reply and the AHRS sample of the same instant
+    sends nothing more, so the barrier stays one RawCommand per step."""
+    node, app = make()
+    for k in range(300):
+        t = k * 0.01
+        outage = 100 <= k < 200
+        node.sent.clear()
+        app.handle(setpoint(t))
+        app.handle(pressure())
+        if not outage:
+            app.handle(ahrs(t))
+        raws = [p for d, p in node.sent if d == DataTypeId.ESC_RAW_COMMAND]
+        expected = 0 if outage and t - 0.99 <= 0.5 + 1e-9 else 1
+        assert len(raws) == expected, (k, len(raws))
+        if raws:
+            assert node.sent[-1][0] == DataTypeId.ESC_RAW_COMMAND
+    assert list(raws[0].cmd) != [0, 0, 0, 0]          # active again after the outage
+
+
+def test_announces_itself_before_the_simulation_starts():
+    node, app = make()
+    app.announce()
+    (dtid, status), = node.sent
+    assert dtid == DataTypeId.NODE_STATUS and status.uptime_sec == 0 and status.mode == 1   # MODE_INITIALIZATION

@@ -10,8 +10,18 @@ publishes, in this order,
 4. esc.RawCommand  exactly one, always last: the bench's lockstep barrier.
 
 In failsafe (AHRS silent for more than 0.5 s of simulated time) the same sequence,
-with a zero RawCommand, answers every PilotSetpoint.  SIGTERM and SIGINT end the
-loop; the bus is closed and the process exits 0.
+with a zero RawCommand, answers every PilotSetpoint.  At most one sequence goes out
+per simulated instant: a sample stamped with a time already answered (the AHRS
+sample that ends an outage, after the failsafe reply to the setpoint of the same
+step) updates the controller but sends nothing, so the bench's barrier stays one
+RawCommand per step whatever the order of the messages.
+
+Until the first timestamped message arrives there is no simulated time: the node
+announces itself with NodeStatus (uptime 0, MODE_INITIALIZATION) at start and then
+every ``announce_s`` of wall-clock I/O wait, so that a bench can see it is up.  This
+is the only use of the wall clock, and it ends when the simulation starts.
+
+SIGTERM and SIGINT end the loop; the bus is closed and the process exits 0.
 """
 from __future__ import annotations
 
@@ -20,6 +30,7 @@ import logging
 import signal
 import sys
 import threading
+import time
 from typing import Callable, Sequence
 
 import can
@@ -35,7 +46,7 @@ from bench.controller.schedule import OnChange, Periodic
 
 log = logging.getLogger("bench.controller")
 
-#: NodeStatus.MODE_INITIALIZATION: announced once at start-up, before any sample
+#: NodeStatus.MODE_INITIALIZATION: announced at start-up, before any sample
 MODE_INITIALIZATION = 1
 #: NodeStatus.MODE_OPERATIONAL
 MODE_OPERATIONAL = 0
@@ -65,6 +76,7 @@ class ControllerNode:
         self._node_status = NodeStatusClock(node, period_s=1.0)
         self._gripper = OnChange(repeat_s=1.0)
         self._gripper_state: tuple | None = None
+        self._answered_s: float | None = None
         self.handlers: dict[int, Callable[[Transfer], None]] = {
             DataTypeId.PILOT_SETPOINT: self._on_setpoint,
             DataTypeId.STATIC_PRESSURE: self._on_pressure,
@@ -80,15 +92,22 @@ class ControllerNode:
         if handler is not None:
             handler(transfer)
 
-    def run(self, stopped: Callable[[], bool], poll_s: float = 0.1) -> None:
-        """Announce the node (NodeStatus, mode INITIALIZATION, as DroneCAN nodes do when they start),
-        then receive and handle transfers until ``stopped()`` (checked every ``poll_s`` s of I/O wait)."""
-        self.node.publish(codec.message(DataTypeId.NODE_STATUS, uptime_sec=0, health=int(self.controller.health),
-                                        mode=MODE_INITIALIZATION), priority=ids.PRIORITY_LOW)
+    def run(self, stopped: Callable[[], bool], poll_s: float = 0.1, announce_s: float = 0.5) -> None:
+        """Receive and handle transfers until ``stopped()`` (checked every ``poll_s`` s of I/O wait),
+        announcing the node until the simulation starts (see the module doc)."""
+        next_announce = 0.0
         while not stopped():
+            if self.controller.now_s is None and time.monotonic() >= next_announce:
+                self.announce()
+                next_announce = time.monotonic() + announce_s
             transfer = self.node.receive(poll_s)
             if transfer is not None:
                 self.handle(transfer)
+
+    def announce(self) -> None:
+        """NodeStatus before any sample, as DroneCAN nodes do when they start: uptime 0, MODE_INITIALIZATION."""
+        self.node.publish(codec.message(DataTypeId.NODE_STATUS, uptime_sec=0, health=int(self.controller.health),
+                                        mode=MODE_INITIALIZATION), priority=ids.PRIORITY_LOW)
 
     # ------------------------------------------------------------------ handlers
     def _on_setpoint(self, transfer: Transfer) -> None:
@@ -126,8 +145,12 @@ class ControllerNode:
 
     # ------------------------------------------------------------------ output
     def _publish(self, command: Command) -> None:
-        """The messages of one sample, RawCommand last (nothing may follow it)."""
+        """The messages of one sample, RawCommand last (nothing may follow it); nothing
+        for an instant already answered."""
         t = command.time_s
+        if t == self._answered_s:
+            return
+        self._answered_s = t
         setpoint = self.controller.setpoint
         request = None if setpoint is None else setpoint.gripper_close
         if self._gripper.due(t, request):
