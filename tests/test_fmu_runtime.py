@@ -161,3 +161,13 @@ def test_a_failed_instance_refuses_to_step_until_reset(fmu_path):
         plant.reset()
         plant.do_step(0.01)
         assert plant.time_s == 0.01
+
+
+def test_a_refused_payload_changes_nothing(fmu_path):
+    """Every value of a set call is checked before any is stored."""
+    with Plant(fmu_path) as plant:
+        with pytest.raises(PlantError, match=r"payload_V = -0.001: expected >= 0"):
+            plant.set_payload(Payload(2.0, -0.001, (0.0, 0.0, 0.2)))
+        assert plant.get(["payload_m", "payload_V"]) == [0.0, 0.0]
+        with pytest.raises(ValueError, match="no FMU variable 'mass'"):
+            plant.get(["mass"])

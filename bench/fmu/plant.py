@@ -157,6 +157,9 @@ class Plant:
         return cb
 
     def _vrs(self, names: Sequence[str]):
+        unknown = [n for n in names if n not in self._vr]
+        if unknown:
+            raise ValueError(f"no FMU variable {', '.join(map(repr, unknown))} in {self.model_description.modelName}")
         return (ctypes.c_uint32 * len(names))(*(self._vr[n] for n in names))
 
     def _check(self, function: str, status: int) -> None:

@@ -59,8 +59,7 @@ static Status check_value(const ModelInstance *comp, unsigned vr, double value) 
     return OK;
 }
 
-Status model_set_real(ModelInstance *comp, unsigned vr, double value) {
-    ModelData *md = &comp->data;
+Status model_check_real(const ModelInstance *comp, unsigned vr, double value) {
     if (vr >= N_VARIABLES) {
         log_error(comp, "set: unknown value reference %u (expected 0..%d).", vr, N_VARIABLES - 1);
         return Error;
@@ -73,10 +72,13 @@ Status model_set_real(ModelInstance *comp, unsigned vr, double value) {
         log_error(comp, "set: parameter %s is fixed; set it before leaving initialization mode.", variable_name(vr));
         return Error;
     }
-    if (check_value(comp, vr, value) != OK) return Error;
+    return check_value(comp, vr, value);
+}
+
+void model_store_real(ModelInstance *comp, unsigned vr, double value) {
+    ModelData *md = &comp->data;
     if (vr >= FIRST_PAYLOAD && md->r[vr] != value) md->derivedStale = true;
     md->r[vr] = value;
-    return OK;
 }
 
 /* ---------------------------------------------------------------- life cycle */

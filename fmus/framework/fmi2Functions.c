@@ -125,9 +125,9 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     ModelInstance *comp = c;
     if (!instance_allowed(comp, "fmi2SetReal", Instantiated | InitializationMode | StepMode)) return fmi2Error;
     for (size_t i = 0; i < nvr; i++) {
-        Status status = model_set_real(comp, vr[i], value[i]);
-        if (status >= Error) return (fmi2Status)status;
+        if (model_check_real(comp, vr[i], value[i]) >= Error) return fmi2Error;
     }
+    for (size_t i = 0; i < nvr; i++) model_store_real(comp, vr[i], value[i]);
     return fmi2OK;
 }
 

@@ -152,9 +152,9 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
         return fmi3Error;
     }
     for (size_t i = 0; i < nValueReferences; i++) {
-        Status status = model_set_real(comp, valueReferences[i], values[i]);
-        if (status >= Error) return (fmi3Status)status;
+        if (model_check_real(comp, valueReferences[i], values[i]) >= Error) return fmi3Error;
     }
+    for (size_t i = 0; i < nValueReferences; i++) model_store_real(comp, valueReferences[i], values[i]);
     return fmi3OK;
 }
 

@@ -50,8 +50,12 @@ struct ModelInstance {
 /* Start values of every variable (the FMU's defaults) and a consistent initial state. */
 void model_set_defaults(ModelInstance *comp);
 
-/* Check and store one value; the model decides which variables may be set in comp->state. */
-Status model_set_real(ModelInstance *comp, unsigned vr, double value);
+/* Whether vr may be set to value in comp->state (logs why not); the glue checks every value of a
+ * call before it stores any, so a refused call changes nothing. */
+Status model_check_real(const ModelInstance *comp, unsigned vr, double value);
+
+/* Store a checked value. */
+void model_store_real(ModelInstance *comp, unsigned vr, double value);
 
 /* Leave initialization mode: check all parameters, set the initial state, compute outputs. */
 Status model_initialize(ModelInstance *comp);
