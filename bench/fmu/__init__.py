@@ -5,12 +5,13 @@
 - ``Plant`` (``bench.fmu.plant``): the FMI 2.0 Co-Simulation FMU stepped in simulated
   time, rotor speeds and payload in, ``OUTPUTS`` out.
 
-Errors: ``FmuBuildError`` (cannot build, e.g. no C compiler), ``FmuError`` (the file is
-not a usable UDrobot FMU: missing, not an FMU, missing variables), ``PlantError`` (the
-FMU returned an error status, with its log message).
+Errors: ``FmuError`` (the file is not a usable UDrobot FMU: missing, not an FMU, missing
+variables), its subclass ``FmuBuildError`` (cannot build, e.g. no C compiler), and
+``PlantError`` (the FMU returned an error status while running, with its log message).
 """
-from .build import FmuBuildError, build, default_cache_dir, ensure_built, find_compiler
-from .plant import FmuError, Plant, PlantError, PlantOutputs
+from .build import build, default_cache_dir, ensure_built, find_compiler
+from .errors import FmuBuildError, FmuError, PlantError
+from .plant import Plant, PlantOutputs
 from .variables import INDEX, INPUTS, NO_PAYLOAD, OUTPUTS, PAYLOAD, ROTORS, START, Payload, fmu_parameter_name
 
 __all__ = ["FmuBuildError", "build", "default_cache_dir", "ensure_built", "find_compiler", "FmuError", "Plant",

@@ -28,14 +28,11 @@ import fmpy
 from fmpy.util import create_zip_archive
 
 from .. import params
+from .errors import FmuBuildError
 from .variables import EXTRA_PARAMETERS, fmu_parameter_name
 
 RECIPE = "udrobot-fmu-build-1"   # change when the packaging below changes: invalidates every cache
 MODEL = "UDrobot"
-
-
-class FmuBuildError(Exception):
-    """The FMU could not be built; the message says what is missing or what failed."""
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
 from .build import ensure_built
+from .errors import FmuError, PlantError
 from .variables import INDEX, NO_PAYLOAD, OUTPUTS, PAYLOAD, REQUIRED, ROTORS, START, Payload, fmu_parameter_name
 
 
@@ -25,14 +26,6 @@ def _raw(dll: ctypes.CDLL, name: str):
     function = dll[name]
     function.restype = ctypes.c_int
     return function
-
-
-class FmuError(Exception):
-    """The file is not a usable UDrobot plant FMU (missing, not an FMU, lacks variables)."""
-
-
-class PlantError(RuntimeError):
-    """The FMU returned an error status; the message carries the FMU's log."""
 
 
 class PlantOutputs:
