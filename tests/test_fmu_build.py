@@ -71,8 +71,9 @@ def test_the_bench_variables_exist_with_their_causality():
     assert all(causality[n] == "input" for n in INPUTS)
 
 
-def test_the_built_fmu_validates_with_zero_problems(fmu_path):
+def test_the_built_fmu_and_the_source_folder_validate_with_zero_problems(fmu_path):
     assert validate_fmu(str(fmu_path)) == []
+    assert validate_fmu(str(MODEL)) == []
     names = zipfile.ZipFile(fmu_path).namelist()
     assert f"binaries/{fmpy.platform}/UDrobot{fmpy.sharedLibraryExtension}" in names
     assert {"sources/model.c", "sources/parameters.h", "sources/fmi2Functions.c"} <= set(names)
