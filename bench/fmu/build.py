@@ -9,7 +9,7 @@ compiler is called directly so that CMake is not needed.
 
 Cache: ``<repo>/build/fmu/`` in a source checkout, else ``$XDG_CACHE_HOME/udrobot-bench/fmu``
 (``~/.cache/...``).  A build is reused while the SHA-256 of the sources, the
-parameter file and this recipe is unchanged.
+parameter file and this module (the recipe) is unchanged.
 """
 from __future__ import annotations
 
@@ -31,7 +31,6 @@ from .. import params
 from .errors import FmuBuildError
 from .variables import EXTRA_PARAMETERS, fmu_parameter_name
 
-RECIPE = "udrobot-fmu-build-1"   # change when the packaging below changes: invalidates every cache
 MODEL = "UDrobot"
 
 
@@ -120,7 +119,8 @@ def find_compiler() -> list[str]:
 
 
 def _fingerprint(fmus: Path, parameter_file: Path, flavour: Flavour, compiler: list[str]) -> str:
-    h = hashlib.sha256(f"{RECIPE}\0{flavour.fmi_version}\0{' '.join(compiler)}\0".encode())
+    h = hashlib.sha256(Path(__file__).read_bytes())   # the recipe: this module
+    h.update(f"\0{flavour.fmi_version}\0{' '.join(compiler)}\0".encode())
     for path in sorted(p for p in fmus.rglob("*") if p.is_file()):
         h.update(path.relative_to(fmus).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
     h.update(parameter_file.read_bytes())
