@@ -12,6 +12,7 @@ import fmpy
 import numpy as np
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.logging import addLoggerProxy
 
 from .build import ensure_built
 from .errors import FmuError, PlantError
@@ -145,8 +146,7 @@ class Plant:
         cb.logger = fmi2CallbackLoggerTYPE(logger)
         cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
         cb.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
-        from fmpy.logging import addLoggerProxy   # formats printf-style messages before they reach Python
-        addLoggerProxy(ctypes.byref(cb))
+        addLoggerProxy(ctypes.byref(cb))   # formats printf-style messages before they reach Python
         return cb
 
     def _vrs(self, names: Sequence[str]):
