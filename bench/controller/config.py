@@ -14,7 +14,7 @@ options override them.  File layout (every key optional)::
     esc_warning_hold_s = 3.0                    # WARNING kept this long after an ESC error (s)
 
     [controller.depth]                          # and .roll, .pitch, .yaw
-    omega_b = 1.0                               # closed-loop bandwidth (rad/s)
+    omega_b = 1.5                               # closed-loop bandwidth (rad/s)
     zeta = 0.8                                  # relative damping
     acceleration_feedback = true                # the -K_m e'' term of (21)
     reference_omega = 2.0                       # reference model (rad/s); absent: steps
@@ -65,7 +65,7 @@ class AxisConfig:
 #: Default designs, checked in closed loop with the default plant and the T200 limits.
 DEFAULT_AXES: Mapping[str, AxisConfig] = types.MappingProxyType(
     {
-        "depth": AxisConfig(omega_b=1.0, zeta=0.8),
+        "depth": AxisConfig(omega_b=1.5, zeta=0.8),
         "roll": AxisConfig(omega_b=4.0, zeta=0.8),
         "pitch": AxisConfig(omega_b=4.0, zeta=0.8),
         "yaw": AxisConfig(omega_b=1.5, zeta=0.8),
