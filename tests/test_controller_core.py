@@ -202,3 +202,14 @@ def test_unusable_messages_are_ignored_not_fatal(controller, caplog):
     assert command.mode == Mode.FAILSAFE and command.raw == (0, 0, 0, 0) and controller.health == Health.ERROR
     assert controller.rejected["ahrs.Solution"] > 50 and controller.rejected["air_data.StaticPressure"] == 1
     assert "udrobot.PilotSetpoint (1 so far)" in caplog.text
+
+
+def test_ahrs_silence_with_the_depth_sensor_still_talking(controller):
+    controller.on_setpoint(setpoint(0.0))
+    sample(controller, 0.0)
+    t = 0.0
+    while t < 0.7:
+        t = round(t + 0.01, 6)
+        controller.on_setpoint(setpoint(t))
+        controller.on_pressure(pressure_at(0.8))        # no timestamp: received at the latest known time
+    assert controller.stale_sensors() == ["ahrs"]

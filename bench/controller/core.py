@@ -140,6 +140,9 @@ class Controller:
             self.estimator.pressure(static_pressure_pa)
         except ValueError as exc:
             self._reject("air_data.StaticPressure", f"{exc}; ignored")
+            return
+        if self.now_s is not None:      # it carries no timestamp: received at the latest known time
+            self._pressure_s = self.now_s
 
     def on_esc_status(self, esc_index: int, error_count: int) -> None:
         if self.now_s is not None:

@@ -52,7 +52,7 @@ class EscHealth:
         esc.last_seen_s = t_s
         if esc.error_count is not None and error_count > esc.error_count:
             esc.last_error_s = t_s
-            log.warning("ESC %d (node %d): error_count %d -> %d", esc_index + 1, esc.node_id, esc.error_count, error_count)
+            log.debug("ESC %d (node %d): error_count %d -> %d", esc_index + 1, esc.node_id, esc.error_count, error_count)
         esc.error_count = error_count
 
     def on_node_status(self, t_s: float, node_id: int, health: int) -> None:
