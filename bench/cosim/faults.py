@@ -1,121 +1,456 @@
-"""Applying a scenario's faults on simulated time.
+"""Applying a scenario's faults on simulated time, and noting how the controller reacts.
 
-Bus faults act on the frames the bench sends (as a faulty harness would),
-through :attr:`BenchPort.tx_filters`; device faults act on the restbus models;
-process faults act on the controller process.  Random choices come from the
-run's seeded generator, so a faulty run repeats exactly.
+Each fault kind of :mod:`bench.scenario.faults` has an :class:`Effect`,
+registered by kind in :data:`EFFECTS`:
+
+* bus faults act on the frames the bench sends, as a faulty harness would,
+  through :attr:`BenchPort.tx_filters` (:meth:`Effect.frames`);
+* device faults set the restbus seams (:meth:`Effect.seams`): while several
+  faults hold the same seam, the one started last wins, and the seam goes back
+  to its healthy value when none holds it;
+* one-off faults act once at their start (:meth:`Effect.start`): the gripper
+  lets go, the controller process is killed or frozen.
+
+Random choices (which frame drops, which bit flips) come from streams spawned
+from the run's seeded generator, one per fault, so a faulty run repeats exactly
+and a fault never shifts the sensor noise of the run.
+
+The injector writes ``fault_start``/``fault_end`` events, and a
+:class:`ControllerWatch` on the bus writes ``controller_health`` and
+``controller_mode`` events when the controller's NodeStatus health or its
+ControllerStatus mode change: the evidence of the reaction, in summary.json and
+the report.
 """
 from __future__ import annotations
 
 import signal
-from typing import Sequence
+from dataclasses import dataclass
+from typing import Any, Callable, Sequence
 
 import can
 import numpy as np
 
-from ..canbus import ids
+from ..canbus import codec, ids
 from ..scenario import faults as kinds
 from ..scenario.faults import Fault
 
+D = ids.DataTypeId
 NODE_BY_NAME = {"esc1": ids.NodeId.ESC1, "esc2": ids.NodeId.ESC2, "esc3": ids.NodeId.ESC3, "esc4": ids.NodeId.ESC4,
                 "gripper": ids.NodeId.GRIPPER, "ahrs": ids.NodeId.AHRS, "depth": ids.NodeId.DEPTH,
                 "pilot": ids.NodeId.PILOT}
 
+Seam = tuple[str, Any]           # (seam name, key), e.g. ("rpm_override", 0) for thruster 1
 
-class FaultInjector:
-    """``apply(t)`` once per step, before the restbus publishes."""
 
-    def __init__(self, faults: Sequence[Fault], port, restbus, rng: np.random.Generator):
-        self.faults = tuple(faults)
-        self.port = port
-        self.restbus = restbus
+def _set_item(attribute: str) -> Callable[[Any, Any, Any], None]:
+    def setter(restbus, key, value) -> None:
+        getattr(restbus, attribute)[key] = value
+    return setter
+
+
+def _set_attribute(restbus, key, value) -> None:
+    setattr(restbus, key, value)
+
+
+#: Restbus seams: name -> (healthy value, setter(restbus, key, value)).
+SEAMS: dict[str, tuple[Any, Callable[[Any, Any, Any], None]]] = {
+    "rpm_override": (None, _set_item("rpm_override")),
+    "esc_error_rate": (0.0, _set_item("esc_error_rate")),
+    "sensor_mode": ("ok", _set_item("sensor_mode")),
+    "sensor_bias": (0.0, _set_item("sensor_bias")),
+    "gripper_fail_close": (False, _set_attribute),
+}
+
+
+# ---------------------------------------------------------------------- effects
+class Effect:
+    """What one declared fault does to the run while it is active (base: nothing)."""
+
+    def __init__(self, fault: Fault, injector: "FaultInjector", rng: np.random.Generator):
+        self.fault = fault
+        self.injector = injector
         self.rng = rng
-        self.controller = None          # set by the master when it starts one
-        self._active: set[int] = set()
-        self._held: list[tuple[float, list[can.Message]]] = []
-        self._t = 0.0
-        self.log: list[dict] = []
-        if self.faults:
-            port.tx_filters.append(self._filter)
 
-    # ------------------------------------------------------------------ per step
-    def apply(self, t: float) -> int:
-        """Switch faults on and off at time ``t``; send delayed frames that are due.
+    def seams(self) -> dict[Seam, Any]:
+        """Restbus seams held while active: {(seam, key): value}."""
+        return {}
 
-        Returns how many complete AHRS samples the released frames carried (the
-        master waits for one controller answer per sample).
-        """
-        self._t = t
-        for i, fault in enumerate(self.faults):
-            on = fault.active(t)
-            if on and i not in self._active:
-                self._active.add(i)
-                self._switch(fault, True)
-                self.log.append({"time_s": t, "kind": "fault_start", "detail": fault.kind})
-            elif not on and i in self._active:
-                self._active.discard(i)
-                self._switch(fault, False)
-                self.log.append({"time_s": t, "kind": "fault_end", "detail": fault.kind})
-        samples = 0
-        while self._held and self._held[0][0] <= t + 1e-9:
-            _, frames = self._held.pop(0)
-            self.port.send_raw(frames)
-            samples += _is_ahrs_transfer(frames)
-        return samples
+    def start(self, t: float) -> None:
+        """Once, when the fault starts at simulated time ``t`` (s)."""
 
-    def _switch(self, fault: Fault, on: bool) -> None:
-        rb = self.restbus
-        if isinstance(fault, kinds.EscDead):
-            rb.rpm_override[fault.index - 1] = 0.0 if on else None
-        elif isinstance(fault, kinds.EscStuck):
-            rb.rpm_override[fault.index - 1] = fault.rpm if on else None
-        elif isinstance(fault, kinds.EscErrors):
-            rb.esc_error_rate[fault.index - 1] = fault.rate_per_s if on else 0.0
-        elif isinstance(fault, kinds.SensorDropout):
-            rb.sensor_mode[fault.sensor] = "dropout" if on else "ok"
-        elif isinstance(fault, kinds.SensorFreeze):
-            rb.sensor_mode[fault.sensor] = "freeze" if on else "ok"
-        elif isinstance(fault, kinds.SensorBias):
-            rb.sensor_bias[fault.sensor] = fault.bias if on else 0.0
-        elif isinstance(fault, kinds.GripperFailClose):
-            rb.gripper_fail_close = on
-        elif isinstance(fault, kinds.GripperOpen):
-            if on:
-                rb.force_gripper_open()
-        elif isinstance(fault, kinds.ControllerKill):
-            if on and self.controller is not None:
-                self.controller.signal(signal.SIGKILL)
-        elif isinstance(fault, kinds.ControllerHang):
-            if self.controller is not None:
-                self.controller.signal(signal.SIGSTOP if on else signal.SIGCONT)
-        # bus faults act in _filter while active
+    def stop(self, t: float) -> None:
+        """Once, when it ends."""
 
-    # ------------------------------------------------------------------ frames
-    def _filter(self, t: float, node_id: int, frames: list[can.Message]) -> list[can.Message]:
-        for i in sorted(self._active):
-            fault = self.faults[i]
-            if isinstance(fault, kinds.NodeSilent) and NODE_BY_NAME[fault.node] == node_id:
-                return []
-            if isinstance(fault, kinds.BusDrop):
-                frames = [f for f in frames if self.rng.random() >= fault.rate]
-            elif isinstance(fault, kinds.BusCorrupt):
-                frames = [self._corrupt(f) if self.rng.random() < fault.rate else f for f in frames]
-            elif isinstance(fault, kinds.BusDelay) and frames:
-                self._held.append((t + fault.delay_s, frames))
-                return []
+    def frames(self, t: float, node_id: int, frames: list[can.Message]) -> list[can.Message]:
+        """While active: the frames of one transfer the bench sends as ``node_id``, after this fault."""
         return frames
+
+
+EFFECTS: dict[type[Fault], type[Effect]] = {}
+
+
+def effect_of(kind: type[Fault]):
+    """Class decorator: the :class:`Effect` of fault ``kind``."""
+    def register(cls: type[Effect]) -> type[Effect]:
+        EFFECTS[kind] = cls
+        return cls
+    return register
+
+
+@effect_of(kinds.BusDrop)
+class DropFrames(Effect):
+    def frames(self, t, node_id, frames):
+        kept = [f for f in frames if self.rng.random() >= self.fault.rate]
+        self.injector.count("frames_dropped", len(frames) - len(kept))
+        return kept
+
+
+@effect_of(kinds.BusCorrupt)
+class CorruptFrames(Effect):
+    def frames(self, t, node_id, frames):
+        return [self._corrupt(f) if self.rng.random() < self.fault.rate else f for f in frames]
 
     def _corrupt(self, frame: can.Message) -> can.Message:
         """Flip one random bit of one payload byte (never the tail byte)."""
         data = bytearray(frame.data)
-        if len(data) > 1:
-            i = int(self.rng.integers(0, len(data) - 1))
-            data[i] ^= 1 << int(self.rng.integers(0, 8))
+        if len(data) < 2:
+            return frame
+        data[int(self.rng.integers(0, len(data) - 1))] ^= 1 << int(self.rng.integers(0, 8))
+        self.injector.count("frames_corrupted")
         return can.Message(arbitration_id=frame.arbitration_id, is_extended_id=True, data=bytes(data))
 
 
-def _is_ahrs_transfer(frames: list[can.Message]) -> int:
-    if not frames:
-        return 0
-    dtid = (frames[0].arbitration_id >> 8) & 0xFFFF
-    return int(dtid == ids.DataTypeId.AHRS_SOLUTION and frames[-1].data[-1] & 0x40 and frames[0].data[-1] & 0x80)
+@effect_of(kinds.NodeSilent)
+class SilenceNode(Effect):
+    def frames(self, t, node_id, frames):
+        if node_id != NODE_BY_NAME[self.fault.node]:
+            return frames
+        self.injector.count("frames_silenced", len(frames))
+        return []
+
+
+@dataclass
+class Held:
+    """A transfer a delay fault holds back: sent at ``sent_s``, due at ``due_s`` (s)."""
+    due_s: float
+    sent_s: float
+    frames: list
+    intact: bool                 # as encoded: nothing dropped or changed before the delay
+
+
+@effect_of(kinds.BusDelay)
+class DelayFrames(Effect):
+    """Holds every transfer back by ``delay_s``, first in first out; what is still held when
+    the fault ends goes out at once (the link is back)."""
+
+    def __init__(self, fault, injector, rng):
+        super().__init__(fault, injector, rng)
+        self.held: list[Held] = []
+
+    def frames(self, t, node_id, frames):
+        if frames:
+            self.held.append(Held(t + self.fault.delay_s, t, frames, self.injector.intact(frames)))
+            self.injector.count("transfers_delayed")
+        return []
+
+    def due(self, t: float, everything: bool = False) -> list[Held]:
+        """Transfers whose delay is over at ``t`` (all of them if ``everything``)."""
+        n = len(self.held) if everything else next((i for i, h in enumerate(self.held) if h.due_s > t + 1e-9),
+                                                   len(self.held))
+        out, self.held = self.held[:n], self.held[n:]
+        return out
+
+    def stop(self, t):
+        self.injector.release(self.due(t, everything=True))
+
+
+@effect_of(kinds.EscDead)
+class DeadThruster(Effect):
+    def seams(self):
+        return {("rpm_override", self.fault.index - 1): 0.0}
+
+
+@effect_of(kinds.EscStuck)
+class StuckThruster(Effect):
+    def seams(self):
+        return {("rpm_override", self.fault.index - 1): self.fault.rpm}
+
+
+@effect_of(kinds.EscErrors)
+class EscErrorCount(Effect):
+    def seams(self):
+        return {("esc_error_rate", self.fault.index - 1): self.fault.rate_per_s}
+
+
+@effect_of(kinds.SensorDropout)
+class SensorSilent(Effect):
+    def seams(self):
+        return {("sensor_mode", self.fault.sensor): "dropout"}
+
+
+@effect_of(kinds.SensorFreeze)
+class SensorFrozen(Effect):
+    def seams(self):
+        return {("sensor_mode", self.fault.sensor): "freeze"}
+
+
+@effect_of(kinds.SensorBias)
+class SensorBiasStep(Effect):
+    def seams(self):
+        return {("sensor_bias", self.fault.sensor): self.fault.bias}
+
+
+@effect_of(kinds.GripperFailClose)
+class GripperStuckOpen(Effect):
+    def seams(self):
+        return {("gripper_fail_close", "gripper_fail_close"): True}
+
+
+@effect_of(kinds.GripperOpen)
+class GripperLetsGo(Effect):
+    """Opens at the start and stays open while active (close commands are ignored)."""
+
+    def seams(self):
+        return {("gripper_fail_close", "gripper_fail_close"): True}
+
+    def start(self, t):
+        self.injector.restbus.force_gripper_open()
+
+
+@effect_of(kinds.ControllerKill)
+class KillController(Effect):
+    def start(self, t):
+        self.injector.signal_controller(signal.SIGKILL, t)
+
+
+@effect_of(kinds.ControllerHang)
+class FreezeController(Effect):
+    def start(self, t):
+        self.injector.signal_controller(signal.SIGSTOP, t)
+
+    def stop(self, t):
+        self.injector.signal_controller(signal.SIGCONT, t)
+
+
+# ---------------------------------------------------------------------- lockstep
+class ControllerAnswers:
+    """How many esc.RawCommand answers the controller owes, by its contract (bench/controller/app.py):
+
+    * one for every ahrs.Solution that reaches it intact, stamped with the sample's time;
+    * while the AHRS is timed out (no sample for more than ``timeout_s`` of simulated
+      time, "now" being the latest timestamp of any PilotSetpoint or ahrs.Solution),
+      one for every PilotSetpoint, stamped "now";
+    * at most one per simulated instant.
+
+    The master waits for exactly that many (the lockstep barrier), so that a failsafe
+    reply is applied at the step it answers, whatever the machine load.  Fed with
+    every transfer that reaches the bus intact, in bus order, with the simulated time
+    ``sent_s`` it was stamped with (the restbus stamps int(round(t * 1e6)) us).
+    """
+
+    def __init__(self, timeout_s: float):
+        self.timeout_s = timeout_s
+        self.owed = 0
+        self._now_s: float | None = None
+        self._start_s: float | None = None
+        self._ahrs_s: float | None = None
+        self._answered_s: float | None = None
+
+    def arrived(self, data_type_id: int, sent_s: float) -> None:
+        usec = int(round(sent_s * 1e6))
+        if data_type_id == D.AHRS_SOLUTION:
+            self._advance(usec * 1e-6)                    # 0 us is read as t = 0 s here
+            self._ahrs_s = usec * 1e-6
+            self._answer(self._ahrs_s)
+        elif data_type_id == D.PILOT_SETPOINT:
+            if usec:                                      # 0 us is Timestamp.UNKNOWN for a setpoint
+                self._advance(usec * 1e-6)
+            seen = self._ahrs_s if self._ahrs_s is not None else self._start_s
+            if self._now_s is not None and self._now_s - seen > self.timeout_s:
+                self._answer(self._now_s)
+
+    def _advance(self, stamp: float) -> None:
+        self._now_s = stamp if self._now_s is None else max(self._now_s, stamp)
+        if self._start_s is None:
+            self._start_s = stamp
+
+    def _answer(self, stamp: float) -> None:
+        if stamp != self._answered_s:
+            self._answered_s = stamp
+            self.owed += 1
+
+    def take(self) -> int:
+        """Answers owed for what arrived since the last call."""
+        owed, self.owed = self.owed, 0
+        return owed
+
+
+def controller_sensor_timeout_s(controller_config: str | None = None) -> float:
+    """The controller's AHRS timeout (s): ``sensor_timeout_s`` of its configuration (file or defaults)."""
+    from ..controller.config import load_config
+    return load_config(controller_config).sensor_timeout_s
+
+
+# ---------------------------------------------------------------------- injector
+class FaultInjector:
+    """``apply(t)`` once per step before the restbus publishes, ``answers_owed()`` after.
+
+    Every transfer the bench sends passes through :meth:`_filter` (the bus faults act
+    there), so that the injector can tell the master how many answers the controller
+    owes (:class:`ControllerAnswers`).  Fault and reaction events are appended to
+    ``events`` and the fault counters are kept in ``counters["faults"]`` (pass the run
+    record's, so that they reach summary.json even when the run aborts).
+    """
+
+    def __init__(self, faults: Sequence[Fault], port, restbus, rng: np.random.Generator, *,
+                 events: list[dict] | None = None, counters: dict | None = None,
+                 failsafe_timeout_s: float | None = None):
+        self.faults = tuple(faults)
+        self.port = port
+        self.restbus = restbus
+        self.events: list[dict] = [] if events is None else events
+        self.counters: dict[str, int] = {}
+        if counters is not None:
+            counters["faults"] = self.counters
+        self.controller = None          # set by the master when it starts one
+        streams = rng.spawn(len(self.faults)) if self.faults else []
+        self.effects = [EFFECTS[type(f)](f, self, s) for f, s in zip(self.faults, streams)]
+        self.answers = ControllerAnswers(controller_sensor_timeout_s() if failsafe_timeout_s is None
+                                         else failsafe_timeout_s)
+        self._active: list[Effect] = []  # in the order they started
+        self._released: list[Held] = []
+        self._t = 0.0
+        self._original: list[can.Message] | None = None   # the transfer being filtered, as encoded
+        self.watch = ControllerWatch(self.events, clock=lambda: self._t)
+        port.listeners.append(self.watch)
+        port.tx_filters.append(self._filter)
+
+    # ------------------------------------------------------------------ per step
+    def apply(self, t: float) -> None:
+        """Switch faults on and off at time ``t`` (s); send the held transfers that are due."""
+        self._t = t
+        changed = False
+        for effect in self.effects:
+            on = effect.fault.active(t)
+            if on and effect not in self._active:
+                self._active.append(effect)
+                self._event(t, "fault_start", effect.fault)
+                effect.start(t)
+                changed = True
+            elif not on and effect in self._active:
+                self._active.remove(effect)
+                self._event(t, "fault_end", effect.fault)
+                effect.stop(t)
+                changed = True
+        if changed:
+            self._write_seams()
+        for effect in self._active:
+            if isinstance(effect, DelayFrames):
+                self.release(effect.due(t))
+        released, self._released = self._released, []
+        for held in released:
+            self.port.send_raw(held.frames)
+            if held.intact:
+                self.answers.arrived(_data_type_id(held.frames), held.sent_s)
+
+    def answers_owed(self) -> int:
+        """How many RawCommands the controller owes for what went out since the last call."""
+        return self.answers.take()
+
+    def release(self, transfers: list[Held]) -> None:
+        """Queue held transfers to go out in this step's :meth:`apply`."""
+        self._released.extend(transfers)
+
+    def count(self, name: str, n: int = 1) -> None:
+        if n:
+            self.counters[name] = self.counters.get(name, 0) + n
+
+    def _write_seams(self) -> None:
+        """Every seam a fault may hold back to healthy, then the active faults' values, oldest first."""
+        rb = self.restbus
+        for effect in self.effects:
+            for (seam, key) in effect.seams():
+                SEAMS[seam][1](rb, key, SEAMS[seam][0])
+        for effect in self._active:
+            for (seam, key), value in effect.seams().items():
+                SEAMS[seam][1](rb, key, value)
+
+    def signal_controller(self, sig: int, t: float) -> None:
+        if self.controller is None:
+            self.events.append({"time_s": round(t, 6), "kind": "fault_skipped",
+                                "detail": f"no controller process to send {signal.Signals(sig).name}"})
+            return
+        self.controller.signal(sig)
+
+    def _event(self, t: float, kind: str, fault: Fault) -> None:
+        self.events.append({"time_s": round(t, 6), "kind": kind, "detail": describe(fault)})
+
+    # ------------------------------------------------------------------ frames
+    def intact(self, frames: list[can.Message]) -> bool:
+        """True if ``frames`` are the transfer being filtered as encoded (no frame lost or changed)."""
+        original = self._original
+        return original is not None and len(frames) == len(original) and all(a is b for a, b in zip(frames, original))
+
+    def _filter(self, t: float, node_id: int, frames: list[can.Message]) -> list[can.Message]:
+        self._original = original = frames
+        for effect in self._active:
+            frames = effect.frames(t, node_id, frames)
+        if frames and self.intact(frames):
+            self.answers.arrived(_data_type_id(original), t)
+        self._original = None
+        return frames
+
+
+def _data_type_id(frames: list[can.Message]) -> int:
+    return (frames[0].arbitration_id >> 8) & 0xFFFF
+
+
+def describe(fault: Fault) -> str:
+    """``kind (param=value, ...) from start_s for duration_s``: one readable line per fault."""
+    params = {k: v for k, v in vars(fault).items() if k not in ("start_s", "duration_s")}
+    text = fault.kind + (" (" + ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                                          for k, v in params.items()) + ")" if params else "")
+    text += f" from {fault.start_s:g} s"
+    if fault.duration_s != float("inf"):
+        text += f" for {fault.duration_s:g} s"
+    return text
+
+
+# ---------------------------------------------------------------------- reaction
+def _constants(data_type_id: int, prefix: str) -> dict[int, str]:
+    """{value: NAME} of a DSDL type's constants starting with ``prefix`` (the DSDL is their one definition)."""
+    return {int(c.value): c.name[len(prefix):] for c in codec.data_type(data_type_id).constants
+            if c.name.startswith(prefix)}
+
+
+class ControllerWatch(can.Listener):
+    """Notes the controller's reaction on simulated time, from its frames on the bus: the
+    health of its NodeStatus and the mode of its ControllerStatus.
+
+    Appends ``controller_health`` / ``controller_mode`` events (``"OK -> WARNING"``) to
+    ``events``, stamped with ``clock()`` (s of simulated time).
+    """
+
+    def __init__(self, events: list[dict], clock: Callable[[], float]):
+        self.events = events
+        self.clock = clock
+        self.state: dict[str, str] = {}
+        controller = int(ids.NodeId.CONTROLLER)
+        health, mode = _constants(D.NODE_STATUS, "HEALTH_"), _constants(D.CONTROLLER_STATUS, "MODE_")
+        self._watched = {(int(D.NODE_STATUS) << 8) | controller: ("controller_health", lambda m: health.get(m.health, "?")),
+                         (int(D.CONTROLLER_STATUS) << 8) | controller: ("controller_mode", lambda m: mode.get(m.mode, "?"))}
+        self._reassembler = codec.Reassembler()
+
+    def on_message_received(self, msg: can.Message) -> None:
+        watched = self._watched.get(msg.arbitration_id & 0xFFFFFF) if msg.is_extended_id else None
+        if watched is None:
+            return
+        transfer = self._reassembler.feed(msg)
+        if transfer is None:
+            return
+        kind, read = watched
+        value, before = read(transfer.payload), self.state.get(kind)
+        if value != before:
+            self.state[kind] = value
+            self.events.append({"time_s": round(self.clock(), 6), "kind": kind,
+                                "detail": value if before is None else f"{before} -> {value}"})
