@@ -51,7 +51,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     scenario = load(resolve_scenario(args.scenario))
     options = RunOptions(out_dir=Path(args.out) if args.out else None, controller=args.controller, bus=args.bus,
                          seed=args.seed, realtime=args.realtime, real_esc=args.real_esc,
-                         progress=not args.quiet)
+                         progress=not args.quiet, fmu=Path(args.fmu) if args.fmu else None)
     return run_scenario(scenario, options).exit_status
 
 
@@ -113,6 +113,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, help="random seed (overrides the scenario)")
     run.add_argument("--realtime", action="store_true", help="pace the loop by the wall clock (hardware in the loop)")
     run.add_argument("--real-esc", action="store_true", help="take rotor speeds from real ESCs' esc.Status")
+    run.add_argument("--fmu", help="plant FMU to use (default: build fmus/UDrobot for this machine)")
     run.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     run.set_defaults(func=cmd_run)
 

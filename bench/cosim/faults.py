@@ -285,10 +285,13 @@ class ControllerAnswers:
         return owed
 
 
-def controller_sensor_timeout_s(controller_config: str | None = None) -> float:
-    """The controller's AHRS timeout (s): ``sensor_timeout_s`` of its configuration (file or defaults)."""
+def controller_sensor_timeout_s(scenario=None) -> float:
+    """The controller's AHRS timeout (s): ``sensor_timeout_s`` of the scenario's
+    ``[run] controller_config`` (relative to the scenario file), or of its defaults."""
     from ..controller.config import load_config
-    return load_config(controller_config).sensor_timeout_s
+    config = scenario.path.parent / scenario.run.controller_config \
+        if scenario is not None and scenario.run.controller_config else None
+    return load_config(config).sensor_timeout_s
 
 
 # ---------------------------------------------------------------------- injector

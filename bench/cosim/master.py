@@ -28,12 +28,12 @@ from .. import __version__, params as robot_params
 from ..canbus import ids
 from ..canbus.bus import BusSpec, open_bus
 from ..canbus.log import SimTimeLogger
-from ..fmu import INDEX, Plant, PlantError, ensure_built
+from ..fmu import INDEX, FmuError, Plant, PlantError, ensure_built
 from ..scenario.loader import Scenario
-from .faults import FaultInjector
+from .faults import FaultInjector, controller_sensor_timeout_s
 from .pilot import ScriptedPilot, View
 from .port import BenchPort
-from .process import ControllerProcess
+from .process import ControllerProcess, ControllerProcessError
 from .progress import Progress
 from .recorder import TelemetryRecorder
 from .restbus import Restbus, planar_effectiveness
@@ -49,8 +49,9 @@ class CoSimulation:
     """One run of one scenario; ``run()`` returns the :class:`RunRecord` and leaves every file on disk."""
 
     def __init__(self, scenario: Scenario, out_dir: Path, *, bus: BusSpec, controller_argv: Sequence[str] | None,
-                 realtime: bool = False, real_esc: bool = False, progress: bool = True):
+                 realtime: bool = False, real_esc: bool = False, progress: bool = True, fmu: Path | None = None):
         self.s = scenario
+        self.fmu = fmu                  # the plant FMU (None: build bench's own from fmus/)
         self.out = Path(out_dir)
         self.bus_spec = bus
         self.controller_argv = controller_argv
@@ -75,7 +76,7 @@ class CoSimulation:
         robot = robot_params.load()
         plant_values = {**robot.values("plant"), **self.s.plant}
         rng = np.random.default_rng(self.s.info.seed)
-        fmu_path = ensure_built()
+        fmu_path = Path(self.fmu) if self.fmu is not None else ensure_built()
         rec.versions = {"bench": __version__, "fmu": "unknown", "controller": "unknown"}
         logger = SimTimeLogger(self.out / "bus.log", clock=lambda: self.t)
         controller = None
@@ -86,7 +87,8 @@ class CoSimulation:
                 rec.versions["fmu"] = f"{md.modelName} {md.version or ''} ({md.guid})".replace("  ", " ")
                 port = BenchPort(bus, Restbus.NODE_IDS, clock=lambda: self.t, listeners=[logger])
                 restbus = Restbus(self.s, robot, port, rng, real_esc=self.real_esc)
-                faults = FaultInjector(self.s.faults, port, restbus, rng)
+                faults = FaultInjector(self.s.faults, port, restbus, rng, events=rec.events, counters=rec.counters,
+                                       failsafe_timeout_s=controller_sensor_timeout_s(self.s))
                 obj = GraspObject(self.s.object, plant_values["floor_depth"], plant_values["rho"], plant_values["g"])
                 gripper_b = (plant_values["gripper_x"], plant_values["gripper_y"], plant_values["gripper_z"])
                 pilot = ScriptedPilot(self.s, gripper_b[2], planar_effectiveness(plant_values, obj),
@@ -103,6 +105,8 @@ class CoSimulation:
             rec.error = f"FMU error: {exc}"
         except KeyboardInterrupt as exc:
             rec.error = f"interrupted ({exc})" if str(exc) else "interrupted"
+        except (FmuError, ControllerProcessError):
+            raise                       # bad input (exit status 2), not a run that went wrong
         finally:
             if controller is not None:
                 code = controller.stop()
@@ -110,6 +114,7 @@ class CoSimulation:
             logger.stop()
             self.progress.close()
             rec.wall_time_s = time.perf_counter() - wall0
+            rec.sim_time_s = rec.sim_time_s or self.t       # an aborted run: as far as it got
         return rec
 
     # ------------------------------------------------------------------ the loop
@@ -133,9 +138,11 @@ class CoSimulation:
             sp = pilot.update(View(t, y[i_x], y[i_y], y[i_z], y[i_psi], vel_n[0], vel_n[1],
                                    restbus.gripper.position, obj.held))
             faults.apply(t)
-            sampled = restbus.publish(t, y, sp, pilot.stage)
+            restbus.publish(t, y, sp, pilot.stage)
+            sampled = faults.answers_owed()          # RawCommands the controller owes (its contract)
             if sampled and not self.realtime:
-                self._await_command(port, restbus, controller, t, timeout)
+                for _ in range(sampled):
+                    self._await_command(port, restbus, controller, t, timeout)
             else:
                 self._drain(port, restbus, t)
             # physics over [t_k, t_k+1]

@@ -26,6 +26,7 @@ class RunOptions:
     real_esc: bool = False
     progress: bool = True
     report: bool = True
+    fmu: Path | None = None             # the plant FMU to use instead of building fmus/UDrobot
 
 
 @dataclass(frozen=True)
@@ -53,7 +54,8 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
     out = Path(options.out_dir) if options.out_dir else default_out_dir(scenario)
     out.mkdir(parents=True, exist_ok=True)
     sim = CoSimulation(scenario, out, bus=bus, controller_argv=argv, realtime=options.realtime,
-                       real_esc=options.real_esc or scenario.run.real_esc, progress=options.progress)
+                       real_esc=options.real_esc or scenario.run.real_esc, progress=options.progress,
+                       fmu=options.fmu)
     record: RunRecord = sim.run()
     summary, status = write_summary(record)
     if options.report:
