@@ -42,8 +42,10 @@ class View:
     y_m: float
     depth_m: float
     yaw_rad: float
-    vx_mps: float
-    vy_mps: float
+    roll_rad: float
+    pitch_rad: float
+    gripper_x_m: float          # where the camera shows the gripper
+    gripper_y_m: float
     gripper_pos: float          # 0 open .. 1 closed
     holding: bool               # the object is in the gripper
 
@@ -65,6 +67,10 @@ STAGE = {Phase.APPROACH: 1, Phase.DESCEND: 1, Phase.CLOSE: 2, Phase.BACK_OFF: 2,
 class ScriptedPilot:
     """Deterministic pilot; ``update(view)`` once per step returns the setpoint."""
 
+    VIEW_TAU_S = 1.0        # how the pilot's eye smooths the robot's speed on the sonar (s)
+    STICK_TAU_S = 1.0       # how smoothly the pilot moves the roll/pitch stick (s)
+    MIN_EFFECT = 0.05       # N/rad: below this a tilt does not move the robot; the pilot does not try
+    LEVEL_TOL_RAD = 0.04    # the pilot closes the gripper only with the robot about level
     SETTLE_S = 3.0          # how long the pilot waits for the robot to be steady
     POSITION_TOL_M = 0.04   # horizontal aim tolerance before going down
     DEPTH_TOL_M = 0.06
@@ -80,8 +86,8 @@ class ScriptedPilot:
         obj = scenario.object
         floor = scenario.floor_depth_m
         self.object_xy = (obj.x_m, obj.y_m)
-        #: depth of the body origin that puts the grasp point at the object's centre
-        self.grasp_depth_m = floor - obj.height_m / 2 - gripper_z_m
+        #: depth of the body origin that puts the gripper at the object's grasp point
+        self.grasp_depth_m = floor - obj.height_m / 2 - obj.hang_m - gripper_z_m
         self.phase = Phase.APPROACH
         self.phase_start = 0.0
         self.try_number = 0
@@ -90,9 +96,14 @@ class ScriptedPilot:
         self.hold_xy = self.object_xy
         self.carry_index = 0
         self.yaw_ref = scenario.start.yaw_rad
-        self.depth_ref = self.p.approach_depth_m
+        self.depth_ref = self.p.approach_depth_m      # where the pilot wants the robot
+        self.depth_cmd = scenario.start.depth_m       # what the pilot sends: ramps toward depth_ref
+        self._t_last: float | None = None
         self.close = False
         self._steady_since: float | None = None
+        self._last_xy = (scenario.start.x_m, scenario.start.y_m)
+        self._vxy = (0.0, 0.0)
+        self._roll = self._pitch = 0.0
 
     # -------------------------------------------------------------- helpers
     @property
@@ -106,10 +117,13 @@ class ScriptedPilot:
     def _goto(self, phase: Phase, t: float) -> None:
         self.phase, self.phase_start, self._steady_since = phase, t, None
 
-    def _steady(self, v: View, target_xy, tol_xy: float) -> bool:
-        """True once the robot has been within tolerance for SETTLE_S."""
-        ok = (math.hypot(v.x_m - target_xy[0], v.y_m - target_xy[1]) < tol_xy
-              and abs(v.depth_m - self.depth_ref) < self.DEPTH_TOL_M)
+    def _steady(self, v: View, target_xy, tol_xy: float, gripper: bool = False) -> bool:
+        """True once the robot (or, ``gripper``, its gripper, with the robot level) has been within
+        tolerance for SETTLE_S."""
+        x, y = (v.gripper_x_m, v.gripper_y_m) if gripper else (v.x_m, v.y_m)
+        level = not gripper or max(abs(v.roll_rad), abs(v.pitch_rad)) < self.LEVEL_TOL_RAD
+        ok = (level and math.hypot(x - target_xy[0], y - target_xy[1]) < tol_xy
+              and self.depth_cmd == self.depth_ref and abs(v.depth_m - self.depth_ref) < self.DEPTH_TOL_M)
         if not ok:
             self._steady_since = None
             return False
@@ -117,18 +131,28 @@ class ScriptedPilot:
             self._steady_since = v.t
         return v.t - self._steady_since >= self.SETTLE_S
 
-    def _tilt(self, v: View, target_xy) -> tuple[float, float]:
-        """Planar guidance: PD on the horizontal error in {n}, turned into roll and pitch references."""
+    def _tilt(self, v: View, target_xy, dt: float) -> tuple[float, float]:
+        """Planar guidance as a pilot flies it: PD on the horizontal error in {n} (the velocity seen
+        on the sonar: a low-passed derivative of the position), turned into roll and pitch
+        references through what a tilt buys, and moved smoothly (the stick has a time constant)."""
+        if dt > 0:
+            a = dt / (self.VIEW_TAU_S + dt)
+            self._vxy = tuple(vel + a * ((pos - last) / dt - vel)
+                              for vel, pos, last in zip(self._vxy, (v.x_m, v.y_m), self._last_xy))
+        self._last_xy = (v.x_m, v.y_m)
         kp, kd = 0.8 * self.p.horizontal_gain, 4.0 * self.p.horizontal_gain   # N/m, N s/m
-        fx = kp * (target_xy[0] - v.x_m) - kd * v.vx_mps
-        fy = kp * (target_xy[1] - v.y_m) - kd * v.vy_mps
+        fx = kp * (target_xy[0] - v.x_m) - kd * self._vxy[0]
+        fy = kp * (target_xy[1] - v.y_m) - kd * self._vxy[1]
         c, s = math.cos(v.yaw_rad), math.sin(v.yaw_rad)
         fxb, fyb = c * fx + s * fy, -s * fx + c * fy          # the wanted force in {b}
         g_pitch, g_roll = self.effectiveness(v.holding)
         lim = self.p.max_tilt_rad
-        pitch = float(np.clip(fxb / g_pitch, -lim, lim)) if abs(g_pitch) > 1e-3 else 0.0
-        roll = float(np.clip(fyb / g_roll, -lim, lim)) if abs(g_roll) > 1e-3 else 0.0
-        return roll, pitch
+        want_pitch = float(np.clip(fxb / g_pitch, -lim, lim)) if abs(g_pitch) > self.MIN_EFFECT else 0.0
+        want_roll = float(np.clip(fyb / g_roll, -lim, lim)) if abs(g_roll) > self.MIN_EFFECT else 0.0
+        b = dt / (self.STICK_TAU_S + dt) if dt > 0 else 1.0
+        self._roll += b * (want_roll - self._roll)
+        self._pitch += b * (want_pitch - self._pitch)
+        return self._roll, self._pitch
 
     # -------------------------------------------------------------- the script
     def update(self, v: View) -> Setpoint:
@@ -142,7 +166,7 @@ class ScriptedPilot:
                 self._goto(Phase.DESCEND, t)
         elif self.phase is Phase.DESCEND:
             self.depth_ref, target = self.grasp_depth_m, self.aim
-            if self._steady(v, target, 2 * self.POSITION_TOL_M) or t - self.phase_start > 40.0:
+            if self._steady(v, target, self.POSITION_TOL_M, gripper=True) or t - self.phase_start > 60.0:
                 self.close = True
                 self._goto(Phase.CLOSE, t)
         elif self.phase is Phase.CLOSE:
@@ -186,5 +210,9 @@ class ScriptedPilot:
         elif self.phase is Phase.RELEASE:
             if t - self.phase_start > 10.0:
                 self._goto(Phase.DONE, t)
-        roll, pitch = self._tilt(v, target)
-        return Setpoint(self.depth_ref, roll, pitch, self.yaw_ref, self.close)
+        dt = 0.0 if self._t_last is None else t - self._t_last
+        self._t_last = t
+        roll, pitch = self._tilt(v, target, dt)
+        step = p.depth_rate_mps * dt                  # the joystick moves the depth target at a rate
+        self.depth_cmd = min(max(self.depth_ref, self.depth_cmd - step), self.depth_cmd + step)
+        return Setpoint(self.depth_cmd, roll, pitch, self.yaw_ref, self.close)

@@ -72,7 +72,8 @@ class Restbus:
     """The emulated nodes of the bench (see the module docstring)."""
 
     NODE_IDS = (*ids.ESC_NODES, ids.NodeId.GRIPPER, ids.NodeId.AHRS, ids.NodeId.DEPTH, ids.NodeId.PILOT)
-    SETPOINT_RATE_HZ = 10.0
+    SETPOINT_RATE_HZ = 10.0      # pilot station
+    ESC_STATUS_RATE_HZ = 10.0    # esc.Status of each ESC (DroneCAN ESCs report at 10-50 Hz)
 
     def __init__(self, scenario: Scenario, robot: RobotParameters, port, rng: np.random.Generator, *, real_esc: bool):
         self.port = port
@@ -80,7 +81,7 @@ class Restbus:
         esc = robot.values("esc")
         self.esc_params = esc
         self.plant = {**robot.values("plant"), **scenario.plant}
-        self.escs = [EscModel(i, esc) for i in range(len(ids.ESC_NODES))]
+        self.escs = [EscModel(i, esc, status_rate_hz=self.ESC_STATUS_RATE_HZ) for i in range(len(ids.ESC_NODES))]
         self.esc_telemetry = EscTelemetry() if real_esc else None
         self.gripper = GripperModel(robot.values("gripper"))
         sensors = dict(robot.values("sensors"))

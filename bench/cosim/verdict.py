@@ -46,12 +46,19 @@ def _finite(value: float) -> float | None:
     return None if value is None or not math.isfinite(value) else float(value)
 
 
+def context(scenario: Scenario) -> dict[str, float]:
+    """Values of the run that metrics may take as defaults: the [plant] overrides and the
+    release target of the pilot (``target_x_m``, ``target_y_m``, ``radius_m``)."""
+    p = scenario.pilot
+    return {**scenario.plant, "target_x_m": p.release_x_m, "target_y_m": p.release_y_m, "radius_m": p.release_radius_m}
+
+
 def evaluate_bounds(scenario: Scenario, telemetry: Telemetry) -> list[BoundResult]:
     """Every bound of the scenario against the telemetry (a metric that cannot be computed fails)."""
     results = []
     for bound in scenario.bounds:
         try:
-            value = evaluate(telemetry, bound.metric, dict(scenario.plant), **dict(bound.params))
+            value = evaluate(telemetry, bound.metric, context(scenario), **dict(bound.params))
         except (ValueError, ZeroDivisionError, IndexError):
             value = math.nan
         results.append(BoundResult(bound, value, bound.check(value)))
@@ -73,7 +80,7 @@ def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
         verdict, status = "pass", EXIT_PASS
     else:
         verdict, status = "fail", EXIT_FAIL
-    metrics = summary_metrics(telemetry, dict(record.scenario.plant)) if telemetry is not None and len(telemetry) else {}
+    metrics = summary_metrics(telemetry, context(record.scenario)) if telemetry is not None and len(telemetry) else {}
     pilot = record.scenario.pilot
     summary = {
         "scenario": record.scenario.name,

@@ -43,15 +43,24 @@ class GraspObject:
         return self.floor_depth_m - self.spec.height_m / 2
 
     @property
+    def grasp_point(self) -> list[float]:
+        """Where the fingers must close: ``hang_m`` above the object's centre (a stem, a rope)."""
+        return [self.position[0], self.position[1], self.position[2] - self.spec.hang_m]
+
+    @property
     def net_weight_N(self) -> float:
         """(m - rho V) g: what the payload adds to the robot's net weight."""
         return (self.spec.mass_kg - self.rho_kg_m3 * self.spec.volume_m3) * self.g_mps2
 
     def try_capture(self, grasp_point_n, grasp_point_b, eta_2) -> bool:
-        """Called when the gripper has closed; attaches the object if it is within reach."""
+        """Called when the gripper has closed; attaches the object if its grasp point is within reach.
+
+        The object is held where it was caught: its centre, in {b}, is the grasp
+        point of the gripper plus the miss (R^T d) plus ``hang_m`` below."""
         if self.held:
             return True
-        d = [self.position[i] - grasp_point_n[i] for i in range(3)]
+        target = self.grasp_point
+        d = [target[i] - grasp_point_n[i] for i in range(3)]
         if math.sqrt(sum(c * c for c in d)) > self.spec.capture_radius_m:
             return False
         R = rotation_b_to_n(*eta_2)

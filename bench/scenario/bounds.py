@@ -67,7 +67,8 @@ class BoundResult:
                 "params": dict(b.params)}
 
 
-def parse_bound(table: Any, path: str, where: str, metric_units: Mapping[str, str]) -> Bound:
+def parse_bound(table: Any, path: str, where: str, metric_units: Mapping[str, str],
+                metric_parameters=None) -> Bound:
     """Build and validate one ``[[bounds]]`` table against the known metrics and their units."""
     if not isinstance(table, Mapping):
         raise ScenarioError(path, where, "a table", table)
@@ -81,6 +82,12 @@ def parse_bound(table: Any, path: str, where: str, metric_units: Mapping[str, st
         raise ScenarioError(path, f"{where}.metric", "one of " + ", ".join(sorted(metric_units)), bound.metric)
     if bound.unit != metric_units[bound.metric]:
         raise ScenarioError(path, f"{where}.unit", f"{metric_units[bound.metric]!r} (the unit of {bound.metric})", bound.unit)
+    if metric_parameters is not None:
+        accepted = metric_parameters(bound.metric)
+        for key in bound.params:
+            if key not in accepted:
+                raise ScenarioError(path, f"{where}.params.{key}",
+                                    f"a parameter of {bound.metric}: {', '.join(accepted) or 'none'}")
     if bound.min is None and bound.max is None:
         raise ScenarioError(path, where, "a bound with max, min or both")
     if bound.min is not None and bound.max is not None and bound.min > bound.max:

@@ -89,6 +89,7 @@ class Pilot:
     release_y_m: float = field(default=0.0, metadata=rule(float, "m"))
     release_depth_m: float = field(default=1.2, metadata=rule(float, "m", minimum=0.0))
     release_radius_m: float = field(default=0.3, metadata=rule(float, "m", minimum=0.0, exclusive_minimum=True))
+    depth_rate_mps: float = field(default=0.15, metadata=rule(float, "m/s", minimum=0.0, exclusive_minimum=True, doc="how fast the pilot's joystick moves the depth reference"))
     horizontal_gain: float = field(default=1.0, metadata=rule(float, "1", minimum=0.0, maximum=10.0, doc="scales the pilot's planar guidance"))
     max_tilt_rad: float = field(default=0.25, metadata=rule(float, "rad", minimum=0.0, maximum=0.6))
 
@@ -153,8 +154,9 @@ def load(path: str | Path, metric_units: Mapping[str, str] | None = None) -> Sce
     unknown = sorted(set(doc) - set(SECTIONS))
     if unknown:
         raise ScenarioError(path, f"[{unknown[0]}]", "one of the sections " + ", ".join(SECTIONS) + " (unknown section)")
+    metric_parameters = None
     if metric_units is None:
-        from ..report.metrics import metric_units as registered_units
+        from ..report.metrics import metric_units as registered_units, parameters as metric_parameters
         metric_units = registered_units()
     known = robot_params.load().plant
     scenario = Scenario(
@@ -168,7 +170,7 @@ def load(path: str | Path, metric_units: Mapping[str, str] | None = None) -> Sce
         plant=_plant_overrides(doc.get("plant", {}), path, known),
         faults=parse_list(Fault, doc.get("faults"), path, "[[faults]]", build=lambda t, k: parse_fault(t, path, k)),
         bounds=parse_list(Bound, doc.get("bounds"), path, "[[bounds]]",
-                          build=lambda t, k: parse_bound(t, str(path), k, metric_units)),
+                          build=lambda t, k: parse_bound(t, str(path), k, metric_units, metric_parameters)),
     )
     _check_consistency(scenario)
     return scenario

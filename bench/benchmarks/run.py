@@ -1,0 +1,47 @@
+"""End-to-end benchmark: the ball procedure through the real controller process and real frames.
+
+``bench benchmark run`` (or ``python -m bench.benchmarks.run [SCENARIO]``) prints the
+real-time factor of the co-simulation loop (start-up and reports excluded), the
+whole command's, steps/s and frames per step.
+"""
+from __future__ import annotations
+
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+
+def run(scenario: str = "ball") -> dict:
+    from ..cli import resolve_scenario
+    from ..cosim.runner import RunOptions, run_scenario
+    from ..scenario.loader import load
+
+    s = load(resolve_scenario(scenario))
+    with tempfile.TemporaryDirectory(prefix="bench-run-") as tmp:
+        t0 = time.perf_counter()
+        outcome = run_scenario(s, RunOptions(out_dir=Path(tmp), progress=False, report=False))
+        total = time.perf_counter() - t0
+    summary = outcome.summary
+    counters = summary["counters"]
+    steps = round(summary["sim_time_s"] / s.info.step_s)
+    loop = counters.get("loop_wall_s") or float("nan")
+    figures = {
+        "scenario": s.name,
+        "sim_time_s": summary["sim_time_s"],
+        "loop_wall_s": loop,
+        "loop_real_time_factor": summary["sim_time_s"] / loop,
+        "command_wall_s": round(total, 2),
+        "steps_per_s": steps / loop,
+        "frames_per_step": (counters.get("frames_received", 0)) / max(steps, 1),
+        "verdict": summary["verdict"],
+    }
+    print(f"run  {s.name}: {figures['sim_time_s']:.0f} s simulated in {loop:.1f} s of loop "
+          f"-> {figures['loop_real_time_factor']:.1f}x real time, {figures['steps_per_s']:.0f} steps/s, "
+          f"{figures['frames_per_step']:.1f} frames/step on the bus; whole command {total:.1f} s "
+          f"(verdict {summary['verdict']})")
+    return figures
+
+
+if __name__ == "__main__":
+    run(*sys.argv[1:2])

@@ -1,0 +1,31 @@
+# Example workflow for your own CI (copy to .github/workflows/bench.yml).
+# Runs the test suite on the default virtual bus, then the procedures on a
+# SocketCAN virtual interface (vcan0), as a bench with real CAN hardware would use.
+name: udrobot-bench
+on: [push, pull_request]
+jobs:
+  test:
+    runs-on: ubuntu-latest
+    steps:
+      - uses: actions/checkout@v4
+      - uses: actions/setup-python@v5
+        with:
+          python-version: "3.11"
+      - name: Load vcan and bring up vcan0
+        run: |
+          sudo apt-get update && sudo apt-get install -y "linux-modules-extra-$(uname -r)" || true
+          sudo modprobe vcan
+          sudo ip link add dev vcan0 type vcan
+          sudo ip link set up vcan0
+      - name: Test suite (default virtual bus; SocketCAN tests run because vcan0 exists)
+        run: python3 -m venv .venv && .venv/bin/pip install -e '.[test]' && .venv/bin/python -m pytest
+      - name: Procedures on socketcan:vcan0
+        env:
+          UDROBOT_TEST_BUS: socketcan:vcan0
+        run: .venv/bin/python -m pytest -m e2e tests/test_e2e_procedures.py
+      - name: Keep the run directories
+        if: always()
+        uses: actions/upload-artifact@v4
+        with:
+          name: runs
+          path: runs/

@@ -1,0 +1,53 @@
+"""The three procedures of the paper, end to end: real FMU, real controller process, real frames.
+
+Each run's bounds are the scenario's (the pool RMS errors of Section 6 and the
+procedure checks), computed from the recorded telemetry; the test asserts the
+verdict and that the recorded files say the same thing as the summary.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import pytest
+
+from bench.canbus.bus import BusSpec
+from bench.cosim.runner import RunOptions, run_scenario
+from bench.report.telemetry import Telemetry
+from bench.scenario.loader import load
+
+SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+pytestmark = pytest.mark.e2e
+
+
+@pytest.mark.parametrize("name", ["ball", "bottle", "plant"])
+def test_procedure_meets_its_bounds(tmp_path, name):
+    scenario = load(SCENARIOS / f"{name}.toml")
+    bus = os.environ.get("UDROBOT_TEST_BUS")        # e.g. socketcan:vcan0 in ci/github-workflow.yml
+    outcome = run_scenario(scenario, RunOptions(out_dir=tmp_path, bus=bus, progress=False))
+    summary = outcome.summary
+    failed = [b for b in summary["bounds"] if not b["passed"]]
+    assert summary["error"] is None
+    assert not failed, failed
+    assert summary["verdict"] == "pass" and outcome.exit_status == 0
+
+    # the summary is what is on disk, and its numbers come from the telemetry
+    on_disk = json.loads((tmp_path / "summary.json").read_text())
+    assert on_disk["verdict"] == "pass" and on_disk["seed"] == scenario.info.seed
+    telemetry = Telemetry.load(tmp_path / "telemetry.csv")
+    steps = round(scenario.info.duration_s / scenario.info.step_s)
+    assert len(telemetry) == steps
+    error = telemetry.depth_m - telemetry.ref_depth_m
+    assert on_disk["metrics"]["rmse"]["depth_m"] == pytest.approx(math.sqrt((error ** 2).mean()), rel=1e-6)
+    assert set(telemetry.stage) >= {1, 2, 3, 4}                    # all four stages were played
+    assert telemetry.payload_attached.max() == 1 and telemetry.payload_attached[-1] == 0   # grasped, released
+    assert 1 <= on_disk["grasp_tries"] <= scenario.pilot.max_tries
+    for f in ("telemetry.csv", "bus.log", "controller.log", "report.html", "junit.xml",
+              "depth.png", "attitude.png", "thrusters.png", "path.png"):
+        assert (tmp_path / f).stat().st_size > 0, f
+    # the run used a bus of its own that cannot leave the machine
+    spec = BusSpec.parse(on_disk["bus"])
+    if bus is None:
+        assert spec.interface == "udp_multicast" and spec.channel.startswith("ff11:") and spec.options["hop_limit"] == 0
