@@ -16,9 +16,8 @@ timeouts, the progress bar, the run time, and to pace ``realtime`` runs.
 """
 from __future__ import annotations
 
-import math
-import sys
 import time
+import traceback
 from pathlib import Path
 from typing import Sequence
 
@@ -38,7 +37,7 @@ from .progress import Progress
 from .recorder import TelemetryRecorder
 from .restbus import Restbus, planar_effectiveness
 from .verdict import RunRecord
-from .world import GraspObject, rotation_b_to_n
+from .world import GraspObject
 
 
 class RunAborted(Exception):
@@ -70,6 +69,10 @@ class CoSimulation:
         st = self.s.start
         return {"x": st.x_m, "y": st.y_m, "z": st.depth_m, "psi": st.yaw_rad}
 
+    def _config_path(self) -> Path:
+        """The scenario's controller configuration file, relative to the scenario file."""
+        return (self.s.path.parent / self.s.run.controller_config).resolve()
+
     def run(self) -> RunRecord:
         rec = self.record
         wall0 = time.perf_counter()
@@ -94,7 +97,9 @@ class CoSimulation:
                 pilot = ScriptedPilot(self.s, gripper_b[2], planar_effectiveness(plant_values, obj),
                                       rng, restbus.gripper_time_s)
                 if self.controller_argv is not None:
-                    controller = ControllerProcess(self.controller_argv, str(self.bus_spec), self.out / "controller.log")
+                    extra = ["--config", str(self._config_path())] if self.s.run.controller_config else []
+                    controller = ControllerProcess(self.controller_argv, str(self.bus_spec), self.out / "controller.log",
+                                                   extra)
                     controller.start()
                     faults.controller = controller
                 self._await_controller(port, restbus, controller)
@@ -107,6 +112,9 @@ class CoSimulation:
             rec.error = f"interrupted ({exc})" if str(exc) else "interrupted"
         except (FmuError, ControllerProcessError):
             raise                       # bad input (exit status 2), not a run that went wrong
+        except Exception as exc:        # a bug of the bench must still leave a verdict and the logs
+            (self.out / "bench-error.txt").write_text(traceback.format_exc())
+            rec.error = f"internal error of the bench: {type(exc).__name__}: {exc} (see bench-error.txt)"
         finally:
             if controller is not None:
                 code = controller.stop()
@@ -124,9 +132,8 @@ class CoSimulation:
         timeout = self.s.run.lockstep_timeout_s
         ix = INDEX
         i_x, i_y, i_z, i_phi, i_th, i_psi = (ix[n] for n in ("x", "y", "z", "phi", "theta", "psi"))
-        i_u, i_v, i_w = ix["u"], ix["v"], ix["w"]
         i_gx, i_gy, i_gz = ix["gripper_x"], ix["gripper_y"], ix["gripper_z"]
-        pace0 = time.perf_counter()
+        pace0 = loop0 = time.perf_counter()
         held_before = False
         for k in range(steps):
             self.t = t = k * h
@@ -134,8 +141,7 @@ class CoSimulation:
                 self._pace(pace0, t)
             y = plant.outputs.values.tolist()
             eta_2 = (y[i_phi], y[i_th], y[i_psi])
-            vel_n = _body_to_world(eta_2, (y[i_u], y[i_v], y[i_w]))
-            sp = pilot.update(View(t, y[i_x], y[i_y], y[i_z], y[i_psi], vel_n[0], vel_n[1],
+            sp = pilot.update(View(t, y[i_x], y[i_y], y[i_z], y[i_psi], y[i_phi], y[i_th], y[i_gx], y[i_gy],
                                    restbus.gripper.position, obj.held))
             faults.apply(t)
             restbus.publish(t, y, sp, pilot.stage)
@@ -164,6 +170,7 @@ class CoSimulation:
             plant.do_step(h)
             self.progress.update(t, pilot.stage, pilot.try_number)
         self.t = steps * h
+        rec.counters["loop_wall_s"] = round(time.perf_counter() - loop0, 3)
         rec.sim_time_s = self.t
         rec.grasp_tries = pilot.tries_at_capture
         rec.versions["controller"] = restbus.controller_version or rec.versions["controller"]
@@ -215,9 +222,3 @@ class CoSimulation:
         rt["sum_jitter_s"] += lag
         rt["missed_deadlines"] += int(lag > self.h)
         self.record.realtime = rt
-
-
-def _body_to_world(eta_2, nu_1):
-    """Velocity in {n} from the body velocity nu_1 (eq. 4 with R_B^I)."""
-    R = rotation_b_to_n(*eta_2)
-    return tuple(R[i][0] * nu_1[0] + R[i][1] * nu_1[1] + R[i][2] * nu_1[2] for i in range(3))
