@@ -11,11 +11,16 @@ corrupt, silence), each ``f(t, node_id, frames) -> frames``.
 """
 from __future__ import annotations
 
+import logging
 from typing import Callable, Iterable, Sequence
 
 import can
 
+from ..canbus import ids
 from ..canbus.codec import Reassembler, Transfer, encode, get_dronecan_data_type
+
+log = logging.getLogger(__name__)
+_KNOWN_NODES = frozenset(int(n) for n in ids.NodeId)
 
 TxFilter = Callable[[float, int, list], list]
 
@@ -79,4 +84,15 @@ class BenchPort:
                 continue
             transfer = feed(msg)
             if transfer is not None:
+                if transfer.source_node_id not in _KNOWN_NODES:
+                    self._unknown(transfer)
                 return transfer
+
+    def _unknown(self, transfer: Transfer) -> None:
+        """A transfer from a node id the bus does not define: counted (``errors["unknown_node"]``,
+        :attr:`unknown_sources`), logged once per node id, and still delivered."""
+        node = transfer.source_node_id
+        self.errors["unknown_node"] += 1
+        self.unknown_sources[node] = self.unknown_sources.get(node, 0) + 1
+        if self.unknown_sources[node] == 1:
+            log.warning("transfer from unknown node id %d (%s)", node, transfer.type_name)
