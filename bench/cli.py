@@ -13,12 +13,9 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from . import __version__
+from .errors import BadInput
 
 EXIT_BAD_INPUT = 2
-
-
-class BadInput(Exception):
-    """Input the user can fix; printed as one line, exit status 2."""
 
 
 def _bad_input_types() -> tuple[type[BaseException], ...]:

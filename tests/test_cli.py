@@ -63,3 +63,47 @@ def test_decode_prints_messages_and_rejects_missing_logs(tmp_path, capsys):
 def test_help_and_version(argv):
     result = bench(*argv)
     assert result.returncode == 0 and result.stdout
+
+
+def short_scenario(tmp_path: Path, duration_s: float, run_extra: str = "") -> Path:
+    text = (ROOT / "scenarios" / "ball.toml").read_text().replace("duration_s = 480.0", f"duration_s = {duration_s}")
+    text = text.replace("lockstep_timeout_s = 5.0", "lockstep_timeout_s = 5.0\n" + run_extra)
+    path = tmp_path / "short.toml"
+    path.write_text(text)
+    return path
+
+
+def test_no_controller_on_the_bus_ends_with_status_3(tmp_path):
+    path = short_scenario(tmp_path, 5.0, "startup_timeout_s = 1.0")
+    result = bench("run", str(path), "--out", str(tmp_path / "run"), "-q", "--controller", "none")
+    assert result.returncode == 3
+    assert "no controller (node 10) on the bus within 1 s" in result.stdout
+
+
+def test_realtime_mode_paces_by_the_wall_clock_and_reports_jitter(tmp_path):
+    import json
+    path = short_scenario(tmp_path, 3.0)
+    result = bench("run", str(path), "--out", str(tmp_path / "run"), "-q", "--realtime")
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["error"] is None, result.stdout + result.stderr
+    rt = summary["realtime"]
+    assert rt["steps"] == 300
+    assert 0.0 <= rt["max_jitter_s"] < 1.0 and rt["missed_deadlines"] >= 0
+    assert summary["wall_time_s"] >= 3.0                     # it really took the simulated time
+    assert summary["counters"]["commands_received"] > 200     # the controller kept up without lockstep
+
+
+def test_report_regenerates_from_the_files(tmp_path):
+    path = short_scenario(tmp_path, 5.0)
+    out = tmp_path / "run"
+    bench("run", str(path), "--out", str(out), "-q")
+    (out / "report.html").unlink()
+    (out / "junit.xml").unlink()
+    result = bench("report", str(out))
+    assert result.returncode == 0, result.stderr
+    assert (out / "report.html").stat().st_size > 0 and (out / "junit.xml").stat().st_size > 0
+
+
+def test_report_of_a_missing_directory_exits_2(tmp_path):
+    result = bench("report", str(tmp_path / "none"))
+    assert result.returncode == 2 and "none" in result.stderr

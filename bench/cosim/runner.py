@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..canbus.bus import BusSpec
+from ..errors import BadInput
 from ..report import write_report
 from ..scenario.loader import Scenario
 from .master import CoSimulation
@@ -48,7 +49,6 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
     try:
         bus = BusSpec.parse(options.bus or scenario.run.bus)
     except ValueError as exc:
-        from ..cli import BadInput
         raise BadInput(str(exc)) from None
     argv = parse_command(options.controller or scenario.run.controller)
     out = Path(options.out_dir) if options.out_dir else default_out_dir(scenario)
