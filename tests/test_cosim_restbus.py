@@ -1,0 +1,102 @@
+"""The restbus on its own: what it publishes per step, what it does with commands, real-ESC mode."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bench import params
+from bench.canbus import codec, ids
+from bench.canbus.codec import Transfer
+from bench.cosim.pilot import Setpoint
+from bench.cosim.restbus import Restbus
+from bench.fmu import OUTPUTS, INDEX
+from bench.scenario.loader import load
+
+SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+D = ids.DataTypeId
+
+
+class FakePort:
+    """Records what the restbus publishes instead of sending frames."""
+
+    def __init__(self):
+        self.sent: list[tuple[int, int]] = []
+        self.errors = {}
+        self.frames_sent = self.frames_received = 0
+
+    def publish(self, node_id, payload, priority) -> bool:
+        self.sent.append((int(node_id), codec.get_dronecan_data_type(payload).default_dtid))
+        return True
+
+
+def outputs_at_rest(depth_m: float = 1.0) -> list[float]:
+    y = [0.0] * len(OUTPUTS)
+    y[INDEX["z"]] = depth_m
+    y[INDEX["f_z"]] = -9.81
+    y[INDEX["pressure"]] = 101325.0 + 998 * 9.81 * depth_m
+    return y
+
+
+def transfer(dtid, payload, source) -> Transfer:
+    return Transfer(int(dtid), int(source), 0, 8, payload)
+
+
+@pytest.fixture
+def scenario():
+    return load(SCENARIOS / "ball.toml")
+
+
+def test_one_ahrs_sample_per_step_and_it_goes_last(scenario):
+    port = FakePort()
+    rb = Restbus(scenario, params.load(), port, np.random.default_rng(0), real_esc=False)
+    sp = Setpoint(1.0, 0.0, 0.0, 0.0, False)
+    for k in range(100):                                     # 1 s at 10 ms
+        port.sent.clear()
+        assert rb.publish(k * 0.01, outputs_at_rest(), sp, 1) == 1
+        assert port.sent[-1] == (ids.NodeId.AHRS, D.AHRS_SOLUTION)
+        if k == 0:
+            published = {dtid for _, dtid in port.sent}
+            assert {D.PILOT_SETPOINT, D.ESC_STATUS, D.HARDPOINT_STATUS, D.STATIC_PRESSURE, D.NODE_STATUS} <= published
+    assert rb.samples_sent == 100
+
+
+def test_raw_command_drives_the_escs_and_is_the_lockstep_barrier(scenario):
+    rb = Restbus(scenario, params.load(), FakePort(), np.random.default_rng(0), real_esc=False)
+    cmd = transfer(D.ESC_RAW_COMMAND, codec.message(D.ESC_RAW_COMMAND, cmd=[4000, 4000, 4000, 4000]),
+                   ids.NodeId.CONTROLLER)
+    assert rb.handle(cmd, 0.0) is True
+    for k in range(40):
+        rpm = rb.step(k * 0.01, 0.01)
+    assert all(r > 1000 for r in rpm)                        # spun up after dead time and lag
+    for k in range(40, 100):
+        rpm = rb.step(k * 0.01, 0.01)
+    assert all(abs(r) < 10 for r in rpm)                     # no command for 0.5 s: the ESCs stop (AP_Periph)
+    status = transfer(D.CONTROLLER_STATUS, codec.message(D.CONTROLLER_STATUS, saturation=1, mode=1),
+                      ids.NodeId.CONTROLLER)
+    assert rb.handle(status, 1.0) is False
+    assert rb.saturation == 1 and rb.controller_mode == 1
+
+
+def test_real_esc_mode_takes_the_rotor_speeds_from_esc_status(scenario):
+    port = FakePort()
+    rb = Restbus(scenario, params.load(), port, np.random.default_rng(0), real_esc=True)
+    rb.publish(0.0, outputs_at_rest(), Setpoint(1.0, 0.0, 0.0, 0.0, False), 1)
+    assert not any(dtid == D.ESC_STATUS for _, dtid in port.sent)    # the bench does not emulate ESCs
+    for index, rpm in enumerate((1200, -800, 300, 0)):
+        status = codec.message(D.ESC_STATUS, rpm=rpm, esc_index=index)
+        rb.handle(transfer(D.ESC_STATUS, status, ids.ESC_NODES[index]), 0.0)
+    assert rb.step(0.0, 0.01) == [1200.0, -800.0, 300.0, 0.0]
+
+
+def test_gripper_follows_hardpoint_commands(scenario):
+    rb = Restbus(scenario, params.load(), FakePort(), np.random.default_rng(0), real_esc=False)
+    grip = codec.message(D.HARDPOINT_COMMAND, hardpoint_id=ids.GRIPPER_HARDPOINT_ID, command=ids.GRIPPER_GRIP)
+    rb.handle(transfer(D.HARDPOINT_COMMAND, grip, ids.NodeId.CONTROLLER), 0.0)
+    steps = int(round(rb.gripper_time_s / 0.01))
+    for k in range(steps - 1):
+        rb.step(k * 0.01, 0.01)
+        assert not rb.gripper_closed()
+    rb.step(steps * 0.01, 0.01)
+    assert rb.gripper_closed()
