@@ -41,6 +41,7 @@ from bench.canbus.messages import (  # noqa: F401  (re-exported: the codec's pub
     payload_bytes,
     register_vendor_types,
     set_float16,
+    unpack_payload,
     vendor_dsdl_dir,
 )
 
@@ -209,7 +210,7 @@ class Reassembler:
         mode = None if request is None else ("request" if request else "response")
         payload = new_payload(dtype, mode)
         try:
-            payload._unpack(bits_from_bytes(data), True)
+            unpack_payload(payload, data)
         except Exception as exc:  # malformed payloads must never be fatal
             return self._error("decode", msg, f"{dtype.full_name}: {exc}")
         return payload

@@ -1,0 +1,110 @@
+"""The speed paths of bench.canbus.messages give what stock dronecan gives, value for value and bit for bit."""
+from __future__ import annotations
+
+import random
+import struct
+
+import dronecan
+import pytest
+from dronecan import dsdl
+from dronecan.transport import CompoundValue, PrimitiveValue
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from bench.canbus import codec, messages
+from bench.canbus.ids import DataTypeId
+
+codec.register_vendor_types()
+MESSAGE_TYPES = sorted(
+    (dtype for (dtid, kind), dtype in dronecan.DATATYPES.items() if kind == codec.KIND_MESSAGE),
+    key=lambda t: t.default_dtid,
+)
+F16 = dsdl.PrimitiveType(dsdl.PrimitiveType.KIND_FLOAT, 16, dsdl.PrimitiveType.CAST_MODE_SATURATED)
+
+
+def _random_value(ftype, rnd: random.Random):
+    if isinstance(ftype, dsdl.PrimitiveType):
+        if ftype.kind == dsdl.PrimitiveType.KIND_BOOLEAN:
+            return rnd.random() < 0.5
+        if ftype.kind == dsdl.PrimitiveType.KIND_UNSIGNED_INT:
+            return rnd.getrandbits(ftype.bitlen)
+        if ftype.kind == dsdl.PrimitiveType.KIND_SIGNED_INT:
+            return rnd.getrandbits(ftype.bitlen) - (1 << (ftype.bitlen - 1))
+        return rnd.choice([rnd.uniform(-1e3, 1e3), rnd.uniform(-1e6, 1e6), 0.0, float("inf"), float("nan")])
+    if isinstance(ftype, dsdl.ArrayType):
+        size = ftype.max_size if ftype.mode == dsdl.ArrayType.MODE_STATIC else rnd.randint(0, min(ftype.max_size, 12))
+        return [_random_value(ftype.value_type, rnd) for _ in range(size)]
+    value = CompoundValue(ftype)
+    fields = [f for f in ftype.fields if not isinstance(f.type, dsdl.VoidType)]
+    if ftype.union and fields:
+        fields = [rnd.choice(fields)]
+    for field in fields:
+        setattr(value, field.name, _random_value(field.type, rnd))
+    return value
+
+
+def _stock_unpack(dtype, data: bytes):
+    payload = CompoundValue(dtype)
+    try:
+        payload._unpack(dronecan.transport.bits_from_bytes(data), True)
+    except Exception as exc:
+        return type(exc)
+    return repr(payload)
+
+
+def _fast_unpack(dtype, data: bytes):
+    try:
+        payload = messages.unpack_payload(messages.new_payload(dtype), data)
+    except Exception as exc:
+        return type(exc)
+    return repr(payload)
+
+
+def test_float16_value_reads_every_bit_pattern_like_stock():
+    stock, fast = PrimitiveValue(F16), PrimitiveValue(F16)
+    fast.__class__ = messages.Float16Value
+    for word in range(1 << 16):
+        stock._bits = fast._bits = format(word, "016b")
+        assert struct.pack("<d", fast.value) == struct.pack("<d", stock.value), hex(word)
+    stock._bits = fast._bits = None
+    assert fast.value is None and stock.value is None
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(allow_nan=True, allow_infinity=True))
+def test_float16_value_writes_like_stock(value):
+    stock, fast = PrimitiveValue(F16), PrimitiveValue(F16)
+    fast.__class__ = messages.Float16Value
+    stock.value = value
+    fast.value = value
+    assert fast._bits == stock._bits
+    with pytest.raises(ValueError):
+        fast.value = None
+
+
+def test_new_payloads_carry_fast_float16_fields():
+    solution = messages.new_payload(codec.data_type(DataTypeId.AHRS_SOLUTION))
+    assert type(solution._fields["orientation_xyzw"]._ArrayValue__items[0]) is messages.Float16Value
+    status = messages.new_payload(codec.data_type(DataTypeId.ESC_STATUS))
+    assert type(status._fields["voltage"]) is messages.Float16Value
+    assert type(status._fields["rpm"]) is PrimitiveValue
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_pack_and_unpack_equal_stock_for_every_message_type(seed):
+    rnd = random.Random(seed)
+    for dtype in MESSAGE_TYPES:
+        payload = _random_value(dtype, rnd)
+        stock_bits = payload._pack(tao=True)
+        assert messages.payload_bytes(payload) == bytes(dronecan.transport.bytes_from_bits(
+            stock_bits + "0" * (-len(stock_bits) % 8))), dtype.full_name
+        data = messages.payload_bytes(payload)
+        assert _fast_unpack(dtype, data) == _stock_unpack(dtype, data), dtype.full_name
+        for cut in {0, 1, len(data) // 2, max(0, len(data) - 1)}:        # truncated payloads fail alike
+            assert _fast_unpack(dtype, data[:cut]) == _stock_unpack(dtype, data[:cut]), (dtype.full_name, cut)
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.sampled_from(MESSAGE_TYPES), st.binary(max_size=64))
+def test_unpack_of_arbitrary_bytes_equals_stock(dtype, data):
+    assert _fast_unpack(dtype, data) == _stock_unpack(dtype, data)
