@@ -68,7 +68,8 @@ def print_table(summary: dict, out: Path, stream=sys.stdout) -> None:
     """The bounds table and the verdict, as a user reads them at the end of a run."""
     rows = [("bound", "value", "limit", "verdict")]
     for b in summary["bounds"]:
-        value = "n/a" if b["value"] is None else f"{b['value']:.4g} {b['unit']}"
+        unit = "" if b["unit"] == "1" else f" {b['unit']}"
+        value = "n/a" if b["value"] is None else f"{b['value']:.4g}{unit}"
         limit = b["limit"]
         limit = f"[{limit[0]:g}, {limit[1]:g}]" if isinstance(limit, list) else f"{'<=' if b['comparator'] == 'le' else '>='} {limit:g}"
         rows.append((b["name"], value, limit, "PASS" if b["passed"] else "FAIL"))
