@@ -11,10 +11,16 @@ Curve: zero inside the dead band, then linear up to ``n_max`` forward and
 ``reverse_gain * n_max`` in reverse, as the T200 bench data are near linear in
 PWM outside the dead band.  ``unity`` is the normalised command in [-1, 1];
 ``esc.RawCommand`` carries ``cmd = RAW_COMMAND_FULL_SCALE * unity``.
+
+Speed: finite Python numbers (and short sequences of them, as the four
+thrusters are) take a scalar path of plain float arithmetic, the same IEEE
+operations numpy does, so the results are identical (tests/test_t200_fastpath.py);
+anything else (arrays, NaN, infinity) goes through numpy.
 """
 from __future__ import annotations
 
-from typing import Mapping
+import math
+from typing import Callable, Mapping
 
 import numpy as np
 
@@ -36,9 +42,40 @@ def _curve(params: Mapping[str, float]) -> tuple[float, float, float]:
     return n_max, deadband, reverse_gain
 
 
+def _scalars(value) -> list | None:
+    """``value`` as a list of finite Python numbers, with the shape it came in (None: use numpy)."""
+    if type(value) in (float, int):
+        items = [value]
+    elif type(value) in (list, tuple) or (type(value) is np.ndarray and value.ndim == 1):
+        items = value.tolist() if type(value) is np.ndarray else list(value)
+        if not all(type(x) in (float, int) for x in items):
+            return None
+    else:
+        return None
+    return items if all(math.isfinite(x) for x in items) else None
+
+
+def _fast(value, scalar: Callable, dtype) -> float | int | np.ndarray | None:
+    items = _scalars(value)
+    if items is None:
+        return None
+    if type(value) in (float, int):
+        return scalar(items[0])
+    return np.array([scalar(x) for x in items], dtype=dtype)
+
+
 def rpm_from_command(unity, params: Mapping[str, float]):
     """Steady rotor speed (rpm, negative in reverse) for a normalised command in [-1, 1] (clipped)."""
     n_max, deadband, reverse_gain = _curve(params)
+
+    def scalar(u: float) -> float:
+        u = max(-1.0, min(1.0, float(u)))
+        fraction = max(abs(u) - deadband, 0.0) / (1.0 - deadband)
+        return n_max * fraction if u >= 0 else -reverse_gain * n_max * fraction
+
+    fast = _fast(unity, scalar, float)
+    if fast is not None:
+        return fast
     u = np.clip(np.asarray(unity, dtype=float), -1.0, 1.0)
     fraction = np.maximum(np.abs(u) - deadband, 0.0) / (1.0 - deadband)
     rpm = np.where(u >= 0, n_max * fraction, -reverse_gain * n_max * fraction)
@@ -52,6 +89,17 @@ def command_from_rpm(rpm, params: Mapping[str, float]):
     speed to the edge of the dead band plus the linear part.
     """
     n_max, deadband, reverse_gain = _curve(params)
+
+    def scalar(n: float) -> float:
+        n = float(n)
+        if n == 0:
+            return 0.0
+        full = n_max if n >= 0 else reverse_gain * n_max
+        return math.copysign(1.0, n) * (deadband + (1.0 - deadband) * min(abs(n) / full, 1.0))
+
+    fast = _fast(rpm, scalar, float)
+    if fast is not None:
+        return fast
     n = np.asarray(rpm, dtype=float)
     full = np.where(n >= 0, n_max, reverse_gain * n_max)
     fraction = np.minimum(np.abs(n) / full, 1.0)
@@ -61,6 +109,9 @@ def command_from_rpm(rpm, params: Mapping[str, float]):
 
 def raw_from_unity(unity) -> int | np.ndarray:
     """esc.RawCommand value(s): ``round(8191 * unity)`` clipped to +-8191."""
+    fast = _fast(unity, _raw_scalar, int)
+    if fast is not None:
+        return fast
     raw = np.clip(np.rint(np.asarray(unity, dtype=float) * RAW_COMMAND_FULL_SCALE), -RAW_COMMAND_FULL_SCALE,
                   RAW_COMMAND_FULL_SCALE).astype(int)
     return int(raw) if raw.ndim == 0 else raw
@@ -68,5 +119,17 @@ def raw_from_unity(unity) -> int | np.ndarray:
 
 def unity_from_raw(raw) -> float | np.ndarray:
     """Normalised command(s) of esc.RawCommand value(s) (+-8191 full forward/reverse)."""
+    fast = _fast(raw, _unity_scalar, float)
+    if fast is not None:
+        return fast
     unity = np.clip(np.asarray(raw, dtype=float) / RAW_COMMAND_FULL_SCALE, -1.0, 1.0)
     return float(unity) if unity.ndim == 0 else unity
+
+
+def _raw_scalar(unity: float) -> int:
+    # round() of a float rounds half to even, as np.rint does
+    return max(-RAW_COMMAND_FULL_SCALE, min(RAW_COMMAND_FULL_SCALE, round(float(unity) * RAW_COMMAND_FULL_SCALE)))
+
+
+def _unity_scalar(raw: float) -> float:
+    return max(-1.0, min(1.0, float(raw) / RAW_COMMAND_FULL_SCALE))
