@@ -64,7 +64,7 @@ def cmd_list(args: argparse.Namespace) -> int:
 def cmd_build(args: argparse.Namespace) -> int:
     from .fmu import build
 
-    path = build(Path(args.out) if args.out else None, force=args.force)
+    path = build(Path(args.out) if args.out else None, force=args.force, fmi_version=args.fmi)
     print(path)
     return 0
 
@@ -119,6 +119,7 @@ def build_parser() -> argparse.ArgumentParser:
     build = sub.add_parser("build", help="compile the UDrobot FMU for this machine")
     build.add_argument("--out", help="where to put UDrobot.fmu")
     build.add_argument("--force", action="store_true", help="rebuild even if up to date")
+    build.add_argument("--fmi", choices=("2.0", "3.0"), default="2.0", help="FMI version of the FMU (default 2.0)")
     build.set_defaults(func=cmd_build)
 
     report = sub.add_parser("report", help="regenerate plots, report.html and junit.xml of a run directory")
