@@ -64,8 +64,9 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
     return RunOutcome(summary, status, out)
 
 
-def print_table(summary: dict, out: Path, stream=sys.stdout) -> None:
-    """The bounds table and the verdict, as a user reads them at the end of a run."""
+def print_table(summary: dict, out: Path, stream=None) -> None:
+    """The bounds table and the verdict, as a user reads them at the end of a run (on ``stream``, default stdout)."""
+    stream = sys.stdout if stream is None else stream
     rows = [("bound", "value", "limit", "verdict")]
     for b in summary["bounds"]:
         unit = "" if b["unit"] == "1" else f" {b['unit']}"
