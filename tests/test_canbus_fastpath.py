@@ -108,3 +108,31 @@ def test_pack_and_unpack_equal_stock_for_every_message_type(seed):
 @given(st.sampled_from(MESSAGE_TYPES), st.binary(max_size=64))
 def test_unpack_of_arbitrary_bytes_equals_stock(dtype, data):
     assert _fast_unpack(dtype, data) == _stock_unpack(dtype, data)
+
+
+def _stock_message(dtype, **fields):
+    value = CompoundValue(dtype)
+    for name, item in fields.items():
+        setattr(value, name, item)
+    return value
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.integers(min_value=-20000, max_value=20000), max_size=20),
+       st.lists(st.floats(allow_nan=True, allow_infinity=True, width=32), max_size=9))
+def test_dynamic_primitive_arrays_fill_like_stock_setattr(cmd, covariance):
+    raw = codec.data_type(DataTypeId.ESC_RAW_COMMAND)
+    assert messages.payload_bytes(codec.message(DataTypeId.ESC_RAW_COMMAND, cmd=cmd)) == \
+        messages.payload_bytes(_stock_message(raw, cmd=cmd))
+    assert list(codec.message(DataTypeId.ESC_RAW_COMMAND, cmd=tuple(cmd)).cmd) == list(_stock_message(raw, cmd=cmd).cmd)
+    ahrs = codec.data_type(DataTypeId.AHRS_SOLUTION)
+    fast = codec.message(DataTypeId.AHRS_SOLUTION, orientation_covariance=covariance)
+    assert messages.payload_bytes(fast) == messages.payload_bytes(_stock_message(ahrs, orientation_covariance=covariance))
+    assert all(type(item) is messages.Float16Value for item in fast._fields["orientation_covariance"]._ArrayValue__items)
+
+
+def test_dynamic_arrays_refuse_what_stock_refuses():
+    with pytest.raises(AttributeError):
+        codec.message(DataTypeId.ESC_RAW_COMMAND, cmd=[0] * 21)          # longer than int14[<=20]
+    with pytest.raises(AttributeError):
+        codec.message(DataTypeId.ESC_RAW_COMMAND, cmd=[0, None])

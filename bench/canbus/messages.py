@@ -124,6 +124,11 @@ def assign(payload: CompoundValue, fields: Mapping[str, Any]) -> CompoundValue:
         ):
             for item, number in zip(target._ArrayValue__items, value):
                 set_float16(item, number)
+        elif _is_short_primitive_list(target, value) and not payload._is_union:
+            try:
+                _fill(target, value)
+            except Exception:            # let dronecan say what is wrong with the value
+                setattr(payload, name, value)
         elif isinstance(target, ArrayValue) and isinstance(target._type.value_type, dsdl.CompoundType):
             item_type = target._type.value_type
             setattr(payload, name, [
@@ -132,6 +137,29 @@ def assign(payload: CompoundValue, fields: Mapping[str, Any]) -> CompoundValue:
         else:
             setattr(payload, name, value)
     return payload
+
+
+def _is_short_primitive_list(target: Any, value: Any) -> bool:
+    """A dynamic array of primitives given a list or tuple that fits."""
+    return (
+        type(target) is ArrayValue
+        and type(value) in (list, tuple)
+        and target._type.mode == dsdl.ArrayType.MODE_DYNAMIC
+        and isinstance(target._type.value_type, dsdl.PrimitiveType)
+        and len(value) <= target._type.max_size
+    )
+
+
+def _fill(target: ArrayValue, values: Any) -> None:
+    """``setattr(payload, name, values)`` for a dynamic primitive array: new items set one by one,
+    as dronecan's ``clear()`` and ``append()`` do, without their per-item bookkeeping."""
+    new_item = _item_factory(target._type)
+    items = []
+    for number in values:
+        item = new_item()
+        item.value = number
+        items.append(item)
+    target._ArrayValue__items = items
 
 
 def _is_float16(ptype: Any) -> bool:
@@ -217,15 +245,19 @@ def _fast_float16(value: Any) -> Any:
 
 def _clone(value: Any) -> Any:
     """Deep copy of a dronecan value sharing its (immutable) type objects."""
+    cls = value.__class__
+    new = object.__new__(cls)
     state = value.__dict__.copy()
+    if cls is Float16Value or cls is PrimitiveValue:          # the leaves: most of a message
+        new.__dict__ = state
+        return new
     fields = state.get("_fields")
     if fields is not None:
         state["_fields"] = collections.OrderedDict([(k, _clone(v)) for k, v in fields.items()])
     items = state.get("_ArrayValue__items")
     if items is not None:
         state["_ArrayValue__items"] = [_clone(item) for item in items]
-    new = object.__new__(value.__class__)
-    new.__dict__.update(state)
+    new.__dict__.update(state)       # CompoundValue.__setattr__ would take __dict__ for a field
     return new
 
 
