@@ -136,3 +136,29 @@ def test_dynamic_arrays_refuse_what_stock_refuses():
         codec.message(DataTypeId.ESC_RAW_COMMAND, cmd=[0] * 21)          # longer than int14[<=20]
     with pytest.raises(AttributeError):
         codec.message(DataTypeId.ESC_RAW_COMMAND, cmd=[0, None])
+
+
+def _f16_reference(value: float) -> int:
+    """libuavcan's float16 rounding on struct, step by step as dronecan.transport.f16_from_f32 does it."""
+    f32, u32 = struct.Struct("=f"), struct.Struct("=I")
+    (u,) = u32.unpack(f32.pack(value))
+    sign = u & 0x80000000
+    u ^= sign
+    if u >= 255 << 23:
+        return (0x7FFF if u > 255 << 23 else 0x7C00) | (sign >> 16)
+    (u,) = u32.unpack(f32.pack(f32.unpack(u32.pack(u & 0xFFFFF000))[0] * f32.unpack(u32.pack(15 << 23))[0]))
+    return ((min(u + 0x1000, 31 << 23) >> 13) & 0xFFFF) | (sign >> 16)
+
+
+def test_float16_rounding_of_every_float32_class_equals_the_reference():
+    # the rounding reads u & 0xFFFFF000 only: one float32 per class covers them all
+    f32, u32 = struct.Struct("=f"), struct.Struct("=I")
+    for u in range(0, 255 << 23, 0x1000):
+        value = f32.unpack(u32.pack(u | 0x0FFF))[0]
+        assert messages.f16_from_f32(value) == _f16_reference(value), hex(u)
+    for u in range(0, 255 << 23, 0x1000 * 97):     # the sign bit is only copied
+        value = -f32.unpack(u32.pack(u))[0]
+        assert messages.f16_from_f32(value) == _f16_reference(value), hex(u)
+    for u in range(0, 1 << 12, 7):   # the stock implementation itself, on a spread of the classes
+        value = f32.unpack(u32.pack((u << 19) | 0x5A5))[0]
+        assert messages.f16_from_f32(value) == dronecan.transport.f16_from_f32(value) == _f16_reference(value)

@@ -39,6 +39,7 @@ from bench.canbus import ids
 
 KIND_MESSAGE = dsdl.CompoundType.KIND_MESSAGE
 KIND_SERVICE = dsdl.CompoundType.KIND_SERVICE
+_SATURATED = dsdl.PrimitiveType.CAST_MODE_SATURATED
 _VENDOR_NAMES = tuple(name for name in ids.TYPE_NAMES.values() if not name.startswith("uavcan."))
 
 
@@ -170,7 +171,9 @@ _F32 = struct.Struct("=f")
 _U32 = struct.Struct("=I")
 _F32_INF = 255 << 23
 _F16_INF = 31 << 23
-_F16_MAGIC = _F32.unpack(_U32.pack(15 << 23))[0]
+_F16_MAGIC = _F32.unpack(_U32.pack(15 << 23))[0]   # 2**-112
+_F16_REBIAS = 112 << 23                           # the exponent change of that product
+_F16_NORMAL = 113 << 23                           # smallest float32 whose product stays normal
 
 
 _F16 = struct.Struct("<e")
@@ -184,6 +187,8 @@ def f16_from_f32(value: float) -> int:
     u ^= sign
     if u >= _F32_INF:  # Inf or NaN
         out = 0x7FFF if u > _F32_INF else 0x7C00
+    elif u >= _F16_NORMAL:  # the product by the magic number is a normal float32: exact, an exponent shift
+        out = (min((u & 0xFFFFF000) - _F16_REBIAS + 0x1000, _F16_INF) >> 13) & 0xFFFF
     else:
         (u,) = _U32.unpack(_F32.pack(_F32.unpack(_U32.pack(u & 0xFFFFF000))[0] * _F16_MAGIC))
         u = min(u + 0x1000, _F16_INF)
@@ -193,7 +198,16 @@ def f16_from_f32(value: float) -> int:
 
 def set_float16(item: PrimitiveValue, value: float) -> None:
     """``item.value = value`` for a float16 field: same cast, same bits, fifteen times faster."""
-    item._bits = format(f16_from_f32(cast(value, item._type)), "016b")
+    ptype = item._type
+    if ptype.cast_mode == _SATURATED:       # dronecan's cast(), inline
+        low, high = ptype.value_range
+        if value > high:
+            value = high
+        elif value < low:
+            value = low
+    else:
+        value = cast(value, ptype)
+    item._bits = format(f16_from_f32(value), "016b")
 
 
 def new_payload(dtype: dsdl.CompoundType, mode: str | None = None) -> CompoundValue:
