@@ -142,7 +142,7 @@ def parse_fault(table: Any, path, where: str) -> Fault:
     if not isinstance(table, Mapping):
         raise ScenarioError(path, where, "a table", table)
     kind = table.get("kind")
-    if kind not in FAULT_KINDS:
+    if not isinstance(kind, str) or kind not in FAULT_KINDS:
         raise ScenarioError(path, f"{where}.kind", "one of " + ", ".join(sorted(FAULT_KINDS)), kind)
     rest = {k: v for k, v in table.items() if k != "kind"}
     return parse(FAULT_KINDS[kind], rest, path, where)
