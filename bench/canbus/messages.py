@@ -19,7 +19,7 @@ import functools
 import struct
 from importlib import resources
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import dronecan
 from dronecan import dsdl
@@ -212,7 +212,7 @@ def set_float16(item: PrimitiveValue, value: float) -> None:
 
 def new_payload(dtype: dsdl.CompoundType, mode: str | None = None) -> CompoundValue:
     """A default-valued instance of ``dtype``: ``dtype(_mode=mode)``, only faster."""
-    return _clone(_prototype(dtype, mode))
+    return _maker(dtype, mode)()
 
 
 class Float16Value(PrimitiveValue):
@@ -257,22 +257,44 @@ def _fast_float16(value: Any) -> Any:
     return value
 
 
-def _clone(value: Any) -> Any:
-    """Deep copy of a dronecan value sharing its (immutable) type objects."""
-    cls = value.__class__
-    new = object.__new__(cls)
-    state = value.__dict__.copy()
-    if cls is Float16Value or cls is PrimitiveValue:          # the leaves: most of a message
-        new.__dict__ = state
-        return new
-    fields = state.get("_fields")
+@functools.lru_cache(maxsize=None)
+def _maker(dtype: dsdl.CompoundType, mode: str | None) -> Callable[[], CompoundValue]:
+    return _cloner(_prototype(dtype, mode))
+
+
+def _cloner(value: Any) -> Callable[[], Any]:
+    """A function making deep copies of ``value`` (never changed afterwards), sharing its type objects.
+
+    Each level is compiled once, so a copy is object creation and dict copies only.
+    """
+    cls, state = value.__class__, value.__dict__
+    fields, items = state.get("_fields"), state.get("_ArrayValue__items")
     if fields is not None:
-        state["_fields"] = collections.OrderedDict([(k, _clone(v)) for k, v in fields.items()])
-    items = state.get("_ArrayValue__items")
+        base = {k: v for k, v in state.items() if k != "_fields"}
+        makers = [(name, _cloner(child)) for name, child in fields.items()]
+
+        def compound() -> Any:
+            new = object.__new__(cls)
+            own = new.__dict__           # CompoundValue.__setattr__ would take __dict__ for a field
+            own.update(base)
+            own["_fields"] = collections.OrderedDict([(name, make()) for name, make in makers])
+            return new
+        return compound
     if items is not None:
-        state["_ArrayValue__items"] = [_clone(item) for item in items]
-    new.__dict__.update(state)       # CompoundValue.__setattr__ would take __dict__ for a field
-    return new
+        base = {k: v for k, v in state.items() if k != "_ArrayValue__items"}
+        item_makers = [_cloner(item) for item in items]
+
+        def array() -> Any:
+            new = object.__new__(cls)
+            new.__dict__ = {**base, "_ArrayValue__items": [make() for make in item_makers]}
+            return new
+        return array
+
+    def leaf() -> Any:
+        new = object.__new__(cls)
+        new.__dict__ = state.copy()
+        return new
+    return leaf
 
 
 # ---------------------------------------------------------------------- serialisation
@@ -303,14 +325,19 @@ def _le_bits(bits: str, bitlen: int) -> str:
     """``dronecan.transport.le_from_be_bits`` for a value of exactly ``bitlen`` bits."""
     if bitlen <= 8:
         return bits
+    if bitlen == 16:
+        return bits[8:] + bits[:8]
     return "".join([bits[max(0, i - 8):i] for i in range(bitlen, 0, -8)])
 
 
 def _be_bits(bits: str) -> str:
     """``dronecan.transport.be_from_le_bits`` for a string of exactly the value's length."""
-    if len(bits) <= 8:
+    size = len(bits)
+    if size <= 8:
         return bits
-    return "".join([bits[i:i + 8] for i in range(0, len(bits), 8)][::-1])
+    if size == 16:
+        return bits[8:] + bits[:8]
+    return "".join([bits[i:i + 8] for i in range(0, size, 8)][::-1])
 
 
 @functools.lru_cache(maxsize=None)
@@ -412,8 +439,7 @@ def _item_factory(array_type: dsdl.ArrayType):
     vtype = array_type.value_type
     if isinstance(vtype, dsdl.CompoundType):
         return functools.partial(new_payload, vtype)
-    prototype = _fast_float16(ArrayValue(array_type).new_item())
-    return functools.partial(_clone, prototype)
+    return _cloner(_fast_float16(ArrayValue(array_type).new_item()))
 
 
 def bytes_from_bits(bits: str) -> bytes:
