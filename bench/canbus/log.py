@@ -27,8 +27,16 @@ from dronecan.transport import ArrayValue, CompoundValue, get_fields
 from bench.canbus import codec, ids
 
 
+#: Writers that turn a frame into bytes at once and keep no reference to it.
+_FORMAT_AT_ONCE = (can.CanutilsLogWriter, can.ASCWriter, can.BLFWriter)
+
+
 class SimTimeLogger(can.Listener):
     """Writes every frame it is given to ``path``, timestamped with ``clock()`` (s of simulated time).
+
+    The frame is not changed: writers that format it at once (candump, ASC,
+    BLF) see it with the simulated time for the length of the call, others get
+    a stamped copy.
 
     Files are flushed at least every ``flush_period_s`` of wall-clock time
     (the wall clock paces the flushing only, it never reaches a timestamp),
@@ -42,15 +50,23 @@ class SimTimeLogger(can.Listener):
         self.flush_period_s = flush_period_s
         self.frames = 0
         self._writer = can.Logger(self.path)
+        self._in_place = isinstance(self._writer, _FORMAT_AT_ONCE)
         self._stopped = False
         self._next_flush = time.monotonic() + flush_period_s
 
     def on_message_received(self, msg: can.Message) -> None:
         if self._stopped:
             return
-        stamped = copy.copy(msg)
-        stamped.timestamp = float(self.clock())
-        self._writer.on_message_received(stamped)
+        if self._in_place:
+            received, msg.timestamp = msg.timestamp, float(self.clock())
+            try:
+                self._writer.on_message_received(msg)
+            finally:
+                msg.timestamp = received
+        else:
+            stamped = copy.copy(msg)
+            stamped.timestamp = float(self.clock())
+            self._writer.on_message_received(stamped)
         self.frames += 1
         if time.monotonic() >= self._next_flush:
             self.flush()
