@@ -162,3 +162,18 @@ def test_float16_rounding_of_every_float32_class_equals_the_reference():
     for u in range(0, 1 << 12, 7):   # the stock implementation itself, on a spread of the classes
         value = f32.unpack(u32.pack((u << 19) | 0x5A5))[0]
         assert messages.f16_from_f32(value) == dronecan.transport.f16_from_f32(value) == _f16_reference(value)
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.integers(min_value=-(1 << 33), max_value=1 << 33), st.integers(min_value=-40000, max_value=40000),
+       st.integers(min_value=-3, max_value=300), st.booleans())
+def test_primitive_fields_set_like_stock_setattr(count, rpm, small, flag):
+    status = dict(error_count=count, rpm=rpm, power_rating_pct=small, esc_index=small)
+    assert messages.payload_bytes(codec.message(DataTypeId.ESC_STATUS, **status)) == \
+        messages.payload_bytes(_stock_message(codec.data_type(DataTypeId.ESC_STATUS), **status))
+    node = dict(uptime_sec=count, health=small, mode=small, vendor_specific_status_code=rpm)
+    assert messages.payload_bytes(codec.message(DataTypeId.NODE_STATUS, **node)) == \
+        messages.payload_bytes(_stock_message(codec.data_type(DataTypeId.NODE_STATUS), **node))
+    setpoint = dict(gripper=small, armed=flag)
+    assert messages.payload_bytes(codec.message(DataTypeId.PILOT_SETPOINT, **setpoint)) == \
+        messages.payload_bytes(_stock_message(codec.data_type(DataTypeId.PILOT_SETPOINT), **setpoint))

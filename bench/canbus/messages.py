@@ -114,8 +114,8 @@ def assign(payload: CompoundValue, fields: Mapping[str, Any]) -> CompoundValue:
         target = own[name]
         if isinstance(value, Mapping) and isinstance(target, CompoundValue):
             assign(target, value)
-        elif isinstance(target, PrimitiveValue) and _is_float16(target._type):
-            set_float16(target, value)
+        elif isinstance(target, PrimitiveValue) and not payload._is_union:
+            target.value = value           # what CompoundValue.__setattr__ does for a primitive field
         elif (
             isinstance(target, ArrayValue)
             and target._type.mode == dsdl.ArrayType.MODE_STATIC
