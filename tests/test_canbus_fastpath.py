@@ -177,3 +177,19 @@ def test_primitive_fields_set_like_stock_setattr(count, rpm, small, flag):
     setpoint = dict(gripper=small, armed=flag)
     assert messages.payload_bytes(codec.message(DataTypeId.PILOT_SETPOINT, **setpoint)) == \
         messages.payload_bytes(_stock_message(codec.data_type(DataTypeId.PILOT_SETPOINT), **setpoint))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_values_of_arrays_equal_list_of_stock_arrays(seed):
+    rnd = random.Random(seed)
+    reassembler = codec.Reassembler()
+    for dtype in MESSAGE_TYPES:
+        payload = _random_value(dtype, rnd)
+        frames = codec.encode(payload, source_node_id=5, transfer_id=1, priority=16)
+        decoded = [t for t in map(reassembler.feed, frames) if t is not None][0].payload
+        for value in (payload, decoded):
+            for name, field in value._fields.items():
+                if isinstance(field, messages.ArrayValue):
+                    got, want = messages.values(field), list(field)
+                    assert [struct.pack("<d", x) if isinstance(x, float) else x for x in got] == \
+                        [struct.pack("<d", x) if isinstance(x, float) else x for x in want], (dtype.full_name, name)

@@ -42,6 +42,7 @@ from bench.canbus.messages import (  # noqa: F401  (re-exported: the codec's pub
     register_vendor_types,
     set_float16,
     unpack_payload,
+    values,
     vendor_dsdl_dir,
 )
 

@@ -163,6 +163,15 @@ def _fill(target: ArrayValue, values: Any) -> None:
     target._ArrayValue__items = items
 
 
+def values(array: ArrayValue) -> list:
+    """``list(array)`` of an array of primitives: the items as ``ArrayValue.__getitem__`` gives them
+    (0 for an item without bits), without the sequence protocol's per-item calls."""
+    items = array._ArrayValue__items
+    if not all(isinstance(item, PrimitiveValue) for item in items):
+        return list(array)
+    return [item.value if item._bits else 0 for item in items]
+
+
 def _is_float16(ptype: Any) -> bool:
     return ptype.kind == dsdl.PrimitiveType.KIND_FLOAT and ptype.bitlen == 16
 

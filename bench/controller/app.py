@@ -126,8 +126,8 @@ class ControllerNode:
         # The sample time drives every filter.  0 is Timestamp.UNKNOWN in DroneCAN but
         # also the first instant of a simulation, so it is read as t = 0 s here.
         t = m.timestamp.usec * 1e-6
-        command = self.controller.on_ahrs(t, list(m.orientation_xyzw), list(m.angular_velocity),
-                                          list(m.linear_acceleration))
+        command = self.controller.on_ahrs(t, codec.values(m.orientation_xyzw), codec.values(m.angular_velocity),
+                                          codec.values(m.linear_acceleration))
         self._publish(command)
 
     def _on_esc_status(self, transfer: Transfer) -> None:

@@ -38,8 +38,8 @@ def _is_status(out) -> bool:
 
 def _readout(solution) -> tuple[float, ...]:
     """What the AHRS said, as the controller decodes it: Euler angles, rates, specific force."""
-    return (*euler_from_quaternion_xyzw(list(solution.orientation_xyzw)),
-            *solution.angular_velocity, *solution.linear_acceleration)
+    return (*euler_from_quaternion_xyzw(codec.values(solution.orientation_xyzw)),
+            *codec.values(solution.angular_velocity), *codec.values(solution.linear_acceleration))
 
 
 def planar_effectiveness(plant: Mapping[str, float], obj):
@@ -191,7 +191,8 @@ class Restbus:
         """Act on a transfer from the bus; True when it is the controller's esc.RawCommand (lockstep barrier)."""
         dtid = transfer.data_type_id
         if dtid == D.ESC_RAW_COMMAND:
-            self.raw_command = list(transfer.payload.cmd)[:4] + [0] * max(0, 4 - len(transfer.payload.cmd))
+            cmd = codec.values(transfer.payload.cmd)
+            self.raw_command = cmd[:4] + [0] * max(0, 4 - len(cmd))
             self.commands_received += 1
             if not self.real_esc:
                 for esc in self.escs:
