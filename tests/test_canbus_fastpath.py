@@ -54,7 +54,7 @@ def _stock_unpack(dtype, data: bytes):
 
 def _fast_unpack(dtype, data: bytes):
     try:
-        payload = messages.unpack_payload(messages.new_payload(dtype), data)
+        payload = codec.unpack_payload(messages.new_payload(dtype), data)
     except Exception as exc:
         return type(exc)
     return repr(payload)
@@ -96,9 +96,9 @@ def test_pack_and_unpack_equal_stock_for_every_message_type(seed):
     for dtype in MESSAGE_TYPES:
         payload = _random_value(dtype, rnd)
         stock_bits = payload._pack(tao=True)
-        assert messages.payload_bytes(payload) == bytes(dronecan.transport.bytes_from_bits(
+        assert codec.payload_bytes(payload) == bytes(dronecan.transport.bytes_from_bits(
             stock_bits + "0" * (-len(stock_bits) % 8))), dtype.full_name
-        data = messages.payload_bytes(payload)
+        data = codec.payload_bytes(payload)
         assert _fast_unpack(dtype, data) == _stock_unpack(dtype, data), dtype.full_name
         for cut in {0, 1, len(data) // 2, max(0, len(data) - 1)}:        # truncated payloads fail alike
             assert _fast_unpack(dtype, data[:cut]) == _stock_unpack(dtype, data[:cut]), (dtype.full_name, cut)
@@ -122,12 +122,12 @@ def _stock_message(dtype, **fields):
        st.lists(st.floats(allow_nan=True, allow_infinity=True, width=32), max_size=9))
 def test_dynamic_primitive_arrays_fill_like_stock_setattr(cmd, covariance):
     raw = codec.data_type(DataTypeId.ESC_RAW_COMMAND)
-    assert messages.payload_bytes(codec.message(DataTypeId.ESC_RAW_COMMAND, cmd=cmd)) == \
-        messages.payload_bytes(_stock_message(raw, cmd=cmd))
+    assert codec.payload_bytes(codec.message(DataTypeId.ESC_RAW_COMMAND, cmd=cmd)) == \
+        codec.payload_bytes(_stock_message(raw, cmd=cmd))
     assert list(codec.message(DataTypeId.ESC_RAW_COMMAND, cmd=tuple(cmd)).cmd) == list(_stock_message(raw, cmd=cmd).cmd)
     ahrs = codec.data_type(DataTypeId.AHRS_SOLUTION)
     fast = codec.message(DataTypeId.AHRS_SOLUTION, orientation_covariance=covariance)
-    assert messages.payload_bytes(fast) == messages.payload_bytes(_stock_message(ahrs, orientation_covariance=covariance))
+    assert codec.payload_bytes(fast) == codec.payload_bytes(_stock_message(ahrs, orientation_covariance=covariance))
     assert all(type(item) is messages.Float16Value for item in fast._fields["orientation_covariance"]._ArrayValue__items)
 
 
@@ -169,14 +169,14 @@ def test_float16_rounding_of_every_float32_class_equals_the_reference():
        st.integers(min_value=-3, max_value=300), st.booleans())
 def test_primitive_fields_set_like_stock_setattr(count, rpm, small, flag):
     status = dict(error_count=count, rpm=rpm, power_rating_pct=small, esc_index=small)
-    assert messages.payload_bytes(codec.message(DataTypeId.ESC_STATUS, **status)) == \
-        messages.payload_bytes(_stock_message(codec.data_type(DataTypeId.ESC_STATUS), **status))
+    assert codec.payload_bytes(codec.message(DataTypeId.ESC_STATUS, **status)) == \
+        codec.payload_bytes(_stock_message(codec.data_type(DataTypeId.ESC_STATUS), **status))
     node = dict(uptime_sec=count, health=small, mode=small, vendor_specific_status_code=rpm)
-    assert messages.payload_bytes(codec.message(DataTypeId.NODE_STATUS, **node)) == \
-        messages.payload_bytes(_stock_message(codec.data_type(DataTypeId.NODE_STATUS), **node))
+    assert codec.payload_bytes(codec.message(DataTypeId.NODE_STATUS, **node)) == \
+        codec.payload_bytes(_stock_message(codec.data_type(DataTypeId.NODE_STATUS), **node))
     setpoint = dict(gripper=small, armed=flag)
-    assert messages.payload_bytes(codec.message(DataTypeId.PILOT_SETPOINT, **setpoint)) == \
-        messages.payload_bytes(_stock_message(codec.data_type(DataTypeId.PILOT_SETPOINT), **setpoint))
+    assert codec.payload_bytes(codec.message(DataTypeId.PILOT_SETPOINT, **setpoint)) == \
+        codec.payload_bytes(_stock_message(codec.data_type(DataTypeId.PILOT_SETPOINT), **setpoint))
 
 
 @pytest.mark.parametrize("seed", range(3))

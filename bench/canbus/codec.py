@@ -15,7 +15,8 @@ The tests prove every frame and every decoded value equal to stock dronecan;
 ``Reassembler(stock=True)`` decodes with stock dronecan itself.
 
 The message helpers of :mod:`bench.canbus.messages` (``message``,
-``data_type``, ``register_vendor_types``, ...) are available here too.
+``data_type``, ``register_vendor_types``, ...) and :mod:`bench.canbus.payload`
+(``payload_bytes``) are available here too.
 """
 from __future__ import annotations
 
@@ -38,13 +39,12 @@ from bench.canbus.messages import (  # noqa: F401  (re-exported: the codec's pub
     f16_from_f32,
     message,
     new_payload,
-    payload_bytes,
     register_vendor_types,
     set_float16,
-    unpack_payload,
     values,
     vendor_dsdl_dir,
 )
+from bench.canbus.payload import payload_bytes, unpack_payload  # noqa: F401  (re-exported)
 
 log = logging.getLogger(__name__)
 
