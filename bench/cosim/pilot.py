@@ -64,6 +64,10 @@ STAGE = {Phase.APPROACH: 1, Phase.DESCEND: 1, Phase.CLOSE: 2, Phase.BACK_OFF: 2,
          Phase.TAKE_OFF: 3, Phase.CARRY: 4, Phase.RELEASE: 4, Phase.DONE: 4}
 
 
+def _clip(value: float, limit: float) -> float:
+    return min(max(value, -limit), limit)
+
+
 class ScriptedPilot:
     """Deterministic pilot; ``update(view)`` once per step returns the setpoint."""
 
@@ -147,8 +151,8 @@ class ScriptedPilot:
         fxb, fyb = c * fx + s * fy, -s * fx + c * fy          # the wanted force in {b}
         g_pitch, g_roll = self.effectiveness(v.holding)
         lim = self.p.max_tilt_rad
-        want_pitch = float(np.clip(fxb / g_pitch, -lim, lim)) if abs(g_pitch) > self.MIN_EFFECT else 0.0
-        want_roll = float(np.clip(fyb / g_roll, -lim, lim)) if abs(g_roll) > self.MIN_EFFECT else 0.0
+        want_pitch = _clip(fxb / g_pitch, lim) if abs(g_pitch) > self.MIN_EFFECT else 0.0
+        want_roll = _clip(fyb / g_roll, lim) if abs(g_roll) > self.MIN_EFFECT else 0.0
         b = dt / (self.STICK_TAU_S + dt) if dt > 0 else 1.0
         self._roll += b * (want_roll - self._roll)
         self._pitch += b * (want_pitch - self._pitch)
