@@ -55,7 +55,7 @@ def framed(dtid: int, payload: bytes, source: int, tid: int = 0, priority: int =
             for d in codec.frame_data(payload, base_crc, tid)]
 
 
-#: Data types with a uavcan.Timestamp: a random one jumps simulated time by up to 2**56 us (see the xfail below).
+#: Data types with a uavcan.Timestamp: a random one jumps simulated time by up to 2**56 us.
 TIMESTAMPED = {D.AHRS_SOLUTION, D.PILOT_SETPOINT, D.CONTROLLER_STATUS}
 
 
@@ -152,8 +152,6 @@ def test_controller_handlers_survive_random_payloads_of_every_type(caplog):
     assert any("ignored" in r.message for r in caplog.records)  # ...and logged
 
 
-@pytest.mark.xfail(strict=True, reason="controller: bench/controller/schedule.py Periodic.due steps its deadline one "
-                   "period at a time, so a timestamp far ahead (one random PilotSetpoint) makes it loop for hours")
 def test_controller_schedule_takes_a_far_future_timestamp_at_once():
     code = "from bench.controller.schedule import Periodic; p = Periodic(0.1); p.due(0.0); p.due(1e9)"
     try:

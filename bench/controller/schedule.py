@@ -1,6 +1,8 @@
 """When the controller sends its slower messages, on simulated time."""
 from __future__ import annotations
 
+import math
+
 
 class Periodic:
     """True once per ``period_s`` of simulated time (s); the first call is due."""
@@ -17,8 +19,9 @@ class Periodic:
         # next deadline on the grid of the first call, so that rates do not drift
         if self._next_s is None:
             self._next_s = t_s
-        while self._next_s <= t_s + 1e-9:
-            self._next_s += self.period_s
+        # whole periods passed (one in the steady case); at once, so that a jump in time costs nothing
+        periods = math.floor((t_s + 1e-9 - self._next_s) / self.period_s) + 1
+        self._next_s += self.period_s if periods == 1 else periods * self.period_s
         return True
 
 
