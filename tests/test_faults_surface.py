@@ -77,7 +77,8 @@ def test_a_run_opens_no_tcp_socket_and_only_its_bus_port_over_udp(running_bench)
 
 @pytest.mark.xfail(strict=True, reason="bus: python-can's udp_multicast binds its socket to [::]:port, so a unicast "
                    "datagram to that port from any address is taken as a CAN frame; proposed fix in "
-                   "bench/canbus/bus.py: receive on a socket bound to the group (with the loopback scope id)")
+                   "bench/canbus/bus.py: receive on a socket bound to the group address (with the scope id of the "
+                   "interface it joins) instead of [::], or drop datagrams whose IPV6_PKTINFO destination is not the group")
 def test_the_bus_socket_takes_no_unicast_datagram():
     spec = BusSpec.fresh_default()
     with open_bus(spec) as bus:
