@@ -90,9 +90,9 @@ def cmd_decode(args: argparse.Namespace) -> int:
 
 
 def cmd_benchmark(args: argparse.Namespace) -> int:
-    from .benchmarks import BENCHMARKS
+    from .benchmarks import BENCHMARKS, DEFAULT
 
-    for name in args.which or list(BENCHMARKS):
+    for name in args.which or DEFAULT:
         BENCHMARKS[name]()
     return 0
 

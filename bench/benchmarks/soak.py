@@ -1,0 +1,151 @@
+"""Soak: a long run (one hour of simulated time by default) watching memory and file descriptors.
+
+``bench benchmark soak`` (or ``python -m bench.benchmarks.soak [SIM_SECONDS] [SCENARIO]``)
+runs the scenario (the ball procedure, then hovering) stretched to ``sim_seconds``,
+quietly and without a report, and prints the resident memory (VmRSS of
+/proc/PID/status) and the open file descriptors (/proc/PID/fd) of the bench and of
+the controller process, at the start and the end.  Targets: memory growth < 20 MB,
+no file-descriptor growth.
+
+"Start" of the run is the first sample once the loop is stepping (the FMU is loaded,
+the bus open, the controller started); growth is end minus start.  Before/after the
+whole run are printed too: the descriptors must come back to their count.
+Linux only (/proc).  The wall clock paces the sampling only; the run is lockstep.
+"""
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import io
+import os
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+TARGET_GROWTH_MB = 20.0
+
+
+def rss_mb(pid: int | str = "self") -> float | None:
+    """Resident set size (MB) of a process, None if it is gone."""
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024.0
+    except (FileNotFoundError, ProcessLookupError):
+        return None
+    return None
+
+
+def open_fds(pid: int | str = "self") -> int | None:
+    try:
+        return len(os.listdir(f"/proc/{pid}/fd"))
+    except (FileNotFoundError, ProcessLookupError):
+        return None
+
+
+def child_pids(pid: int) -> list[int]:
+    out = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                text = Path(f"/proc/{entry}/stat").read_text()
+            except (FileNotFoundError, ProcessLookupError):
+                continue
+            if int(text[text.rindex(")") + 2:].split()[1]) == pid:
+                out.append(int(entry))
+    return out
+
+
+class Sampler(threading.Thread):
+    """Samples (RSS MB, fds) of this process and of its first child every ``period_s`` of wall time."""
+
+    def __init__(self, period_s: float = 2.0):
+        super().__init__(name="soak-sampler", daemon=True)
+        self.period_s = period_s
+        self.bench: list[tuple[float, int]] = []
+        self.controller: list[tuple[float, int]] = []
+        self._done = threading.Event()
+
+    def run(self) -> None:
+        while not self._done.wait(self.period_s):
+            self.sample()
+
+    def sample(self) -> None:
+        kids = child_pids(os.getpid())
+        if not kids:                       # before the controller starts, after it ends: not the run
+            return
+        self.bench.append((rss_mb(), open_fds()))
+        rss, fds = rss_mb(kids[0]), open_fds(kids[0])
+        if rss is not None:
+            self.controller.append((rss, fds))
+
+    def stop(self) -> None:
+        self._done.set()
+        self.join()
+
+
+def run(sim_seconds: float = 3600.0, scenario: str = "ball", sample_s: float = 2.0) -> dict:
+    from ..cli import resolve_scenario
+    from ..cosim.runner import RunOptions, run_scenario
+    from ..fmu import ensure_built
+    from ..scenario.loader import load
+
+    s = load(resolve_scenario(scenario))
+    s = dataclasses.replace(s, info=dataclasses.replace(s.info, duration_s=float(sim_seconds)))
+    ensure_built()                                   # a first build is not part of the run
+    before = rss_mb(), open_fds()
+    sampler = Sampler(sample_s)
+    with tempfile.TemporaryDirectory(prefix="bench-soak-") as tmp:
+        sampler.start()
+        t0 = time.perf_counter()
+        try:
+            with contextlib.redirect_stdout(io.StringIO()):        # the bounds table: not a soak figure
+                outcome = run_scenario(s, RunOptions(out_dir=Path(tmp), progress=False, report=False))
+        finally:
+            sampler.stop()
+        wall = time.perf_counter() - t0
+        log_mb = sum(f.stat().st_size for f in Path(tmp).iterdir()) / 1e6
+    after = rss_mb(), open_fds()
+    b, c = sampler.bench, sampler.controller
+    figures = {
+        "scenario": s.name, "sim_time_s": outcome.summary["sim_time_s"], "wall_s": round(wall, 1),
+        "verdict": outcome.summary["verdict"], "files_mb": round(log_mb, 1),
+        "bench_rss_mb": (b[0][0], b[-1][0]) if b else (None, None),
+        "bench_fds": (b[0][1], b[-1][1]) if b else (None, None),
+        "bench_before_after": {"rss_mb": (before[0], after[0]), "fds": (before[1], after[1])},
+        "controller_rss_mb": (c[0][0], c[-1][0]) if c else (None, None),
+        "controller_fds": (c[0][1], c[-1][1]) if c else (None, None),
+        "samples": len(b),
+    }
+    figures["bench_growth_mb"] = _growth(figures["bench_rss_mb"])
+    figures["controller_growth_mb"] = _growth(figures["controller_rss_mb"])
+    _print(figures)
+    return figures
+
+
+def _growth(pair) -> float | None:
+    return None if None in pair else round(pair[1] - pair[0], 2)
+
+
+def _print(f: dict) -> None:
+    rtf = f["sim_time_s"] / f["wall_s"] if f["wall_s"] else float("nan")
+    print(f"soak {f['scenario']}: {f['sim_time_s']:.0f} s simulated in {f['wall_s']:.0f} s ({rtf:.1f}x real time), "
+          f"verdict {f['verdict']}, {f['files_mb']:.0f} MB of files, {f['samples']} samples")
+    for who in ("bench", "controller"):
+        (r0, r1), (d0, d1), growth = f[f"{who}_rss_mb"], f[f"{who}_fds"], f[f"{who}_growth_mb"]
+        if growth is None:
+            print(f"  {who:10s}  no samples (run too short for the {who} to be seen)")
+            continue
+        ok = "ok" if growth < TARGET_GROWTH_MB else "OVER TARGET"
+        fd_ok = "ok" if d1 <= d0 else "GROWS"
+        print(f"  {who:10s}  RSS {r0:7.1f} MB at the start, {r1:7.1f} MB at the end: growth {growth:+.1f} MB "
+              f"(target < {TARGET_GROWTH_MB:g} MB: {ok}); open fds {d0} -> {d1} ({fd_ok})")
+    ba = f["bench_before_after"]
+    print(f"  whole run   bench RSS {ba['rss_mb'][0]:.1f} -> {ba['rss_mb'][1]:.1f} MB, "
+          f"open fds {ba['fds'][0]} -> {ba['fds'][1]} before/after")
+
+
+if __name__ == "__main__":
+    run(*(float(a) if i == 0 else a for i, a in enumerate(sys.argv[1:3])))

@@ -1,0 +1,23 @@
+"""The soak benchmark on a short run: it samples the bench and its controller and prints the figures
+(the hour-long run itself is ``bench benchmark soak``, never a test)."""
+import pytest
+
+from bench.benchmarks import BENCHMARKS, DEFAULT
+from bench.benchmarks import soak
+
+
+def test_soak_is_registered_but_not_in_the_default_set():
+    assert "soak" in BENCHMARKS and "soak" not in DEFAULT and set(DEFAULT) == set(BENCHMARKS) - {"soak"}
+
+
+@pytest.mark.skipif(soak.rss_mb() is None, reason="reads /proc (Linux)")
+def test_a_short_soak_reports_memory_and_descriptors_of_bench_and_controller(capsys):
+    f = soak.run(sim_seconds=12.0, sample_s=0.3)
+    out = capsys.readouterr().out
+    assert f["sim_time_s"] == 12.0 and f["samples"] >= 2
+    assert all(v is not None and v > 10 for v in (*f["bench_rss_mb"], *f["controller_rss_mb"]))
+    assert f["bench_fds"][1] == f["bench_fds"][0] and f["controller_fds"][1] == f["controller_fds"][0]
+    assert f["bench_before_after"]["fds"][0] == f["bench_before_after"]["fds"][1]    # all closed again
+    assert abs(f["bench_growth_mb"]) < soak.TARGET_GROWTH_MB
+    assert "soak ball: 12 s simulated" in out and out.count("RSS") == 3 and "bench table" not in out
+    assert "verdict:" not in out                                                    # the bounds table is kept out
