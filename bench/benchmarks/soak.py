@@ -59,11 +59,14 @@ def child_pids(pid: int) -> list[int]:
 
 
 class Sampler(threading.Thread):
-    """Samples (RSS MB, fds) of this process and of its first child every ``period_s`` of wall time."""
+    """Samples (RSS MB, fds) of this process and of its first child (the controller) every
+    ``period_s`` of wall time, while ``progress`` (telemetry.csv) grows: while the loop steps."""
 
-    def __init__(self, period_s: float = 2.0):
+    def __init__(self, progress: Path, period_s: float = 2.0):
         super().__init__(name="soak-sampler", daemon=True)
+        self.progress = progress
         self.period_s = period_s
+        self._size = 0
         self.bench: list[tuple[float, int]] = []
         self.controller: list[tuple[float, int]] = []
         self._done = threading.Event()
@@ -73,8 +76,13 @@ class Sampler(threading.Thread):
             self.sample()
 
     def sample(self) -> None:
+        try:
+            size = self.progress.stat().st_size
+        except FileNotFoundError:
+            return
+        grew, self._size = self._size and size > self._size, size
         kids = child_pids(os.getpid())
-        if not kids:                       # before the controller starts, after it ends: not the run
+        if not grew or not kids:                 # only the header yet, or not stepping: not the run
             return
         self.bench.append((rss_mb(), open_fds()))
         rss, fds = rss_mb(kids[0]), open_fds(kids[0])
@@ -96,8 +104,8 @@ def run(sim_seconds: float = 3600.0, scenario: str = "ball", sample_s: float = 2
     s = dataclasses.replace(s, info=dataclasses.replace(s.info, duration_s=float(sim_seconds)))
     ensure_built()                                   # a first build is not part of the run
     before = rss_mb(), open_fds()
-    sampler = Sampler(sample_s)
     with tempfile.TemporaryDirectory(prefix="bench-soak-") as tmp:
+        sampler = Sampler(Path(tmp) / "telemetry.csv", sample_s)
         sampler.start()
         t0 = time.perf_counter()
         try:
