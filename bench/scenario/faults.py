@@ -50,21 +50,23 @@ class BusDrop(Fault):
 @fault_kind("bus_delay")
 @dataclass(frozen=True)
 class BusDelay(Fault):
-    """Frames the bench sends are held back by ``delay_s`` of simulated time."""
+    """Frames the bench sends are held back by ``delay_s`` of simulated time, in order; what is
+    still held when the fault ends goes out at once."""
     delay_s: float = field(default=0.02, metadata=rule(float, "s", minimum=0.0, maximum=5.0))
 
 
 @fault_kind("bus_corrupt")
 @dataclass(frozen=True)
 class BusCorrupt(Fault):
-    """Each frame the bench sends gets one random byte flipped with probability ``rate``."""
+    """Each frame the bench sends gets one random bit of its payload flipped (never the tail byte)
+    with probability ``rate``; multi-frame transfers are caught by their CRC, single frames are not."""
     rate: float = field(default=0.05, metadata=rule(float, "1", minimum=0.0, maximum=1.0))
 
 
 @fault_kind("node_silent")
 @dataclass(frozen=True)
 class NodeSilent(Fault):
-    """A bench node stops sending anything (NodeStatus included)."""
+    """A bench node stops sending anything (NodeStatus included): offline for DroneCAN after 3 s."""
     node: str = field(default="esc1", metadata=rule(str, choices=NODES))
 
 
@@ -122,7 +124,7 @@ class GripperFailClose(Fault):
 @fault_kind("gripper_open")
 @dataclass(frozen=True)
 class GripperOpen(Fault):
-    """The gripper opens by itself at ``start_s`` (dropping what it carries)."""
+    """The gripper opens by itself at ``start_s`` (dropping what it carries) and stays open while active."""
 
 
 @fault_kind("controller_kill")
@@ -134,7 +136,8 @@ class ControllerKill(Fault):
 @fault_kind("controller_hang")
 @dataclass(frozen=True)
 class ControllerHang(Fault):
-    """The bench freezes the controller process (SIGSTOP) at ``start_s``."""
+    """The bench freezes the controller process (SIGSTOP) at ``start_s``, and lets it go (SIGCONT) at
+    the end.  In lockstep simulated time waits for it, so the run ends after ``lockstep_timeout_s``."""
 
 
 def parse_fault(table: Any, path, where: str) -> Fault:
