@@ -16,13 +16,14 @@ from pathlib import Path
 import can
 import numpy as np
 import pytest
+from dronecan.transport import get_dronecan_data_type
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from bench import params
 from bench.canbus import codec, ids
 from bench.canbus.bus import BusSpec, open_bus
-from bench.canbus.codec import Reassembler
+from bench.canbus.codec import Reassembler, Transfer
 from bench.canbus.ids import DataTypeId as D
 from bench.canbus.node import Node
 from bench.controller.app import ControllerNode
@@ -262,3 +263,83 @@ def test_bench_port_and_restbus_survive_garbage_and_random_payloads(restbus_on_v
     assert sum(errors.values()) > 1000
     assert errors["unknown_node"] == sum(port.unknown_sources.values()) > 0
     assert set(restbus.counters()["receive_errors"]) == set(errors)
+
+
+def test_a_real_run_with_a_rogue_node_blasting_garbage_keeps_its_lockstep(tmp_path):
+    """A co-simulation while another process on its bus sends garbage from unknown node ids.
+
+    Actuator commands and sensor data are left out of the typed garbage: DroneCAN ESCs and
+    grippers obey commands from any node, and so do the emulated ones; the controller takes
+    sensor data from any node (see the xfail below)."""
+    import threading
+
+    from bench.cosim.runner import RunOptions, run_scenario
+
+    spec = BusSpec.fresh_default()
+    stop = threading.Event()
+    sent = [0]
+
+    def rogue():
+        rng = np.random.default_rng(13)
+        commands = {D.ESC_RAW_COMMAND, D.HARDPOINT_COMMAND, D.ACTUATOR_ARRAY_COMMAND, D.STATIC_PRESSURE}
+        untimed = sorted(set(D) - TIMESTAMPED - commands)
+        with open_bus(spec) as bus:
+            while not stop.is_set():
+                source = int(rng.choice(UNKNOWN_NODES))
+                if rng.random() < 0.5:
+                    dtid = int(rng.integers(0, 2**16))
+                    dtid += dtid in commands
+                    frames_ = [can.Message(arbitration_id=(dtid << 8) | source,
+                                           is_extended_id=True, data=rng.bytes(int(rng.integers(0, 9))))]
+                else:
+                    frames_ = framed(int(rng.choice(untimed)), rng.bytes(int(rng.integers(0, 30))), source,
+                                     sent[0] & 0x1F)
+                for frame in frames_:
+                    bus.send(frame)
+                sent[0] += 1
+                time.sleep(0.0005)
+
+    thread = threading.Thread(target=rogue, daemon=True)
+    thread.start()
+    try:
+        outcome = run_scenario(load(FAULTS / "esc_errors.toml"),
+                               RunOptions(out_dir=tmp_path / "run", bus=str(spec), progress=False, report=False))
+    finally:
+        stop.set()
+        thread.join()
+    s = outcome.summary
+    assert sent[0] > 1000
+    assert s["verdict"] == "pass", s["error"]                        # as without the rogue
+    assert s["counters"]["commands_received"] == 1600                # every sample answered, nothing else
+    errors = s["counters"]["receive_errors"]
+    assert errors.get("unknown_node", 0) > 0 and sum(errors.values()) > errors["unknown_node"]
+    assert "Traceback" not in (tmp_path / "run" / "controller.log").read_text()
+
+
+@pytest.mark.xfail(strict=True, reason="controller: sensor messages are used whatever node sends them; a "
+                   "StaticPressure from an unknown node id changes the thrust command")
+def test_controller_ignores_sensor_data_from_unknown_nodes():
+    def commands(rogue: bool) -> list:
+        sent = []
+
+        class Recording:
+            node_id = int(ids.NodeId.CONTROLLER)
+
+            def publish(self, payload, *, priority=0):
+                if get_dronecan_data_type(payload).default_dtid == D.ESC_RAW_COMMAND:
+                    sent.append(list(payload.cmd))
+
+        app = ControllerNode(Recording(), Controller(default_config()))
+        for k in range(200):
+            t = k * 0.01
+            msg = lambda dtid, source, **f: Transfer(int(dtid), int(source), 0, 16, codec.message(dtid, **f))
+            app.handle(msg(D.PILOT_SETPOINT, ids.NodeId.PILOT, timestamp={"usec": round(t * 1e6)}, depth=1.0, roll=0.0,
+                           pitch=0.0, yaw=0.0, gripper=0, armed=True))
+            app.handle(msg(D.STATIC_PRESSURE, ids.NodeId.DEPTH, static_pressure=111000.0))
+            if rogue and k == 100:
+                app.handle(msg(D.STATIC_PRESSURE, 99, static_pressure=2e24))
+            app.handle(msg(D.AHRS_SOLUTION, ids.NodeId.AHRS, timestamp={"usec": round(t * 1e6)},
+                           orientation_xyzw=[0, 0, 0, 1], angular_velocity=[0, 0, 0], linear_acceleration=[0, 0, -9.81]))
+        return sent
+
+    assert commands(rogue=True) == commands(rogue=False)
