@@ -60,10 +60,8 @@ def framed(dtid: int, payload: bytes, source: int, tid: int = 0, priority: int =
 TIMESTAMPED = {D.AHRS_SOLUTION, D.PILOT_SETPOINT, D.CONTROLLER_STATUS}
 
 
-def random_transfers(rng: np.random.Generator, n: int, sources=UNKNOWN_NODES + sorted(OUR_NODES),
-                     max_time_s: float = 1000.0):
-    """Transfers of every known data type with random payload bytes, from the given sources
-    (timestamps, where a type has one, redrawn within ``max_time_s``)."""
+def random_transfers(rng: np.random.Generator, n: int, sources=UNKNOWN_NODES + sorted(OUR_NODES)):
+    """Transfers of every known data type with random payload bytes, from the given sources."""
     reassembler = Reassembler()
     out = []
     for k in range(n):
@@ -72,8 +70,6 @@ def random_transfers(rng: np.random.Generator, n: int, sources=UNKNOWN_NODES + s
         for frame in framed(dtid, rng.bytes(size), int(rng.choice(sources)), k & 0x1F):
             transfer = reassembler.feed(frame)
             if transfer is not None:
-                if dtid in TIMESTAMPED:
-                    transfer.payload.timestamp.usec = int(rng.integers(0, int(max_time_s * 1e6)))
                 out.append(transfer)
     return out, reassembler
 
@@ -199,27 +195,27 @@ def test_controller_process_survives_a_burst_of_garbage_and_still_answers(tmp_pa
             for _ in range(3000):                               # raw garbage
                 bus.send(can.Message(arbitration_id=int(rng.integers(0, 2**29)), is_extended_id=True,
                                      data=rng.bytes(int(rng.integers(0, 9)))))
-            untimed = sorted(set(D) - TIMESTAMPED)
             for k in range(500):                                # random payloads of our types, unknown senders
-                for frame in framed(int(rng.choice(untimed)), rng.bytes(int(rng.integers(0, 40))),
+                for frame in framed(int(rng.choice(list(D))), rng.bytes(int(rng.integers(0, 40))),
                                     int(rng.choice(UNKNOWN_NODES)), k & 0x1F):
                     bus.send(frame)
-            # then a proper sample: it must still answer with exactly one RawCommand
-            t = 1.0
-            pilot = codec.message(D.PILOT_SETPOINT, timestamp={"usec": 1_000_000}, depth=1.0, roll=0.0, pitch=0.0,
-                                  yaw=0.0, gripper=0, armed=True)
-            node.publish(pilot)
-            Node(bus, ids.NodeId.DEPTH).publish(codec.message(D.STATIC_PRESSURE, static_pressure=111000.0))
-            Node(bus, ids.NodeId.AHRS).publish(codec.message(
-                D.AHRS_SOLUTION, timestamp={"usec": round(t * 1e6)}, orientation_xyzw=[0, 0, 0, 1],
-                angular_velocity=[0, 0, 0], linear_acceleration=[0, 0, -9.81]))
-            deadline = time.monotonic() + 10
-            while True:
-                transfer = node.receive(0.2)
+            # then proper samples (again every 0.2 s: a flood may overflow a socket buffer): it must answer
+            deadline, k, answered = time.monotonic() + 15, 0, False
+            while not answered:
                 assert time.monotonic() < deadline and proc.poll() is None, log.read_text()[-2000:]
-                if transfer is not None and transfer.source_node_id == ids.NodeId.CONTROLLER \
-                        and transfer.data_type_id == D.ESC_RAW_COMMAND:
-                    break
+                usec = 1_000_000 + 10_000 * k
+                k += 1
+                node.publish(codec.message(D.PILOT_SETPOINT, timestamp={"usec": usec}, depth=1.0, roll=0.0,
+                                           pitch=0.0, yaw=0.0, gripper=0, armed=True))
+                Node(bus, ids.NodeId.DEPTH).publish(codec.message(D.STATIC_PRESSURE, static_pressure=111000.0))
+                Node(bus, ids.NodeId.AHRS).publish(codec.message(
+                    D.AHRS_SOLUTION, timestamp={"usec": usec}, orientation_xyzw=[0, 0, 0, 1],
+                    angular_velocity=[0, 0, 0], linear_acceleration=[0, 0, -9.81]))
+                until = time.monotonic() + 0.2
+                while not answered and (left := until - time.monotonic()) > 0:
+                    transfer = node.receive(left)
+                    answered = transfer is not None and transfer.source_node_id == ids.NodeId.CONTROLLER \
+                        and transfer.data_type_id == D.ESC_RAW_COMMAND
         proc.send_signal(signal.SIGTERM)
         assert proc.wait(5) == 0
     finally:
