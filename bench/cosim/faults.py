@@ -35,31 +35,20 @@ from ..scenario import faults as kinds
 from ..scenario.faults import Fault
 
 D = ids.DataTypeId
-NODE_BY_NAME = {"esc1": ids.NodeId.ESC1, "esc2": ids.NodeId.ESC2, "esc3": ids.NodeId.ESC3, "esc4": ids.NodeId.ESC4,
-                "gripper": ids.NodeId.GRIPPER, "ahrs": ids.NodeId.AHRS, "depth": ids.NodeId.DEPTH,
-                "pilot": ids.NodeId.PILOT}
+NODE_BY_NAME = {name: ids.NodeId[name.upper()] for name in kinds.NODES}    # "esc1" -> NodeId.ESC1
 
-Seam = tuple[str, Any]           # (seam name, key), e.g. ("rpm_override", 0) for thruster 1
+Seam = tuple[str, Any]     # (restbus attribute, key): ("rpm_override", 0) is thruster 1; key None: the attribute
+#: The restbus fault seams and their healthy values.
+HEALTHY: dict[str, Any] = {"rpm_override": None, "esc_error_rate": 0.0, "sensor_mode": "ok", "sensor_bias": 0.0,
+                           "gripper_fail_close": False}
 
 
-def _set_item(attribute: str) -> Callable[[Any, Any, Any], None]:
-    def setter(restbus, key, value) -> None:
+def _write_seam(restbus, seam: Seam, value: Any) -> None:
+    attribute, key = seam
+    if key is None:
+        setattr(restbus, attribute, value)
+    else:
         getattr(restbus, attribute)[key] = value
-    return setter
-
-
-def _set_attribute(restbus, key, value) -> None:
-    setattr(restbus, key, value)
-
-
-#: Restbus seams: name -> (healthy value, setter(restbus, key, value)).
-SEAMS: dict[str, tuple[Any, Callable[[Any, Any, Any], None]]] = {
-    "rpm_override": (None, _set_item("rpm_override")),
-    "esc_error_rate": (0.0, _set_item("esc_error_rate")),
-    "sensor_mode": ("ok", _set_item("sensor_mode")),
-    "sensor_bias": (0.0, _set_item("sensor_bias")),
-    "gripper_fail_close": (False, _set_attribute),
-}
 
 
 # ---------------------------------------------------------------------- effects
@@ -84,6 +73,10 @@ class Effect:
     def frames(self, t: float, node_id: int, frames: list[can.Message]) -> list[can.Message]:
         """While active: the frames of one transfer the bench sends as ``node_id``, after this fault."""
         return frames
+
+    def due(self, t: float, everything: bool = False) -> list["Held"]:
+        """While active: transfers held back whose time has come at ``t``."""
+        return []
 
 
 EFFECTS: dict[type[Fault], type[Effect]] = {}
@@ -164,46 +157,25 @@ class DelayFrames(Effect):
         self.injector.release(self.due(t, everything=True))
 
 
-@effect_of(kinds.EscDead)
-class DeadThruster(Effect):
+#: Device faults: the restbus seams each one holds while active, {(seam, key): value}.
+DEVICE_FAULTS: dict[type[Fault], Callable[[Any], dict[Seam, Any]]] = {
+    kinds.EscDead: lambda f: {("rpm_override", f.index - 1): 0.0},
+    kinds.EscStuck: lambda f: {("rpm_override", f.index - 1): f.rpm},
+    kinds.EscErrors: lambda f: {("esc_error_rate", f.index - 1): f.rate_per_s},
+    kinds.SensorDropout: lambda f: {("sensor_mode", f.sensor): "dropout"},
+    kinds.SensorFreeze: lambda f: {("sensor_mode", f.sensor): "freeze"},
+    kinds.SensorBias: lambda f: {("sensor_bias", f.sensor): f.bias},
+    kinds.GripperFailClose: lambda f: {("gripper_fail_close", None): True},
+}
+
+
+class HoldSeams(Effect):
     def seams(self):
-        return {("rpm_override", self.fault.index - 1): 0.0}
+        return DEVICE_FAULTS[type(self.fault)](self.fault)
 
 
-@effect_of(kinds.EscStuck)
-class StuckThruster(Effect):
-    def seams(self):
-        return {("rpm_override", self.fault.index - 1): self.fault.rpm}
-
-
-@effect_of(kinds.EscErrors)
-class EscErrorCount(Effect):
-    def seams(self):
-        return {("esc_error_rate", self.fault.index - 1): self.fault.rate_per_s}
-
-
-@effect_of(kinds.SensorDropout)
-class SensorSilent(Effect):
-    def seams(self):
-        return {("sensor_mode", self.fault.sensor): "dropout"}
-
-
-@effect_of(kinds.SensorFreeze)
-class SensorFrozen(Effect):
-    def seams(self):
-        return {("sensor_mode", self.fault.sensor): "freeze"}
-
-
-@effect_of(kinds.SensorBias)
-class SensorBiasStep(Effect):
-    def seams(self):
-        return {("sensor_bias", self.fault.sensor): self.fault.bias}
-
-
-@effect_of(kinds.GripperFailClose)
-class GripperStuckOpen(Effect):
-    def seams(self):
-        return {("gripper_fail_close", "gripper_fail_close"): True}
+for _kind in DEVICE_FAULTS:
+    effect_of(_kind)(HoldSeams)
 
 
 @effect_of(kinds.GripperOpen)
@@ -211,7 +183,7 @@ class GripperLetsGo(Effect):
     """Opens at the start and stays open while active (close commands are ignored)."""
 
     def seams(self):
-        return {("gripper_fail_close", "gripper_fail_close"): True}
+        return {("gripper_fail_close", None): True}
 
     def start(self, t):
         self.injector.restbus.force_gripper_open()
@@ -348,8 +320,7 @@ class FaultInjector:
         if changed:
             self._write_seams()
         for effect in self._active:
-            if isinstance(effect, DelayFrames):
-                self.release(effect.due(t))
+            self.release(effect.due(t))
         released, self._released = self._released, []
         for held in released:
             self.port.send_raw(held.frames)
@@ -370,13 +341,12 @@ class FaultInjector:
 
     def _write_seams(self) -> None:
         """Every seam a fault may hold back to healthy, then the active faults' values, oldest first."""
-        rb = self.restbus
         for effect in self.effects:
-            for (seam, key) in effect.seams():
-                SEAMS[seam][1](rb, key, SEAMS[seam][0])
+            for seam in effect.seams():
+                _write_seam(self.restbus, seam, HEALTHY[seam[0]])
         for effect in self._active:
-            for (seam, key), value in effect.seams().items():
-                SEAMS[seam][1](rb, key, value)
+            for seam, value in effect.seams().items():
+                _write_seam(self.restbus, seam, value)
 
     def signal_controller(self, sig: int, t: float) -> None:
         if self.controller is None:
