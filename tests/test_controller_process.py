@@ -70,22 +70,35 @@ def controller_process():
             proc.wait(5)
 
 
+OWNER = {DataTypeId.PILOT_SETPOINT: ids.NodeId.PILOT, DataTypeId.STATIC_PRESSURE: ids.NodeId.DEPTH,
+         DataTypeId.AHRS_SOLUTION: ids.NodeId.AHRS}
+
+
+def publish_as_owner(node: Node, payload, transfer_id: int) -> None:
+    """Send a message as the node that owns it (the controller ignores sensors from other nodes)."""
+    dtid = codec.get_dronecan_data_type(payload).default_dtid
+    for frame in codec.encode(payload, source_node_id=OWNER[dtid], transfer_id=transfer_id % 32, priority=16):
+        node.bus.send(frame)
+
+
 def test_one_raw_command_per_sample_last_then_sigterm_exits_0(controller_process):
     spec, proc = controller_process
     with Node(open_bus(spec), ids.NodeId.BENCH) as bench:
         # the process needs a moment to open the bus: repeat samples until it answers
         t, answered = 0.0, False
         deadline = time.monotonic() + 20
+        tid = 0
         while not answered and time.monotonic() < deadline:
             assert proc.poll() is None, proc.stderr.read()
             for payload in sample_messages(t):
-                bench.publish(payload)
+                publish_as_owner(bench, payload, tid)
+            tid += 1
             answered = any(x.data_type_id == DataTypeId.ESC_RAW_COMMAND for x in collect(bench, 0.3))
             t += 0.01
         assert answered, "the controller never answered"
         # one more sample: exactly one RawCommand, and it is the controller's last message
         for payload in sample_messages(t + 0.01):
-            bench.publish(payload)
+            publish_as_owner(bench, payload, tid)
         got = [x for x in collect(bench, 1.0) if x.source_node_id == ids.NodeId.CONTROLLER]
         raw = [x for x in got if x.data_type_id == DataTypeId.ESC_RAW_COMMAND]
         assert len(raw) == 1 and got[-1] is raw[0]

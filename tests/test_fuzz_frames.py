@@ -5,6 +5,8 @@ controller (its node and its message handlers), in-process and as a process on t
 """
 from __future__ import annotations
 
+import dataclasses
+
 import itertools
 import logging
 import signal
@@ -141,7 +143,7 @@ def test_controller_handlers_survive_random_payloads_of_every_type(caplog):
             sent.append(payload)
 
     app = ControllerNode(Recording(), Controller(default_config()))
-    transfers, reassembler = random_transfers(np.random.default_rng(5), 4000)
+    transfers, reassembler = random_transfers(np.random.default_rng(5), 4000, sources=sorted(OUR_NODES))
     assert len(transfers) > 1000 and reassembler.errors["decode"] > 100   # short random payloads do not decode
     for transfer in transfers:
         app.handle(transfer)
@@ -266,7 +268,7 @@ def test_a_real_run_with_a_rogue_node_blasting_garbage_keeps_its_lockstep(tmp_pa
 
     Actuator commands and sensor data are left out of the typed garbage: DroneCAN ESCs and
     grippers obey commands from any node, and so do the emulated ones; the controller takes
-    sensor data from any node (see the xfail below)."""
+    sensor data from any node but its own sensors' (bench/controller/app.py SOURCES)."""
     import threading
 
     from bench.cosim.runner import RunOptions, run_scenario
@@ -298,7 +300,10 @@ def test_a_real_run_with_a_rogue_node_blasting_garbage_keeps_its_lockstep(tmp_pa
     thread = threading.Thread(target=rogue, daemon=True)
     thread.start()
     try:
-        outcome = run_scenario(load(FAULTS / "esc_errors.toml"),
+        scenario = load(FAULTS / "esc_errors.toml")
+        # the flood competes for the CPU with the run in this process: give the lockstep room
+        scenario = dataclasses.replace(scenario, run=dataclasses.replace(scenario.run, lockstep_timeout_s=10.0))
+        outcome = run_scenario(scenario,
                                RunOptions(out_dir=tmp_path / "run", bus=str(spec), progress=False, report=False))
     finally:
         stop.set()
@@ -312,8 +317,6 @@ def test_a_real_run_with_a_rogue_node_blasting_garbage_keeps_its_lockstep(tmp_pa
     assert "Traceback" not in (tmp_path / "run" / "controller.log").read_text()
 
 
-@pytest.mark.xfail(strict=True, reason="controller: sensor messages are used whatever node sends them; a "
-                   "StaticPressure from an unknown node id changes the thrust command")
 def test_controller_ignores_sensor_data_from_unknown_nodes():
     def commands(rogue: bool) -> list:
         sent = []

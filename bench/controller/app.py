@@ -26,6 +26,7 @@ SIGTERM and SIGINT end the loop; the bus is closed and the process exits 0.
 from __future__ import annotations
 
 import argparse
+import collections
 import logging
 import signal
 import sys
@@ -38,7 +39,7 @@ import can
 from bench.canbus import codec, ids
 from bench.canbus.bus import BusSpec, open_bus
 from bench.canbus.codec import Transfer
-from bench.canbus.ids import DataTypeId
+from bench.canbus.ids import DataTypeId, NodeId
 from bench.canbus.node import Node, NodeStatusClock
 from bench.controller.config import ConfigError, ControllerConfig, load_config
 from bench.controller.core import Command, Controller, Setpoint
@@ -64,6 +65,14 @@ def _time_s(timestamp) -> float | None:
     return timestamp.usec * 1e-6 if timestamp.usec else None
 
 
+#: Who may send what the controller acts on (bench/canbus/ids.py).
+SOURCES: dict[int, frozenset[int]] = {
+    DataTypeId.AHRS_SOLUTION: frozenset({NodeId.AHRS}),
+    DataTypeId.STATIC_PRESSURE: frozenset({NodeId.DEPTH}),
+    DataTypeId.PILOT_SETPOINT: frozenset({NodeId.PILOT}),
+}
+
+
 class ControllerNode:
     """A :class:`Controller` on a :class:`bench.canbus.node.Node`: transfers in, messages out."""
 
@@ -77,6 +86,7 @@ class ControllerNode:
         self._gripper = OnChange(repeat_s=1.0)
         self._gripper_state: tuple | None = None
         self._answered_s: float | None = None
+        self.foreign: collections.Counter[int] = collections.Counter()   # transfers ignored, by source
         self.handlers: dict[int, Callable[[Transfer], None]] = {
             DataTypeId.PILOT_SETPOINT: self._on_setpoint,
             DataTypeId.STATIC_PRESSURE: self._on_pressure,
@@ -87,10 +97,21 @@ class ControllerNode:
         }
 
     def handle(self, transfer: Transfer) -> None:
-        """Dispatch one received transfer by data type id (others are ignored)."""
+        """Dispatch one received transfer by data type id (others are ignored).
+
+        Sensor data and setpoints count only from the node that owns them (``SOURCES``):
+        a stray or rogue node cannot steer the robot; it is counted and logged once."""
         handler = self.handlers.get(transfer.data_type_id)
-        if handler is not None:
-            handler(transfer)
+        if handler is None:
+            return
+        owners = SOURCES.get(transfer.data_type_id)
+        if owners is not None and transfer.source_node_id not in owners:
+            self.foreign[transfer.source_node_id] += 1
+            if self.foreign[transfer.source_node_id] == 1:
+                log.warning("ignoring %s from node %d (expected node %s)", transfer.type_name,
+                            transfer.source_node_id, "/".join(str(int(n)) for n in owners))
+            return
+        handler(transfer)
 
     def run(self, stopped: Callable[[], bool], poll_s: float = 0.1, announce_s: float = 0.5) -> None:
         """Receive and handle transfers until ``stopped()`` (checked every ``poll_s`` s of I/O wait),
