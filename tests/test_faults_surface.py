@@ -12,6 +12,7 @@ import sys
 import time
 from pathlib import Path
 
+import can
 import msgpack
 import pytest
 
@@ -75,22 +76,22 @@ def test_a_run_opens_no_tcp_socket_and_only_its_bus_port_over_udp(running_bench)
     assert {r["table"] for r in udp} == {"/proc/net/udp6"}
 
 
-@pytest.mark.xfail(strict=True, reason="bus: python-can's udp_multicast binds its socket to [::]:port, so a unicast "
-                   "datagram to that port from any address is taken as a CAN frame; proposed fix in "
-                   "bench/canbus/bus.py: receive on a socket bound to the group address (with the scope id of the "
-                   "interface it joins) instead of [::], or drop datagrams whose IPV6_PKTINFO destination is not the group")
 def test_the_bus_socket_takes_no_unicast_datagram():
     spec = BusSpec.fresh_default()
     with open_bus(spec) as bus:
         frame = {"timestamp": 0.0, "arbitration_id": 0x123, "is_extended_id": True, "is_remote_frame": False,
                  "is_error_frame": False, "channel": None, "dlc": 1, "data": b"\x01", "is_fd": False,
                  "bitrate_switch": False, "error_state_indicator": False}
-        with socket.socket(socket.AF_INET6, socket.SOCK_DGRAM) as sender:
-            sender.sendto(msgpack.packb(frame, use_bin_type=True), ("::1", spec.options["port"]))
+        # python-can binds [::]:port; bench.canbus.bus attaches a socket filter that keeps only
+        # datagrams addressed to the run's interface-local group
+        for family, address in ((socket.AF_INET6, "::1"), (socket.AF_INET, "127.0.0.1")):
+            with socket.socket(family, socket.SOCK_DGRAM) as sender:
+                sender.sendto(msgpack.packb(frame, use_bin_type=True), (address, spec.options["port"]))
         received = bus.recv(0.5)
-        assert received is None, f"a unicast datagram from ::1 became the frame {received}"
-        bound = [r for r in proc_net("udp") if r["port"] == spec.options["port"]]
-        assert all(loopback(r["address"]) for r in bound)
+        assert received is None, f"a unicast datagram became the frame {received}"
+        with open_bus(spec) as member:                      # while the group's frames still arrive
+            member.send(can.Message(arbitration_id=0x456, is_extended_id=True, data=b"\x02"))
+        assert bus.recv(1.0).arbitration_id == 0x456
 
 
 def test_every_default_bus_has_hop_limit_zero(running_bench):

@@ -21,6 +21,7 @@ to it; :class:`bench.canbus.node.Node` ignores them.
 """
 from __future__ import annotations
 
+import ctypes
 import ipaddress
 import socket
 import struct
@@ -248,3 +249,28 @@ def _harden_multicast(bus: can.BusABC, spec: BusSpec) -> None:
                 sock.setsockopt(socket.IPPROTO_IPV6, _IPV6_MULTICAST_ALL, 0)
             except OSError:  # older kernels: distinct ports keep runs apart anyway
                 pass
+            _accept_only_group(sock, spec.channel)
+
+
+#: Linux: SO_ATTACH_FILTER, and the offset of the network header for classic BPF loads.
+_SO_ATTACH_FILTER = 26
+_SKF_NET_OFF = -0x100000
+
+
+def _accept_only_group(sock: socket.socket, group: str) -> None:
+    """Make the kernel drop every datagram not addressed to ``group``.
+
+    python-can binds its udp_multicast socket to ``[::]:port``, so a unicast
+    datagram to that port would otherwise become a CAN frame.  A classic BPF
+    socket filter compares the IPv6 destination address (bytes 24-39 of the
+    header) with the group and keeps the datagram only if they are equal.
+    """
+    words = struct.unpack("!4I", socket.inet_pton(socket.AF_INET6, group))
+    program = []
+    for i, word in enumerate(words):
+        program.append((0x20, 0, 0, (_SKF_NET_OFF + 24 + 4 * i) & 0xFFFFFFFF))   # ld  [net + 24 + 4i]
+        program.append((0x15, 0, 2 * (3 - i) + 1, word))                           # jne word -> drop
+    program += [(0x06, 0, 0, 0xFFFFFFFF), (0x06, 0, 0, 0)]                          # accept; drop
+    code = ctypes.create_string_buffer(b"".join(struct.pack("HBBI", *ins) for ins in program))
+    sock.setsockopt(socket.SOL_SOCKET, _SO_ATTACH_FILTER,
+                    struct.pack("HxxxxxxQ", len(program), ctypes.addressof(code)))
