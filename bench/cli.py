@@ -106,7 +106,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", help="scenario file, or the name of a shipped one (ball, bottle, plant)")
     run.add_argument("--out", help="run directory (default runs/<scenario>-<time>)")
     run.add_argument("--controller", help="controller command line, 'default' or 'none' (overrides the scenario)")
-    run.add_argument("--bus", help="bus spec, e.g. udp_multicast, socketcan:vcan0, config (overrides the scenario)")
+    run.add_argument("--bus", help="bus spec, e.g. udp_multicast (a fresh local group, hop_limit=0), socketcan:vcan0, config (overrides the scenario)")
     run.add_argument("--seed", type=int, help="random seed (overrides the scenario)")
     run.add_argument("--realtime", action="store_true", help="pace the loop by the wall clock (hardware in the loop)")
     run.add_argument("--real-esc", action="store_true", help="take rotor speeds from real ESCs' esc.Status")

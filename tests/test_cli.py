@@ -39,7 +39,7 @@ def test_missing_scenario_exits_2(tmp_path):
 
 
 def test_bad_bus_spec_exits_2(tmp_path):
-    result = bench("run", "ball", "--bus", "udp_multicast:[ff02::1]:43000", "--out", str(tmp_path / "run"))
+    result = bench("run", "ball", "--bus", "udp_multicast:[ff02::1]:43000", "--out", str(tmp_path / "run"))  # not ff11::/16: refused (a default bus keeps hop_limit=0)
     assert result.returncode == 2
     assert "ff02::1" in result.stderr
 

@@ -6,7 +6,7 @@ driver layer, no wall-clock scheduler.  Whoever owns the node calls
 (:class:`NodeStatusClock`, :class:`NodeMonitor`) take the simulated time as an
 argument.
 
-Every frame the node reads (its own echoes too, which udp_multicast always
+Every frame the node reads (its own echoes too, which udp_multicast (hop_limit=0) always
 returns and other buses return because :func:`bench.canbus.bus.open_bus` asks
 for them) goes to the node's python-can listeners first, so a logger on one
 node records the whole bus in bus order.  The node itself ignores its own

@@ -5,7 +5,7 @@ and the design values below; a TOML file (section [controller]) and ``--set KEY=
 options override them.  File layout (every key optional)::
 
     [controller]
-    bus = "udp_multicast:[ff11::1234]:43000"   # bench.canbus.bus.BusSpec text
+    bus = "udp_multicast:[ff11::1234]:43000"   # bench.canbus.bus.BusSpec text (udp_multicast: hop_limit=0)
     node_id = 10                                # 1..127
     parameters = "udrobot.toml"                 # robot parameter file (default: the packaged one)
     sensor_timeout_s = 0.5                      # AHRS/depth silence before the failsafe (s)

@@ -35,7 +35,7 @@ class Info:
 class Run:
     """How the run is wired: bus, controller process, lockstep timeout."""
 
-    bus: str = field(default="udp_multicast", metadata=rule(str))
+    bus: str = field(default="udp_multicast", metadata=rule(str))   # hop_limit=0 enforced by BusSpec
     controller: str = field(default="default", metadata=rule(str, doc="'default', 'none' or a command line"))
     controller_config: str = field(default="", metadata=rule(str))
     lockstep_timeout_s: float = field(default=5.0, metadata=rule(float, "s", minimum=0.05, maximum=600.0))
