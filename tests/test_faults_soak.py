@@ -16,7 +16,7 @@ def test_a_short_soak_reports_memory_and_descriptors_of_bench_and_controller(cap
     out = capsys.readouterr().out
     assert f["sim_time_s"] == 12.0 and f["samples"] >= 2
     assert all(v is not None and v > 10 for v in (*f["bench_rss_mb"], *f["controller_rss_mb"]))
-    assert f["bench_fds"][1] <= f["bench_fds"][0] and f["controller_fds"][1] <= f["controller_fds"][0]  # no growth
+    assert f["bench_fds"][1] == f["bench_fds"][0] and f["controller_fds"][1] == f["controller_fds"][0]  # no growth
     assert f["bench_before_after"]["fds"][0] == f["bench_before_after"]["fds"][1]    # all closed again
     assert abs(f["bench_growth_mb"]) < soak.TARGET_GROWTH_MB
     assert "soak ball: 12 s simulated" in out and out.count("RSS") == 3

@@ -67,6 +67,7 @@ class Sampler(threading.Thread):
         self.progress = progress
         self.period_s = period_s
         self._size = 0
+        self._pending: tuple | None = None
         self.bench: list[tuple[float, int]] = []
         self.controller: list[tuple[float, int]] = []
         self._done = threading.Event()
@@ -76,18 +77,23 @@ class Sampler(threading.Thread):
             self.sample()
 
     def sample(self) -> None:
+        """One look: a sample is kept once the file has grown again after it (so it was taken while
+        stepping, not during the start or while the run is being written up)."""
         try:
             size = self.progress.stat().st_size
         except FileNotFoundError:
             return
         grew, self._size = self._size and size > self._size, size
-        kids = child_pids(os.getpid())
-        if not grew or not kids:                 # only the header yet, or not stepping: not the run
+        if not grew:
+            self._pending = None
             return
-        self.bench.append((rss_mb(), open_fds()))
-        rss, fds = rss_mb(kids[0]), open_fds(kids[0])
-        if rss is not None:
-            self.controller.append((rss, fds))
+        if self._pending is not None:
+            self.bench.append(self._pending[0])
+            if self._pending[1] is not None:
+                self.controller.append(self._pending[1])
+        kids = child_pids(os.getpid())
+        controller = (rss_mb(kids[0]), open_fds(kids[0])) if kids else None
+        self._pending = ((rss_mb(), open_fds()), controller if controller and controller[0] is not None else None)
 
     def stop(self) -> None:
         self._done.set()
