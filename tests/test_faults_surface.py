@@ -9,7 +9,6 @@ import re
 import shlex
 import socket
 import sys
-import time
 from pathlib import Path
 
 import can
