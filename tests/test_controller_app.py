@@ -20,7 +20,7 @@ class RecordingNode:
     def __init__(self):
         self.sent = []
 
-    def publish(self, payload, *, priority=ids.PRIORITY_MEDIUM):
+    def publish(self, payload, *, priority=ids.PRIORITY_MEDIUM, transfer_id=None):
         self.sent.append((get_dronecan_data_type(payload).default_dtid, payload))
 
 

@@ -29,8 +29,7 @@ def test_same_seed_gives_identical_telemetry_and_bus_log(short_ball, tmp_path):
     second = run(short_ball, tmp_path / "b")
     assert len(first.splitlines()) == 2501            # header + 25 s / 10 ms
     assert first == second
-    assert (tmp_path / "a" / "bus.log").read_text().splitlines()[:5000] == \
-        (tmp_path / "b" / "bus.log").read_text().splitlines()[:5000]
+    assert (tmp_path / "a" / "bus.log").read_bytes() == (tmp_path / "b" / "bus.log").read_bytes()
 
 
 def test_another_seed_gives_other_noise(short_ball, tmp_path):

@@ -43,11 +43,13 @@ class Node:
         self._transfer_ids: dict[int, int] = {}
 
     # ------------------------------------------------------------------ sending
-    def publish(self, payload: Any, *, priority: int = ids.PRIORITY_MEDIUM) -> None:
-        """Broadcast one message (transfer id counted per data type, mod 32)."""
-        dtid = get_dronecan_data_type(payload).default_dtid
-        transfer_id = self._transfer_ids.get(dtid, 0)
-        self._transfer_ids[dtid] = (transfer_id + 1) & 0x1F
+    def publish(self, payload: Any, *, priority: int = ids.PRIORITY_MEDIUM, transfer_id: int | None = None) -> None:
+        """Broadcast one message (transfer id counted per data type, mod 32; a given
+        ``transfer_id`` is used as it is and leaves the count alone)."""
+        if transfer_id is None:
+            dtid = get_dronecan_data_type(payload).default_dtid
+            transfer_id = self._transfer_ids.get(dtid, 0)
+            self._transfer_ids[dtid] = (transfer_id + 1) & 0x1F
         for frame in codec.encode(payload, source_node_id=self.node_id, transfer_id=transfer_id, priority=priority):
             self.bus.send(frame)
 

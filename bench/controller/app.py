@@ -116,19 +116,23 @@ class ControllerNode:
     def run(self, stopped: Callable[[], bool], poll_s: float = 0.1, announce_s: float = 0.5) -> None:
         """Receive and handle transfers until ``stopped()`` (checked every ``poll_s`` s of I/O wait),
         announcing the node until the simulation starts (see the module doc)."""
-        next_announce = 0.0
+        next_announce, heard = 0.0, False
         while not stopped():
-            if self.controller.now_s is None and time.monotonic() >= next_announce:
+            if not heard and time.monotonic() >= next_announce:
                 self.announce()
                 next_announce = time.monotonic() + announce_s
             transfer = self.node.receive(poll_s)
             if transfer is not None:
+                heard = True            # someone is there: the simulation (or the robot) has started
                 self.handle(transfer)
 
     def announce(self) -> None:
-        """NodeStatus before any sample, as DroneCAN nodes do when they start: uptime 0, MODE_INITIALIZATION."""
-        self.node.publish(codec.message(DataTypeId.NODE_STATUS, uptime_sec=0, health=int(self.controller.health),
-                                        mode=MODE_INITIALIZATION), priority=ids.PRIORITY_LOW)
+        """NodeStatus before any other node spoke, as DroneCAN nodes do when they start: uptime 0,
+        MODE_INITIALIZATION.  Always transfer id 0 (a repeat of the same announcement), so that
+        how many went out before the bench started changes none of the frames that follow."""
+        status = codec.message(DataTypeId.NODE_STATUS, uptime_sec=0, health=int(self.controller.health),
+                               mode=MODE_INITIALIZATION)
+        self.node.publish(status, priority=ids.PRIORITY_LOW, transfer_id=0)
 
     # ------------------------------------------------------------------ handlers
     def _on_setpoint(self, transfer: Transfer) -> None:
