@@ -171,3 +171,25 @@ def test_accel_aided_depth_rate_has_no_lag_and_plain_one_lags():
     amp, phase = results[False]
     assert amp == pytest.approx(A * w / math.hypot(1, w * tau), rel=0.01)
     assert phase == pytest.approx(math.pi / 2 - math.atan(w * tau), abs=0.02)
+
+
+def test_pressure_glitches_are_rejected_but_a_persistent_change_is_believed():
+    """Single-frame StaticPressure has no transfer CRC: a flipped bit must not move the depth."""
+    from bench import params
+    from bench.controller.estimator import Estimator
+
+    plant = params.load().values("plant")
+    est = Estimator(plant)
+    p0 = plant["p_atm"] + plant["rho"] * plant["g"] * 1.0          # 1 m deep
+    est.pressure(p0)
+    with pytest.raises(ValueError, match="expected .* Pa \\(the surface to 300 m\\)"):
+        est.pressure(2.1e24)
+    with pytest.raises(ValueError, match="within"):
+        est.pressure(p0 + 40_000.0)                                  # 4 m in one sample: a glitch
+    est.pressure(p0 + 2_000.0)                                       # 0.2 m: believable
+    jumped = p0 + 20_000.0
+    for _ in range(Estimator.MAX_OUTLIERS):
+        with pytest.raises(ValueError):
+            est.pressure(jumped)
+    est.pressure(jumped)                                             # it persisted: it is real
+    est.pressure(jumped + 100.0)

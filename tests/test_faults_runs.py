@@ -112,9 +112,10 @@ def test_bus_corrupt_is_caught_by_the_transfer_crc_but_single_frames_get_through
                if t >= 10.0 and not isinstance(item, LogError) and item.data_type_id == 1028
                and not 5e4 < item.payload.static_pressure < 2e5]
     assert garbage, "a flipped bit in a single-frame StaticPressure (no transfer CRC in DroneCAN) reaches the bus"
-    # Finding (controller): it uses such pressures (e.g. 2e24 Pa) as they are and loses the attitude.
-    assert run.verdict == "fail" and run.status == EXIT_FAIL
-    assert run.bound("roll RMS error")["passed"] is False
+    # the controller rejects implausible pressures (out of range, or a jump of more than 0.5 m between
+    # samples unless it persists) and keeps its last good sample: the run passes
+    assert "StaticPressure" in run.controller_log and "ignored" in run.controller_log
+    assert run.verdict == "pass" and run.status == 0
 
 
 def test_silent_esc_node_goes_offline_for_the_controller_after_3_s(runs):

@@ -156,8 +156,15 @@ class Estimator:
     sensor_x/y/z (m, in {b}).
     """
 
+    MAX_DEPTH_M = 300.0               # deeper than any pool or tether: a pressure beyond is garbage
+    MAX_ABOVE_SURFACE_PA = 20_000.0   # weather and altitude below the water's p_atm, with margin
+    MAX_DEPTH_JUMP_M = 0.5            # between two samples (25 m/s at 50 Hz): more is a glitch ...
+    MAX_OUTLIERS = 10                 # ... unless it persists this many samples (then it is real)
+
     def __init__(self, plant: Mapping[str, float], settings: EstimatorSettings = EstimatorSettings()):
         self.p_atm, self.rho, self.g = plant["p_atm"], plant["rho"], plant["g"]
+        self._accepted_pa: float | None = None
+        self._outliers = 0
         self.r_sensor = (plant["sensor_x"], plant["sensor_y"], plant["sensor_z"])
         self.settings = settings
         self._depth_rate = FilteredDerivative(settings.depth_rate_cutoff_hz)
@@ -174,6 +181,7 @@ class Estimator:
         for f in self._euler_accel:
             f.reset()
         self.depth_m = None
+        self._accepted_pa, self._outliers = None, 0    # after an outage any depth is believable
 
     @property
     def pressure_pending(self) -> bool:
@@ -184,7 +192,18 @@ class Estimator:
         """A new air_data.StaticPressure sample (absolute Pa), used at the next AHRS sample."""
         if not math.isfinite(static_pressure_pa):
             raise ValueError(f"air_data.StaticPressure.static_pressure={static_pressure_pa!r}: expected a finite Pa")
-        self._pressure_pa = float(static_pressure_pa)
+        low, high = self.p_atm - self.MAX_ABOVE_SURFACE_PA, self.p_atm + self.rho * self.g * self.MAX_DEPTH_M
+        if not low <= static_pressure_pa <= high:   # single-frame messages carry no transfer CRC
+            raise ValueError(f"air_data.StaticPressure.static_pressure={static_pressure_pa:.6g} Pa: expected "
+                             f"{low:.6g}..{high:.6g} Pa (the surface to {self.MAX_DEPTH_M:g} m)")
+        last = self._accepted_pa
+        jump = self.rho * self.g * self.MAX_DEPTH_JUMP_M
+        if last is not None and abs(static_pressure_pa - last) > jump and self._outliers < self.MAX_OUTLIERS:
+            self._outliers += 1                          # a glitch (a flipped bit): keep the last good sample
+            raise ValueError(f"air_data.StaticPressure.static_pressure={static_pressure_pa:.6g} Pa: expected "
+                             f"within {jump:.6g} Pa of the last sample ({last:.6g} Pa)")
+        self._outliers = 0
+        self._accepted_pa = self._pressure_pa = float(static_pressure_pa)
 
     def update(self, t_s: float, q_xyzw, angular_velocity_radps, specific_force_mps2) -> State:
         """One ahrs.Solution sample at simulated time t_s (s): the state of the subsystems.
