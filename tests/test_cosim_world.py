@@ -5,7 +5,8 @@ import math
 
 import pytest
 
-from bench.cosim.world import GraspObject, rotation_b_to_n
+from bench.canbus.attitude import body_to_ned_matrix
+from bench.cosim.world import GraspObject
 from bench.scenario.loader import Object
 
 RHO, G = 998.0, 9.81
@@ -69,7 +70,7 @@ def test_grasp_point_of_a_hanging_object_is_above_its_centre():
 
 
 def test_rotation_is_orthonormal_and_matches_eq_1():
-    R = rotation_b_to_n(0.1, -0.2, 0.7)
+    R = body_to_ned_matrix(0.1, -0.2, 0.7)
     for i in range(3):
         for j in range(3):
             dot = sum(R[k][i] * R[k][j] for k in range(3))

@@ -11,16 +11,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..canbus.attitude import body_to_ned_matrix
 from ..fmu import Payload
 from ..scenario.loader import Object
-
-
-def rotation_b_to_n(phi: float, theta: float, psi: float) -> tuple[tuple[float, ...], ...]:
-    """R_B^I = (R_I^B)^T of eq. (1): body -> NED, as row tuples."""
-    cf, sf, ct, st, cp, sp = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
-    return ((cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * st * cf),
-            (sp * ct, cp * cf + sp * st * sf, -cp * sf + sp * st * cf),
-            (-st, ct * sf, ct * cf))
 
 
 @dataclass
@@ -63,7 +56,7 @@ class GraspObject:
         d = [target[i] - grasp_point_n[i] for i in range(3)]
         if math.sqrt(sum(c * c for c in d)) > self.spec.capture_radius_m:
             return False
-        R = rotation_b_to_n(*eta_2)
+        R = body_to_ned_matrix(*eta_2)
         d_b = [sum(R[j][i] * d[j] for j in range(3)) for i in range(3)]   # R^T d
         self.offset_b = (grasp_point_b[0] + d_b[0], grasp_point_b[1] + d_b[1],
                          grasp_point_b[2] + d_b[2] + self.spec.hang_m)
@@ -85,7 +78,7 @@ class GraspObject:
     def update(self, h_s: float, eta_1, eta_2) -> None:
         """Move with the robot while held; otherwise settle toward the floor."""
         if self.held:
-            R = rotation_b_to_n(*eta_2)
+            R = body_to_ned_matrix(*eta_2)
             o = self.offset_b
             for i in range(3):
                 self.position[i] = eta_1[i] + R[i][0] * o[0] + R[i][1] * o[1] + R[i][2] * o[2]
