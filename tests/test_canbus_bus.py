@@ -9,7 +9,7 @@ import can
 import numpy as np
 import pytest
 
-from bench.canbus.bus import BusSpec, multicast_hop_limit, open_bus
+from bench.canbus.bus import BusSpec, carries_fd, multicast_hop_limit, open_bus
 
 
 def frame(n: int) -> can.Message:
@@ -140,9 +140,23 @@ def test_every_default_bus_has_hop_limit_zero_on_its_socket():
             assert multicast_hop_limit(bus) == 0                      # the kernel's word, not ours
             with socket.fromfd(bus.fileno(), socket.AF_INET6, socket.SOCK_DGRAM) as sock:
                 assert sock.getsockopt(socket.IPPROTO_IPV6, socket.IPV6_MULTICAST_HOPS) == 0
-            assert bus.protocol == can.CanProtocol.CAN_20
+            assert bus.protocol == can.CanProtocol.CAN_FD              # DroneCAN over CAN FD by default
         finally:
             bus.shutdown()
+
+
+def test_a_fresh_default_bus_can_carry_classic_frames():
+    spec = BusSpec.parse("udp_multicast,fd=false")
+    assert spec.options["fd"] is False and spec.options["hop_limit"] == 0
+    assert BusSpec.parse(str(spec)) == spec                           # the controller gets the same bus
+    with open_bus(spec) as bus:
+        assert bus.protocol == can.CanProtocol.CAN_20
+        assert not carries_fd(bus)
+        assert multicast_hop_limit(bus) == 0
+    with open_bus(BusSpec.parse("udp_multicast")) as bus:
+        assert carries_fd(bus)
+    with pytest.raises(ValueError, match="takes only fd"):
+        BusSpec.parse("udp_multicast,port=43000")
 
 
 def test_two_concurrent_runs_do_not_cross_talk():

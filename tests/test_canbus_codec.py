@@ -64,16 +64,16 @@ def random_compound(dtype, rnd: random.Random, mode: str | None = None) -> Compo
     return value
 
 
-def stock_frames(payload, source, tid, priority):
+def stock_frames(payload, source, tid, priority, fd=False):
     transfer = dronecan.transport.Transfer(
-        transfer_id=tid, source_node_id=source, payload=payload, transfer_priority=priority
+        transfer_id=tid, source_node_id=source, payload=payload, transfer_priority=priority, canfd=fd
     )
     return transfer.to_frames()
 
 
 def stock_decode(frames):
     transfer = dronecan.transport.Transfer()
-    transfer.from_frames([Frame(f.arbitration_id, f.data) for f in frames])
+    transfer.from_frames([Frame(f.arbitration_id, f.data, canfd=f.is_fd) for f in frames])
     return transfer
 
 
@@ -136,19 +136,24 @@ def test_new_payloads_are_independent_and_equal_to_stock_construction():
 
 
 # ---------------------------------------------------------------------- round trips
+@pytest.mark.parametrize("fd", [False, True], ids=["classic", "fd"])
 @pytest.mark.parametrize("seed", range(3))
-def test_every_message_type_round_trips_and_matches_stock_dronecan(seed):
+def test_every_message_type_round_trips_and_matches_stock_dronecan(seed, fd):
     rnd = random.Random(seed)
     fast, stock = codec.Reassembler(), codec.Reassembler(stock=True)
+    multi_frame = 0
     for dtype in MESSAGE_TYPES:
         payload = random_compound(dtype, rnd)
         source, tid, prio = rnd.randint(1, 127), rnd.randint(0, 31), rnd.randint(0, 31)
-        frames = codec.encode(payload, source_node_id=source, transfer_id=tid, priority=prio)
-        expected = stock_frames(payload, source, tid, prio)
+        frames = codec.encode(payload, source_node_id=source, transfer_id=tid, priority=prio, fd=fd)
+        expected = stock_frames(payload, source, tid, prio, fd)
         assert [(f.arbitration_id, bytes(f.data)) for f in frames] == [
             (f.message_id, bytes(f.bytes)) for f in expected
         ], dtype.full_name
-        assert all(f.is_extended_id and not f.is_fd and f.dlc <= 8 for f in frames)
+        assert all(f.is_extended_id and f.is_fd == fd and len(f.data) in codec.FD_LENGTHS for f in frames)
+        assert all(len(f.data) == (64 if fd else 8) for f in frames[:-1])       # only the last frame is short
+        assert fd or all(len(f.data) <= 8 for f in frames)
+        multi_frame += len(frames) > 1
         for reassembler in (fast, stock):
             got = feed_all(reassembler, frames)
             assert got is not None, (dtype.full_name, reassembler.errors)
@@ -158,6 +163,41 @@ def test_every_message_type_round_trips_and_matches_stock_dronecan(seed):
         by_stock = stock_decode(frames)
         assert repr(by_stock.payload) == repr(got.payload), dtype.full_name
     assert not fast.errors and not stock.errors
+    assert multi_frame >= 3                      # multi-frame transfers (CRC, toggles) are covered too
+
+
+def test_fd_frames_pad_to_valid_lengths_like_dronecan():
+    """As dronecan pads, except where it leaves a 63-byte last frame (no DLC has 63 bytes): one more byte."""
+    mended = []
+    for size in range(1, 260):
+        payload = bytes(range(size))[:size] if size < 256 else bytes(size)
+        frames = codec.frame_data(payload, 0xFFFF, 7, fd=True)
+        transfer = dronecan.transport.Transfer(transfer_id=7, source_node_id=1, canfd=True)
+        transfer.payload, transfer.data_type_id, transfer.data_type_crc = payload, 1, 0xFFFF
+        stock = [bytes(f.bytes) for f in transfer.to_frames()]
+        assert all(len(f) in codec.FD_LENGTHS for f in frames), size
+        if all(len(f) in codec.FD_LENGTHS for f in stock):
+            assert frames == stock, size
+        else:
+            mended.append(size)
+            assert len(frames) == len(stock) and len(frames[-1]) == 64 and len(stock[-1]) == 63
+            crc_bytes = 2 if len(frames) > 1 else 0
+            data = b"".join(f[:-1] for f in frames)[crc_bytes:]
+            assert data == payload + bytes(len(data) - size)                  # zero padding only
+    assert mended == [62, 123, 186, 249]
+
+
+def test_a_short_non_final_fd_frame_is_counted_as_truncated():
+    payload = codec.message(DataTypeId.AHRS_SOLUTION, orientation_covariance=[1.0] * 9,
+                            angular_velocity_covariance=[2.0] * 9, linear_acceleration_covariance=[3.0] * 9)
+    frames = codec.encode(payload, source_node_id=40, transfer_id=1, priority=8, fd=True)
+    assert len(frames) == 2 and len(frames[0].data) == 64
+    reassembler = codec.Reassembler()
+    assert feed_all(reassembler, frames) is not None
+    short = can.Message(arbitration_id=frames[0].arbitration_id, is_extended_id=True, is_fd=True,
+                        data=bytes(frames[0].data)[:31] + bytes(frames[0].data)[-1:])
+    assert feed_all(reassembler, [short, frames[1]]) is None
+    assert reassembler.errors["truncated"] == 1
 
 
 @pytest.mark.parametrize("request_not_response", [True, False])

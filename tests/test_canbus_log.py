@@ -23,34 +23,41 @@ class SimClock:
         return self.t
 
 
-def record_run(path: Path) -> list[float]:
+#: frames per step of record_run: ahrs.Solution (5 classic frames or 1 FD frame) + one RawCommand
+FRAMES_PER_STEP = {False: 6, True: 2}
+
+
+def record_run(path: Path, fd: bool = True) -> list[float]:
     """Two nodes on a fresh default bus, a logger on the bench node; returns the sim times of the frames."""
     clock = SimClock()
-    spec = BusSpec.fresh_default()
+    spec = BusSpec.fresh_default(fd=fd)
     logger = SimTimeLogger(path, clock)
     times = []
     with Node(open_bus(spec), NodeId.BENCH, listeners=[logger]) as bench, Node(open_bus(spec), NodeId.CONTROLLER) as ctrl:
         for step in range(5):
             clock.t = 1.0 + 0.01 * step
             bench.publish(codec.message(DataTypeId.AHRS_SOLUTION, timestamp={"usec": int(clock.t * 1e6)},
-                                        angular_velocity=[0.5, 0.25, -0.125]), priority=8)   # 5 frames
+                                        angular_velocity=[0.5, 0.25, -0.125]), priority=8)
             ctrl.publish(codec.message(DataTypeId.ESC_RAW_COMMAND, cmd=[step, -step, 100, 8191]), priority=8)
             got = bench.receive(1.0)                                  # bench logs its own echo and ctrl's frame
             assert got is not None and got.source_node_id == NodeId.CONTROLLER
-            times += [clock.t] * 6
+            times += [clock.t] * FRAMES_PER_STEP[fd]
     logger.stop()
     logger.stop()  # twice is fine
-    assert logger.frames == 30
+    assert logger.frames == 5 * FRAMES_PER_STEP[fd]
     return times
 
 
+@pytest.mark.parametrize("fd", [True, False], ids=["fd", "classic"])
 @pytest.mark.parametrize("suffix", [".log", ".asc", ".blf"])
-def test_log_round_trip_through_python_can(tmp_path: Path, suffix: str):
+def test_log_round_trip_through_python_can(tmp_path: Path, suffix: str, fd: bool):
     path = tmp_path / f"bus{suffix}"
-    times = record_run(path)
+    times = record_run(path, fd)
     frames = list(can.LogReader(path))
-    assert len(frames) == 30
-    assert all(f.is_extended_id and f.dlc <= 8 for f in frames)
+    assert len(frames) == 5 * FRAMES_PER_STEP[fd]
+    assert all(f.is_extended_id and f.is_fd == fd for f in frames)
+    assert all(len(f.data) <= 8 for f in frames) or fd
+    assert any(len(f.data) > 8 for f in frames) == fd
     stamps = [f.timestamp for f in frames]
     if suffix in (".asc", ".blf"):  # python-can keeps times before 1990 relative to the first frame
         stamps = [s + times[0] for s in stamps]
@@ -61,9 +68,10 @@ def test_log_round_trip_through_python_can(tmp_path: Path, suffix: str):
     assert [t.payload.timestamp.usec for t in decoded[::2]] == [int((1.0 + 0.01 * k) * 1e6) for k in range(5)]
 
 
-def test_can_player_replays_a_bench_log(tmp_path: Path, monkeypatch, capsys):
+@pytest.mark.parametrize("fd", [True, False], ids=["fd", "classic"])
+def test_can_player_replays_a_bench_log(tmp_path: Path, monkeypatch, capsys, fd: bool):
     path = tmp_path / "bus.log"
-    record_run(path)
+    record_run(path, fd)
     import can.player
     with Node(can.Bus(interface="virtual", channel="bench_replay"), NodeId.PILOT) as listener:
         monkeypatch.setattr(sys, "argv", ["can.player", "-i", "virtual", "-c", "bench_replay",

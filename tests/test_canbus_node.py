@@ -22,9 +22,9 @@ class Recorder(can.Listener):
         self.stopped += 1
 
 
-@pytest.fixture
-def spec() -> BusSpec:
-    return BusSpec.fresh_default()
+@pytest.fixture(params=[True, False], ids=["fd", "classic"])
+def spec(request) -> BusSpec:
+    return BusSpec.fresh_default(fd=request.param)
 
 
 def raw(*cmd: int):
@@ -45,11 +45,13 @@ def test_own_transfers_are_ignored_but_listeners_see_every_frame(spec):
     recorder = Recorder()
     with Node(open_bus(spec), NodeId.BENCH, listeners=[recorder]) as bench, Node(open_bus(spec), NodeId.AHRS) as ahrs:
         bench.publish(raw(1, 2, 3, 4))                                   # 1 frame
-        ahrs.publish(codec.message(DataTypeId.AHRS_SOLUTION, timestamp={"usec": 5}))  # 5 frames
+        ahrs.publish(codec.message(DataTypeId.AHRS_SOLUTION, timestamp={"usec": 5}))  # 5 classic frames, 1 FD
         got = bench.receive(1.0)
         assert got is not None and got.source_node_id == NodeId.AHRS     # its own RawCommand was skipped
         assert bench.receive(0.1) is None
-        assert [f.arbitration_id & 0x7F for f in recorder.frames] == [NodeId.BENCH] + [NodeId.AHRS] * 5
+        ahrs_frames = 1 if ahrs.fd else 5
+        assert [f.arbitration_id & 0x7F for f in recorder.frames] == [NodeId.BENCH] + [NodeId.AHRS] * ahrs_frames
+        assert all(f.is_fd == bench.fd for f in recorder.frames)
         assert not bench.errors
     assert recorder.stopped == 1
 

@@ -5,7 +5,8 @@ text form (``str(spec)``, read back by :meth:`BusSpec.parse`) is how the user
 picks a bus on the command line or in a scenario and how the co-simulation
 master hands the bus of a run to the processes it starts::
 
-    udp_multicast                       a fresh default bus for this run
+    udp_multicast                       a fresh default bus for this run (CAN FD frames)
+    udp_multicast,fd=false              ... with classic 8-byte frames
     udp_multicast:[ff11::7a3c:1]:43000  the default kind of bus, group and port given
     socketcan:vcan0                     any python-can interface and channel ...
     pcan:PCAN_USBBUS1,bitrate=1000000   ... with options
@@ -18,6 +19,12 @@ the sockets of this machine and never transmits them.  That rule is enforced
 here (a spec asking for anything else needs ``allow_network=true``) and checked
 on the opened socket itself.  ``udp_multicast`` echoes a node's own frames back
 to it; :class:`bench.canbus.node.Node` ignores them.
+
+The default bus carries CAN FD frames (DroneCAN over CAN FD, as ArduPilot
+speaks it on an FD bus): an ahrs.Solution is one frame instead of five.  Other
+interfaces carry classic frames unless their spec says ``fd=true`` (python-can's
+own option), so a classic-only ESC on ``socketcan:can0`` is spoken to as it expects.
+Nodes follow the bus: :func:`carries_fd`.
 """
 from __future__ import annotations
 
@@ -93,9 +100,11 @@ class BusSpec:
             return cls.from_config(rest or None, allow_network=allow, **options)
         if interface == DEFAULT_INTERFACE:
             if not rest:
-                if options:
-                    raise ValueError(f"bus spec {text!r}: options need a group and port: udp_multicast:[GROUP]:PORT,...")
-                return cls.fresh_default()
+                fd = options.pop("fd", True)
+                if options or not isinstance(fd, bool):
+                    raise ValueError(f"bus spec {text!r}: a fresh udp_multicast bus takes only fd=true/false; "
+                                     "other options need a group and port: udp_multicast:[GROUP]:PORT,...")
+                return cls.fresh_default(fd=fd)
             channel, port = _split_group_port(rest, text)
             options["port"] = port
             return cls(interface, channel, options, allow)
@@ -115,8 +124,9 @@ class BusSpec:
 
     # ------------------------------------------------------------------ constructors
     @classmethod
-    def fresh_default(cls, rng: np.random.Generator | None = None) -> BusSpec:
-        """A default bus of its own for this run: a random ff11::/16 group and a free port.
+    def fresh_default(cls, rng: np.random.Generator | None = None, *, fd: bool = True) -> BusSpec:
+        """A default bus of its own for this run: a random ff11::/16 group and a free port
+        (CAN FD frames, or classic ones with ``fd=False``).
 
         The group comes from ``rng`` (a fresh unseeded generator if None), the
         port from the kernel (a UDP port nobody on this machine has bound).
@@ -125,7 +135,10 @@ class BusSpec:
         rng = np.random.default_rng() if rng is None else rng
         low = int(rng.integers(1, 2**63, dtype=np.int64))
         group = ipaddress.IPv6Address((0xFF11 << 112) | low).compressed
-        return cls(DEFAULT_INTERFACE, group, {"port": _free_udp_port(), "hop_limit": 0})
+        options = {"port": _free_udp_port(), "hop_limit": 0}
+        if not fd:
+            options["fd"] = False
+        return cls(DEFAULT_INTERFACE, group, options)
 
     @classmethod
     def from_config(cls, context: str | None = None, *, allow_network: bool = False, **overrides: Any) -> BusSpec:
@@ -149,7 +162,7 @@ class BusSpec:
 
 
 def open_bus(spec: BusSpec) -> can.BusABC:
-    """Open the bus of ``spec`` with python-can (classic CAN frames on udp_multicast).
+    """Open the bus of ``spec`` with python-can (CAN FD on udp_multicast unless ``fd=false``).
 
     Everything is in the spec: python-can's configuration files are not merged
     in again (``config`` specs have read them already), so every process given
@@ -160,7 +173,7 @@ def open_bus(spec: BusSpec) -> can.BusABC:
     """
     kwargs = dict(spec.options)
     if spec.interface == DEFAULT_INTERFACE:
-        kwargs.setdefault("fd", False)
+        kwargs.setdefault("fd", True)
     else:
         kwargs.setdefault("receive_own_messages", True)
     bus = can.Bus(channel=spec.channel or None, interface=spec.interface, ignore_config=True, **kwargs)
@@ -171,6 +184,11 @@ def open_bus(spec: BusSpec) -> can.BusABC:
             bus.shutdown()
             raise
     return bus
+
+
+def carries_fd(bus: can.BusABC) -> bool:
+    """Whether nodes on ``bus`` send CAN FD frames (the bus was opened for CAN FD)."""
+    return bus.protocol in (can.CanProtocol.CAN_FD, can.CanProtocol.CAN_FD_NON_ISO)
 
 
 def multicast_hop_limit(bus: can.BusABC) -> int:

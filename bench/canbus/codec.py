@@ -3,11 +3,15 @@
 ``dronecan`` owns the data types (DSDL) and their serialisation
 (:mod:`bench.canbus.messages`); python-can moves the frames.  This module:
 
-* :func:`encode` turns a message into classic 8-byte CAN frames (tail byte,
-  transfer id, toggle, transfer CRC for multi-frame transfers), exactly as
-  ``dronecan.transport.Transfer.to_frames`` does;
-* :class:`Reassembler` turns frames back into :class:`Transfer` objects, as
-  ``Transfer.from_frames`` does, and counts what it has to drop instead of raising.
+* :func:`encode` turns a message into CAN frames (tail byte, transfer id,
+  toggle, transfer CRC for multi-frame transfers), exactly as
+  ``dronecan.transport.Transfer.to_frames`` does: classic 8-byte frames, or
+  with ``fd=True`` DroneCAN over CAN FD (frames of up to 64 bytes padded to a
+  valid FD length, tail array optimisation off), as ArduPilot and AP_Periph
+  speak it on an FD bus;
+* :class:`Reassembler` turns frames of either kind back into :class:`Transfer`
+  objects, as ``Transfer.from_frames`` does, and counts what it has to drop
+  instead of raising.
 
 Speed: the transfer CRC (CRC-16-CCITT-FALSE seeded with the data type's
 ``base_crc``) is ``binascii.crc_hqx`` instead of dronecan's pure-Python loop.
@@ -50,6 +54,10 @@ log = logging.getLogger(__name__)
 
 #: Payload bytes per classic CAN frame (the eighth byte is the tail byte).
 FRAME_PAYLOAD = 7
+#: Payload bytes per CAN FD frame (64 data bytes, the last one the tail byte).
+FD_FRAME_PAYLOAD = 63
+#: The data lengths a CAN FD frame can have (ISO 11898-1: DLC 0-15).
+FD_LENGTHS = (0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64)
 
 
 def transfer_crc(payload: bytes, base_crc: int) -> int:
@@ -57,23 +65,46 @@ def transfer_crc(payload: bytes, base_crc: int) -> int:
     return binascii.crc_hqx(payload, base_crc)
 
 
-def frame_data(payload: bytes, base_crc: int, transfer_id: int) -> list[bytes]:
+def fd_padding(payload_length: int) -> int:
+    """Zero bytes appended to a CAN FD payload so that its last frame has a valid FD length.
+
+    dronecan's arithmetic (``Transfer.to_frames``), except where it would leave
+    a last frame of 63 bytes, which no DLC encodes: there one more byte makes it 64,
+    as libcanard does.  Receivers ignore the padding (no tail arrays on FD).
+    """
+    if payload_length <= FRAME_PAYLOAD:
+        return 0
+    multi_frame = payload_length + 1 > FD_FRAME_PAYLOAD + 1
+    total = payload_length + 1 + (2 if multi_frame else 0)
+    last = total % FD_FRAME_PAYLOAD
+    pad = next(n for n in FD_LENGTHS if n >= last) - last
+    data = payload_length + pad + (2 if multi_frame else 0)           # bytes before the tail bytes
+    if data % FD_FRAME_PAYLOAD == FD_FRAME_PAYLOAD - 1:              # dronecan: a 63-byte last frame
+        pad += 1
+    return pad
+
+
+def frame_data(payload: bytes, base_crc: int, transfer_id: int, fd: bool = False) -> list[bytes]:
     """The data bytes of each frame of one transfer (CRC prepended when multi-frame)."""
     tid = transfer_id & 0x1F
-    if len(payload) <= FRAME_PAYLOAD:
+    size = FD_FRAME_PAYLOAD if fd else FRAME_PAYLOAD
+    if fd:
+        payload += bytes(fd_padding(len(payload)))
+    if len(payload) <= size:
         return [payload + bytes((0xC0 | tid,))]
     crc = transfer_crc(payload, base_crc)
     data = bytes((crc & 0xFF, crc >> 8)) + payload
     frames, toggle = [], 0
-    for start in range(0, len(data), FRAME_PAYLOAD):
-        tail = (0x80 if start == 0 else 0) | (0x40 if start + FRAME_PAYLOAD >= len(data) else 0) | toggle | tid
-        frames.append(data[start:start + FRAME_PAYLOAD] + bytes((tail,)))
+    for start in range(0, len(data), size):
+        tail = (0x80 if start == 0 else 0) | (0x40 if start + size >= len(data) else 0) | toggle | tid
+        frames.append(data[start:start + size] + bytes((tail,)))
         toggle ^= 0x20
     return frames
 
 
-def encode(payload: CompoundValue, *, source_node_id: int, transfer_id: int, priority: int) -> list[can.Message]:
-    """The classic CAN frames (29-bit ids) of one message transfer."""
+def encode(payload: CompoundValue, *, source_node_id: int, transfer_id: int, priority: int,
+           fd: bool = False) -> list[can.Message]:
+    """The CAN frames (29-bit ids) of one message transfer: classic, or CAN FD with ``fd=True``."""
     dtype = get_dronecan_data_type(payload)
     if dtype.kind != KIND_MESSAGE or dtype.default_dtid is None:
         raise ValueError(f"encode: {dtype.full_name} is not a message type with a data type id")
@@ -83,8 +114,8 @@ def encode(payload: CompoundValue, *, source_node_id: int, transfer_id: int, pri
         raise ValueError(f"encode: priority must be 0..31, got {priority}")
     can_id = (priority << 24) | (dtype.default_dtid << 8) | source_node_id
     return [
-        can.Message(arbitration_id=can_id, is_extended_id=True, data=data)
-        for data in frame_data(payload_bytes(payload), dtype.base_crc, transfer_id)
+        can.Message(arbitration_id=can_id, is_extended_id=True, is_fd=fd, bitrate_switch=fd, data=data)
+        for data in frame_data(payload_bytes(payload, tao=not fd), dtype.base_crc, transfer_id, fd)
     ]
 
 
@@ -123,7 +154,8 @@ class Reassembler:
 
     ``not_dronecan``  standard-id, remote or error frame;
     ``anonymous``     anonymous message (node id allocation; not used here);
-    ``truncated``     empty frame, short non-final frame, multi-frame transfer without CRC;
+    ``truncated``     empty frame, short non-final frame (8 bytes classic, 64 FD),
+                      multi-frame transfer without CRC;
     ``toggle``        first frame with its toggle bit set;
     ``missing_frame`` continuation frame with the wrong toggle (a frame was lost),
                       continuation without a first frame, first frame while the
@@ -163,7 +195,7 @@ class Reassembler:
                 return self._error("toggle", msg)
             if end:
                 return self._complete(can_id, tail, [data[:-1]], msg.timestamp, msg)
-            if len(data) != 8:
+            if len(data) != (64 if msg.is_fd else 8):
                 return self._error("truncated", msg)
             self._partial[key] = _Partial([data[:-1]], 0x20, msg.timestamp)
             return None
@@ -174,7 +206,7 @@ class Reassembler:
             del self._partial[key]
         if partial.dropped:
             return None
-        if toggle != partial.toggle or (not end and len(data) != 8):
+        if toggle != partial.toggle or (not end and len(data) != (64 if msg.is_fd else 8)):
             partial.dropped = True
             return self._error("missing_frame" if toggle != partial.toggle else "truncated", msg)
         partial.chunks.append(data[:-1])
@@ -195,7 +227,7 @@ class Reassembler:
         if self._stock:
             payload = self._stock_decode(can_id, chunks, tail, msg)
         else:
-            payload = self._fast_decode(dtype, chunks, request, msg)
+            payload = self._fast_decode(dtype, chunks, request, msg)   # tail arrays: classic frames only
         if payload is None:
             return None
         return Transfer(dtid, can_id & 0x7F, tail & 0x1F, (can_id >> 24) & 0x1F, payload, timestamp, dest, request)
@@ -211,7 +243,7 @@ class Reassembler:
         mode = None if request is None else ("request" if request else "response")
         payload = new_payload(dtype, mode)
         try:
-            unpack_payload(payload, data)
+            unpack_payload(payload, data, tao=not msg.is_fd)
         except Exception as exc:  # malformed payloads must never be fatal
             return self._error("decode", msg, f"{dtype.full_name}: {exc}")
         return payload
@@ -221,7 +253,7 @@ class Reassembler:
         frames = []
         for index, chunk in enumerate(chunks):
             bits = (0x80 if index == 0 else 0) | (0x40 if index == count - 1 else 0) | (0x20 if index & 1 else 0)
-            frames.append(dronecan.transport.Frame(can_id, chunk + bytes((bits | (tail & 0x1F),))))
+            frames.append(dronecan.transport.Frame(can_id, chunk + bytes((bits | (tail & 0x1F),)), canfd=msg.is_fd))
         transfer = dronecan.transport.Transfer()
         try:
             transfer.from_frames(frames)

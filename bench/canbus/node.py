@@ -20,7 +20,8 @@ from typing import Any, Iterable, Sequence
 import can
 from dronecan.transport import get_dronecan_data_type
 
-from bench.canbus import codec, ids
+from bench.canbus import codec, ids, wait
+from bench.canbus.bus import carries_fd
 
 #: DroneCAN: a node is offline when no NodeStatus came for this long (s).
 OFFLINE_TIMEOUT_S = 3.0
@@ -41,6 +42,8 @@ class Node:
         #: transfers from node ids not in ``ids.NodeId`` (delivered all the same).
         self.errors = self._reassembler.errors
         self._transfer_ids: dict[int, int] = {}
+        #: CAN FD frames if the bus was opened for FD, else classic ones.
+        self.fd = carries_fd(bus)
 
     # ------------------------------------------------------------------ sending
     def publish(self, payload: Any, *, priority: int = ids.PRIORITY_MEDIUM, transfer_id: int | None = None) -> None:
@@ -50,7 +53,8 @@ class Node:
             dtid = get_dronecan_data_type(payload).default_dtid
             transfer_id = self._transfer_ids.get(dtid, 0)
             self._transfer_ids[dtid] = (transfer_id + 1) & 0x1F
-        for frame in codec.encode(payload, source_node_id=self.node_id, transfer_id=transfer_id, priority=priority):
+        for frame in codec.encode(payload, source_node_id=self.node_id, transfer_id=transfer_id, priority=priority,
+                                  fd=self.fd):
             self.bus.send(frame)
 
     # ------------------------------------------------------------------ receiving
@@ -62,7 +66,7 @@ class Node:
         deadline = None if timeout is None else time.monotonic() + timeout
         remaining = timeout
         while True:
-            frame = self.bus.recv(remaining)
+            frame = wait.recv(self.bus, remaining)
             if frame is None:
                 return None
             transfer = self.accept(frame)

@@ -17,26 +17,27 @@ from dronecan.transport import ArrayValue, CompoundValue, PrimitiveValue, array_
 from bench.canbus.messages import Float16Value, _item_factory, bits_from_bytes, bytes_from_bits
 
 
-def payload_bytes(payload: CompoundValue) -> bytes:
-    """The serialised payload (tail array optimisation on, as for classic CAN): ``payload._pack(tao=True)``.
+def payload_bytes(payload: CompoundValue, tao: bool = True) -> bytes:
+    """The serialised payload: ``payload._pack(tao)``.  The tail array optimisation
+    is on for classic CAN and off for CAN FD, as in dronecan.
 
     Same bits as dronecan's ``_pack`` (which also trims and pads arrays as it
     does), gathered in one list instead of one string per level.
     """
     out: list[str] = []
-    _pack(payload, True, out)
+    _pack(payload, tao, out)
     return bytes_from_bits("".join(out))
 
 
-def unpack_payload(payload: CompoundValue, data: bytes) -> CompoundValue:
-    """Fill ``payload`` from serialised bytes: ``payload._unpack(bits_from_bytes(data), True)``.
+def unpack_payload(payload: CompoundValue, data: bytes, tao: bool = True) -> CompoundValue:
+    """Fill ``payload`` from serialised bytes: ``payload._unpack(bits_from_bytes(data), tao)``.
 
     Same values and the same failures (``ValueError``/``IndexError`` for
     malformed data) as dronecan, reading the bit string by position instead
     of copying its rest at every field.
     """
     bits = bits_from_bytes(data)
-    _unpack(payload, bits, 0, True)
+    _unpack(payload, bits, 0, tao)
     return payload
 
 

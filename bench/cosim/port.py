@@ -16,7 +16,8 @@ from typing import Callable, Iterable, Sequence
 
 import can
 
-from ..canbus import ids
+from ..canbus import ids, wait
+from ..canbus.bus import carries_fd
 from ..canbus.codec import Reassembler, Transfer, encode, get_dronecan_data_type
 
 log = logging.getLogger(__name__)
@@ -40,6 +41,7 @@ class BenchPort:
         self.frames_sent = 0
         self.frames_received = 0
         self.unknown_sources: dict[int, int] = {}
+        self.fd = carries_fd(bus)
 
     @property
     def errors(self):
@@ -51,7 +53,7 @@ class BenchPort:
         key = (node_id, dtid)
         tid = self._transfer_ids.get(key, 0)
         self._transfer_ids[key] = (tid + 1) & 0x1F
-        frames = sent = encode(payload, source_node_id=node_id, transfer_id=tid, priority=priority)
+        frames = sent = encode(payload, source_node_id=node_id, transfer_id=tid, priority=priority, fd=self.fd)
         if self.tx_filters:
             t = self.clock()
             for f in self.tx_filters:
@@ -74,7 +76,7 @@ class BenchPort:
         """
         bus, listeners, feed, own = self.bus, self.listeners, self.reassembler.feed, self.own
         while True:
-            msg = bus.recv(timeout)
+            msg = wait.recv(bus, timeout)
             if msg is None:
                 return None
             self.frames_received += 1
