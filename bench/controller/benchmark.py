@@ -4,8 +4,8 @@ Two figures, printed and returned:
 
 - ``core_us``: :meth:`Controller.on_setpoint` + ``on_pressure`` + ``on_ahrs`` per sample;
 - ``shell_us``: the same through the process shell with the DroneCAN codec: the three
-  inputs encoded to CAN frames, reassembled, dispatched, and every output encoded
-  to frames (no sockets: what the bus costs is the bus benchmark's business).
+  inputs encoded to CAN FD frames (the default bus), reassembled, dispatched, and every
+  output encoded to frames (no sockets: what the bus costs is the bus benchmark's business).
 
 At 100 Hz samples and the bench's 50x real-time target, a sample may take 200 us.
 """
@@ -26,12 +26,14 @@ class _FramingNode:
     """Stands in for bench.canbus.node.Node: encodes what is published to frames, keeps the count."""
 
     node_id = int(ids.NodeId.CONTROLLER)
+    fd = True                                   # as on the default bus (DroneCAN over CAN FD)
 
     def __init__(self):
         self.frames = 0
 
-    def publish(self, payload, *, priority=ids.PRIORITY_MEDIUM):
-        self.frames += len(codec.encode(payload, source_node_id=self.node_id, transfer_id=0, priority=priority))
+    def publish(self, payload, *, priority=ids.PRIORITY_MEDIUM, transfer_id=0):
+        self.frames += len(codec.encode(payload, source_node_id=self.node_id, transfer_id=transfer_id,
+                                        priority=priority, fd=self.fd))
 
 
 def _inputs(k: int, plant) -> list[tuple[int, object]]:
@@ -71,7 +73,8 @@ def _run(samples: int) -> dict:
     core_us = (time.perf_counter() - start) / samples * 1e6
 
     frames = [[frame for source, payload in _inputs(k, plant)
-               for frame in codec.encode(payload, source_node_id=source, transfer_id=k % 32, priority=16)]
+               for frame in codec.encode(payload, source_node_id=source, transfer_id=k % 32, priority=16,
+                                         fd=_FramingNode.fd)]
               for k in range(samples)]
     node = _FramingNode()
     shell = ControllerNode(node, Controller(config))

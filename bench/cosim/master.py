@@ -9,7 +9,8 @@ One communication step of ``h`` seconds (10 ms by default), at t_k = k h:
    answering that sample; everything else it sent arrives before it;
 4. the ESC models turn commands into rotor speeds over [t_k, t_k+1], the
    gripper moves, the object is caught or released, the FMU steps;
-5. one telemetry row.
+5. one telemetry row (formatted after the next sample went out, while the
+   controller works on it).
 
 Simulated time is k h (no accumulation).  The wall clock is read only for
 timeouts, the progress bar, the run time, and to pace ``realtime`` runs.
@@ -145,6 +146,7 @@ class CoSimulation:
                                    restbus.gripper.position, obj.held))
             faults.apply(t)
             restbus.publish(t, y, sp, pilot.stage)
+            telemetry.catch_up()                     # off the critical path: the controller computes now
             sampled = faults.answers_owed()          # RawCommands the controller owes (its contract)
             if sampled and not self.realtime:
                 for _ in range(sampled):

@@ -29,24 +29,38 @@ INDEX = {name: i for i, name in enumerate(NAMES)}
 
 
 class TelemetryRecorder:
-    """``with TelemetryRecorder(path) as rec: rec.write(row)``; rows are sequences in COLUMNS order."""
+    """``with TelemetryRecorder(path) as rec: rec.write(row)``; rows are sequences in COLUMNS order.
+
+    ``write`` only keeps the row; it is formatted by :meth:`catch_up` (the master
+    calls it while the controller works on a sample, off the lockstep's critical
+    path) or at the latest when a block of ``block_rows`` is written to the file.
+    """
 
     def __init__(self, path: Path, block_rows: int = 100):
         self.path = Path(path)
         self.block_rows = block_rows
         self._format = ",".join(fmt for _, fmt in COLUMNS)
         self._rows: list[str] = []
+        self._pending: list[tuple] = []
         self._file = open(self.path, "w", encoding="ascii", newline="\n")
         self._file.write(",".join(NAMES) + "\n")
         self._file.flush()
         self.rows_written = 0
 
     def write(self, row: Sequence[float]) -> None:
-        self._rows.append(self._format % tuple(row))
-        if len(self._rows) >= self.block_rows:
+        self._pending.append(tuple(row))
+        if len(self._rows) + len(self._pending) >= self.block_rows:
             self.flush()
 
+    def catch_up(self) -> None:
+        """Format the rows written since the last call."""
+        if self._pending:
+            fmt = self._format
+            self._rows.extend(fmt % row for row in self._pending)
+            self._pending.clear()
+
     def flush(self) -> None:
+        self.catch_up()
         if self._rows and self._file is not None:
             self._file.write("\n".join(self._rows) + "\n")
             self._file.flush()

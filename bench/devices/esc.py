@@ -46,6 +46,8 @@ class EscModel(Device):
         self._unity = 0.0                    # command in effect (after the dead time)
         self._last_command_s = -math.inf     # when the last command was received
         self._status = RateClock(status_rate_hz)
+        self._steady = (math.nan, 0.0)        # (unity, n_ss) of the last command looked up
+        self._lag = (math.nan, 0.0)           # (dt, exp(-dt / tau)) of the last interval
 
     # ------------------------------------------------------------------ inputs
     def command(self, raw: int, t: float) -> None:
@@ -66,21 +68,33 @@ class EscModel(Device):
     def step(self, t: float, h: float) -> float:
         """Advance from ``t`` to ``t + h`` (s); the rotor speed at ``t + h`` (rpm)."""
         end, s = t + h, t
-        tau, timeout = self.params["tau"], self.params["timeout"]
+        pending = self._pending
+        stop_at = self._last_command_s + self.params["timeout"]
         while True:
-            while self._pending and self._pending[0][0] <= s:
-                self._unity = self._pending.popleft()[1]
+            while pending and pending[0][0] <= s:
+                self._unity = pending.popleft()[1]
             if s >= end:
                 break
-            stop_at = self._last_command_s + timeout
-            nxt = min(end, self._pending[0][0]) if self._pending else end
+            nxt = min(end, pending[0][0]) if pending else end
             if s < stop_at < nxt:
                 nxt = stop_at
-            target = 0.0 if s >= stop_at else t200.rpm_from_command(self._unity, self.params)
-            decay = math.exp(-(nxt - s) / tau) if tau > 0 else 0.0
-            self.rpm = target + (self.rpm - target) * decay
+            target = 0.0 if s >= stop_at else self._steady_rpm(self._unity)
+            self.rpm = target + (self.rpm - target) * self._decay(nxt - s)
             s = nxt
         return self.rpm
+
+    def _steady_rpm(self, unity: float) -> float:
+        """n_ss of a command (the T200 curve), remembered for the command in effect."""
+        if self._steady[0] != unity:
+            self._steady = (unity, t200.rpm_from_command(unity, self.params))
+        return self._steady[1]
+
+    def _decay(self, dt: float) -> float:
+        """exp(-dt / tau) of the lag over ``dt`` s, remembered for the last interval (nearly always h)."""
+        if self._lag[0] != dt:
+            tau = self.params["tau"]
+            self._lag = (dt, math.exp(-dt / tau) if tau > 0 else 0.0)
+        return self._lag[1]
 
     def timed_out(self, t: float) -> bool:
         """True when no command came for ``timeout`` s (the motor is stopping or stopped)."""
