@@ -110,7 +110,8 @@ class CorruptFrames(Effect):
             return frame
         data[int(self.rng.integers(0, len(data) - 1))] ^= 1 << int(self.rng.integers(0, 8))
         self.injector.count("frames_corrupted")
-        return can.Message(arbitration_id=frame.arbitration_id, is_extended_id=True, data=bytes(data))
+        return can.Message(arbitration_id=frame.arbitration_id, is_extended_id=True, is_fd=frame.is_fd,
+                           bitrate_switch=frame.bitrate_switch, data=bytes(data))
 
 
 @effect_of(kinds.NodeSilent)
