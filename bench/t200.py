@@ -64,16 +64,37 @@ def _fast(value, scalar: Callable, dtype) -> float | int | np.ndarray | None:
     return np.array([scalar(x) for x in items], dtype=dtype)
 
 
+class Curve:
+    """The curve of one set of ``[esc]`` values, checked once, for one finite number at a time
+    (the functions below take numbers, sequences and arrays, and give the same results)."""
+
+    def __init__(self, params: Mapping[str, float]):
+        self.n_max, self.deadband, self.reverse_gain = _curve(params)
+
+    def rpm(self, u: float) -> float:
+        """Steady rotor speed (rpm) of the normalised command ``u`` (clipped to [-1, 1])."""
+        u = max(-1.0, min(1.0, float(u)))
+        fraction = max(abs(u) - self.deadband, 0.0) / (1.0 - self.deadband)
+        return self.n_max * fraction if u >= 0 else -self.reverse_gain * self.n_max * fraction
+
+    def command(self, n: float) -> float:
+        """The normalised command whose steady speed is ``n`` rpm (see :func:`command_from_rpm`)."""
+        n = float(n)
+        if n == 0:
+            return 0.0
+        full = self.n_max if n >= 0 else self.reverse_gain * self.n_max
+        return math.copysign(1.0, n) * (self.deadband + (1.0 - self.deadband) * min(abs(n) / full, 1.0))
+
+    def raw(self, n: float) -> int:
+        """The esc.RawCommand value for a steady speed of ``n`` rpm."""
+        return _raw_scalar(self.command(n))
+
+
 def rpm_from_command(unity, params: Mapping[str, float]):
     """Steady rotor speed (rpm, negative in reverse) for a normalised command in [-1, 1] (clipped)."""
-    n_max, deadband, reverse_gain = _curve(params)
-
-    def scalar(u: float) -> float:
-        u = max(-1.0, min(1.0, float(u)))
-        fraction = max(abs(u) - deadband, 0.0) / (1.0 - deadband)
-        return n_max * fraction if u >= 0 else -reverse_gain * n_max * fraction
-
-    fast = _fast(unity, scalar, float)
+    curve = Curve(params)
+    n_max, deadband, reverse_gain = curve.n_max, curve.deadband, curve.reverse_gain
+    fast = _fast(unity, curve.rpm, float)
     if fast is not None:
         return fast
     u = np.clip(np.asarray(unity, dtype=float), -1.0, 1.0)
@@ -88,16 +109,9 @@ def command_from_rpm(rpm, params: Mapping[str, float]):
     Zero rpm maps to zero command (the middle of the dead band); any other
     speed to the edge of the dead band plus the linear part.
     """
-    n_max, deadband, reverse_gain = _curve(params)
-
-    def scalar(n: float) -> float:
-        n = float(n)
-        if n == 0:
-            return 0.0
-        full = n_max if n >= 0 else reverse_gain * n_max
-        return math.copysign(1.0, n) * (deadband + (1.0 - deadband) * min(abs(n) / full, 1.0))
-
-    fast = _fast(rpm, scalar, float)
+    curve = Curve(params)
+    n_max, deadband, reverse_gain = curve.n_max, curve.deadband, curve.reverse_gain
+    fast = _fast(rpm, curve.command, float)
     if fast is not None:
         return fast
     n = np.asarray(rpm, dtype=float)

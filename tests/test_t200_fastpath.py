@@ -54,3 +54,15 @@ def test_scalar_path_equals_numpy(x):
 @given(st.integers(min_value=-20000, max_value=20000))
 def test_integer_commands_equal_numpy(raw):
     _check(raw)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(min_value=-2e4, max_value=2e4, allow_nan=False))
+def test_the_checked_once_curve_equals_the_numpy_path(x):
+    curve = t200.Curve(ESC)
+    _same(curve.rpm(x / 1e4), t200.rpm_from_command(np.float64(x / 1e4), ESC))
+    _same(curve.command(x), t200.command_from_rpm(np.float64(x), ESC))
+    assert curve.raw(x) == int(t200.raw_from_unity(t200.command_from_rpm(np.float64(x), ESC)))
+    for edge in EDGES:
+        _same(curve.rpm(edge), t200.rpm_from_command(np.float64(edge), ESC))
+        _same(curve.command(edge), t200.command_from_rpm(np.float64(edge), ESC))

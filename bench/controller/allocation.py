@@ -119,8 +119,8 @@ class ThrustCurve:
     def __init__(self, plant: Mapping[str, float], esc: Mapping[str, float]):
         self.K_f, self.K_r = float(plant["K_f"]), float(plant["K_r"])
         self.esc = dict(esc)
-        n_fwd = t200.rpm_from_command(1.0, self.esc)
-        n_rev = t200.rpm_from_command(-1.0, self.esc)
+        self.curve = t200.Curve(self.esc)
+        n_fwd, n_rev = self.curve.rpm(1.0), self.curve.rpm(-1.0)
         self.limits_n = (self.K_r * n_rev**2, self.K_f * n_fwd**2)
 
     def rpm(self, thrust_n: float) -> float:
@@ -130,5 +130,4 @@ class ThrustCurve:
 
     def raw(self, thrusts_n) -> tuple[int, ...]:
         """esc.RawCommand values (-8191..8191) for thrusts in N; 0 N gives 0."""
-        unity = t200.command_from_rpm([self.rpm(f) for f in thrusts_n], self.esc)
-        return tuple(int(r) for r in t200.raw_from_unity(unity))
+        return tuple(self.curve.raw(self.rpm(f)) for f in thrusts_n)

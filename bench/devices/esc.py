@@ -46,6 +46,7 @@ class EscModel(Device):
         self._unity = 0.0                    # command in effect (after the dead time)
         self._last_command_s = -math.inf     # when the last command was received
         self._status = RateClock(status_rate_hz)
+        self._curve = t200.Curve(self.params)
         self._steady = (math.nan, 0.0)        # (unity, n_ss) of the last command looked up
         self._lag = (math.nan, 0.0)           # (dt, exp(-dt / tau)) of the last interval
 
@@ -86,7 +87,7 @@ class EscModel(Device):
     def _steady_rpm(self, unity: float) -> float:
         """n_ss of a command (the T200 curve), remembered for the command in effect."""
         if self._steady[0] != unity:
-            self._steady = (unity, t200.rpm_from_command(unity, self.params))
+            self._steady = (unity, self._curve.rpm(unity))
         return self._steady[1]
 
     def _decay(self, dt: float) -> float:
