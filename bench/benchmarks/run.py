@@ -34,12 +34,17 @@ def run(scenario: str = "ball") -> dict:
         "command_wall_s": round(total, 2),
         "steps_per_s": steps / loop,
         "frames_per_step": (counters.get("frames_received", 0)) / max(steps, 1),
+        "bench_us_per_step": (loop - counters.get("lockstep_wait_wall_s", 0.0)) / max(steps, 1) * 1e6,
+        "lockstep_wait_us_per_step": counters.get("lockstep_wait_wall_s", 0.0) / max(steps, 1) * 1e6,
         "verdict": summary["verdict"],
     }
     print(f"run  {s.name}: {figures['sim_time_s']:.0f} s simulated in {loop:.1f} s of loop "
           f"-> {figures['loop_real_time_factor']:.1f}x real time, {figures['steps_per_s']:.0f} steps/s, "
           f"{figures['frames_per_step']:.1f} frames/step on the bus; whole command {total:.1f} s "
           f"(verdict {summary['verdict']})")
+    print(f"run  per step: bench {figures['bench_us_per_step']:.0f} us (FMU, restbus, pilot, recording), "
+          f"waiting for the controller's answer {figures['lockstep_wait_us_per_step']:.0f} us "
+          f"(its frames on the bus both ways and its work)")
     return figures
 
 

@@ -136,6 +136,7 @@ class CoSimulation:
         i_gx, i_gy, i_gz = ix["gripper_x"], ix["gripper_y"], ix["gripper_z"]
         pace0 = loop0 = time.perf_counter()
         held_before = False
+        waited = 0.0                                  # wall-clock s spent waiting for the controller
         for k in range(steps):
             self.t = t = k * h
             if self.realtime:
@@ -149,8 +150,10 @@ class CoSimulation:
             telemetry.catch_up()                     # off the critical path: the controller computes now
             sampled = faults.answers_owed()          # RawCommands the controller owes (its contract)
             if sampled and not self.realtime:
+                wait0 = time.perf_counter()
                 for _ in range(sampled):
                     self._await_command(port, restbus, controller, t, timeout)
+                waited += time.perf_counter() - wait0
             else:
                 self._drain(port, restbus, t)
             # physics over [t_k, t_k+1]
@@ -173,6 +176,7 @@ class CoSimulation:
             self.progress.update(t, pilot.stage, pilot.try_number)
         self.t = steps * h
         rec.counters["loop_wall_s"] = round(time.perf_counter() - loop0, 3)
+        rec.counters["lockstep_wait_wall_s"] = round(waited, 3)
         rec.sim_time_s = self.t
         rec.grasp_tries = pilot.tries_at_capture
         rec.versions["controller"] = restbus.controller_version or rec.versions["controller"]
