@@ -193,3 +193,31 @@ def test_pressure_glitches_are_rejected_but_a_persistent_change_is_believed():
             est.pressure(jumped)
     est.pressure(jumped)                                             # it persisted: it is real
     est.pressure(jumped + 100.0)
+
+
+def test_ahrs_glitches_are_rejected_before_any_filter_moves():
+    """On CAN FD an ahrs.Solution is one frame, without a transfer CRC: a flipped bit must not steer."""
+    from bench import params
+    from bench.canbus.attitude import quaternion_xyzw_from_euler
+    from bench.controller.estimator import Estimator
+
+    est = Estimator(params.load().values("plant"))
+    level = quaternion_xyzw_from_euler(0.0, 0.0, 0.3)
+    still, weight = (0.0, 0.0, 0.0), (0.0, 0.0, -9.81)
+    state = est.update(0.0, level, still, weight)
+    with pytest.raises(ValueError, match="angular_velocity.*full scale"):
+        est.update(0.01, level, (0.0, 65504.0, 0.0), weight)                  # an exponent bit of a float16
+    with pytest.raises(ValueError, match="linear_acceleration.*full scale"):
+        est.update(0.01, level, still, (0.0, 0.0, -2.0e3))
+    flipped = (-level[0], level[1], -level[2], level[3])                       # two sign bits: psi -> -psi
+    with pytest.raises(ValueError, match="turned 0.6 rad"):
+        est.update(0.01, flipped, still, weight)
+    assert est.update(0.01, quaternion_xyzw_from_euler(0.01, 0.0, 0.3), still, weight).x[1] == pytest.approx(0.01, abs=1e-9)
+    turned = quaternion_xyzw_from_euler(0.0, 0.0, -0.3)
+    for _ in range(Estimator.MAX_OUTLIERS):
+        with pytest.raises(ValueError):
+            est.update(0.02, turned, still, weight)
+    assert est.update(0.02, turned, still, weight).x[3] == pytest.approx(-0.3, abs=1e-9)   # it persisted: real
+    est.reset()
+    assert est.update(0.5, level, still, weight).x[3] == pytest.approx(0.3, abs=1e-9)      # after an outage: anything
+    assert state.x[3] == pytest.approx(0.3, abs=1e-9)

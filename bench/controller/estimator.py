@@ -24,6 +24,13 @@ x, x' and x'' of the four subsystems:
 
 Every filter runs on the message timestamps (dt from one sample to the next), never
 on the wall clock.  A pressure sample is taken at the next AHRS sample's time.
+
+Single-frame DroneCAN transfers carry no transfer CRC (on CAN FD every sensor message
+is one frame), so a sample that no sensor could give is a glitch and raises
+ValueError before any filter is touched: a gyro rate or a specific force beyond the
+IMU's range, an attitude that jumps more than ``MAX_ATTITUDE_JUMP_RAD`` in one
+sample (unless it persists, then it is real), a pressure out of range or jumping
+more than ``MAX_DEPTH_JUMP_M`` (the same rule).
 """
 from __future__ import annotations
 
@@ -160,6 +167,9 @@ class Estimator:
     MAX_ABOVE_SURFACE_PA = 20_000.0   # weather and altitude below the water's p_atm, with margin
     MAX_DEPTH_JUMP_M = 0.5            # between two samples (25 m/s at 50 Hz): more is a glitch ...
     MAX_OUTLIERS = 10                 # ... unless it persists this many samples (then it is real)
+    MAX_RATE_RADPS = 34.9             # the gyro's full scale (MPU-6000: 2000 deg/s)
+    MAX_SPECIFIC_FORCE_MPS2 = 156.9   # the accelerometer's full scale (16 g)
+    MAX_ATTITUDE_JUMP_RAD = 0.35      # between two samples (35 rad/s at 100 Hz, beyond the gyro): a glitch
 
     def __init__(self, plant: Mapping[str, float], settings: EstimatorSettings = EstimatorSettings()):
         self.p_atm, self.rho, self.g = plant["p_atm"], plant["rho"], plant["g"]
@@ -172,6 +182,8 @@ class Estimator:
         self._euler_accel = [FilteredDerivative(settings.angular_accel_cutoff_hz) for _ in range(3)]
         self._pressure_pa: float | None = None
         self.depth_m: float | None = None
+        self._accepted_q: tuple[float, float, float, float] | None = None
+        self._q_outliers = 0
 
     def reset(self) -> None:
         """Forget the filter histories and the depth (after a sensor outage); a pressure
@@ -182,6 +194,7 @@ class Estimator:
             f.reset()
         self.depth_m = None
         self._accepted_pa, self._outliers = None, 0    # after an outage any depth is believable
+        self._accepted_q, self._q_outliers = None, 0   # ... and any attitude
 
     @property
     def pressure_pending(self) -> bool:
@@ -208,10 +221,11 @@ class Estimator:
     def update(self, t_s: float, q_xyzw, angular_velocity_radps, specific_force_mps2) -> State:
         """One ahrs.Solution sample at simulated time t_s (s): the state of the subsystems.
 
-        A non-finite field raises ValueError (naming it) before any filter is touched."""
+        A non-finite or implausible field raises ValueError (naming it) before any filter is touched."""
         eta2 = attitude_from_quaternion(q_xyzw)
-        omega = _finite3("angular_velocity", angular_velocity_radps)
-        force = _finite3("linear_acceleration", specific_force_mps2)
+        omega = _finite3("angular_velocity", angular_velocity_radps, self.MAX_RATE_RADPS, "rad/s")
+        force = _finite3("linear_acceleration", specific_force_mps2, self.MAX_SPECIFIC_FORCE_MPS2, "m/s^2")
+        self._check_attitude_jump(q_xyzw)
         down = down_axis(eta2)
         eta2_dot = euler_rates(eta2, omega)
         eta2_ddot = tuple(f.update(t_s, rate) for f, rate in zip(self._euler_accel, eta2_dot))
@@ -226,12 +240,29 @@ class Estimator:
         return State(t_s, (z, *eta2), (self._depth_rate.y, *eta2_dot), (z_ddot, *eta2_ddot))
 
 
+    def _check_attitude_jump(self, q_xyzw) -> None:
+        """The rotation from the last accepted attitude, 2 acos|q1.q2| (rad), must be believable."""
+        x, y, z, w = q_xyzw
+        norm = math.sqrt(x * x + y * y + z * z + w * w)
+        q = (x / norm, y / norm, z / norm, w / norm)
+        last = self._accepted_q
+        if last is not None and self._q_outliers < self.MAX_OUTLIERS:
+            cos_half = min(1.0, abs(q[0] * last[0] + q[1] * last[1] + q[2] * last[2] + q[3] * last[3]))
+            angle = 2.0 * math.acos(cos_half)
+            if angle > self.MAX_ATTITUDE_JUMP_RAD:
+                self._q_outliers += 1
+                raise ValueError(f"ahrs.Solution.orientation_xyzw={tuple(q_xyzw)!r}: turned {angle:.3g} rad since "
+                                 f"the last sample; expected at most {self.MAX_ATTITUDE_JUMP_RAD:g} rad")
+        self._accepted_q, self._q_outliers = q, 0
+
+
 def _dot(a: Sequence[float], b: Sequence[float]) -> float:
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-def _finite3(name: str, value: Sequence[float]) -> tuple[float, float, float]:
+def _finite3(name: str, value: Sequence[float], limit: float, unit: str) -> tuple[float, float, float]:
     values = tuple(float(v) for v in value)
-    if len(values) != 3 or not all(math.isfinite(v) for v in values):
-        raise ValueError(f"ahrs.Solution.{name}={tuple(value)!r}: expected 3 finite values")
+    if len(values) != 3 or not all(math.isfinite(v) and -limit <= v <= limit for v in values):
+        raise ValueError(f"ahrs.Solution.{name}={tuple(value)!r}: expected 3 finite values within "
+                         f"+-{limit:g} {unit} (the IMU's full scale)")
     return values
