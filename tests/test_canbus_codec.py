@@ -9,11 +9,11 @@ import can
 import dronecan
 import pytest
 from dronecan import dsdl
-from dronecan.transport import CompoundValue, Frame
+from dronecan.transport import ArrayValue, CompoundValue, Frame
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from bench.canbus import codec, ids, messages
+from bench.canbus import codec, compiled, ids, messages
 from bench.canbus.ids import DataTypeId
 
 codec.register_vendor_types()
@@ -62,6 +62,22 @@ def random_compound(dtype, rnd: random.Random, mode: str | None = None) -> Compo
     for field in fields:
         setattr(value, field.name, random_field(field.type, rnd))
     return value
+
+
+def tree(value):
+    """The plain values of a record or of a stock value: floats by their bits, bools apart from ints."""
+    if isinstance(value, compiled.Record):
+        return value._type.full_name, [(name, tree(getattr(value, name))) for name in value._fields]
+    if isinstance(value, CompoundValue):
+        if value._is_union:
+            return repr(value)
+        return value._type.full_name, [(name, tree(getattr(value, name))) for name in value._fields
+                                       if not name.startswith("_void")]
+    if isinstance(value, (list, ArrayValue)):
+        return [tree(item) for item in value]          # ArrayValue: .value of each item (0 without bits)
+    if isinstance(value, float):
+        return "float", struct.pack("<d", value)
+    return type(value).__name__, value
 
 
 def stock_frames(payload, source, tid, priority, fd=False):
@@ -160,8 +176,10 @@ def test_every_message_type_round_trips_and_matches_stock_dronecan(seed, fd):
             assert (got.data_type_id, got.source_node_id, got.transfer_id, got.priority) == (
                 dtype.default_dtid, source, tid, prio)
             assert codec.payload_bytes(got.payload) == codec.payload_bytes(payload), dtype.full_name
-        by_stock = stock_decode(frames)
-        assert repr(by_stock.payload) == repr(got.payload), dtype.full_name
+            assert tree(got.payload) == tree(payload), dtype.full_name
+        decoded = feed_all(fast, frames).payload                  # the fast path: records, where the type compiles
+        assert isinstance(decoded, compiled.Record) == compiled.supports(dtype), dtype.full_name
+        assert tree(stock_decode(frames).payload) == tree(decoded), dtype.full_name
     assert not fast.errors and not stock.errors
     assert multi_frame >= 3                      # multi-frame transfers (CRC, toggles) are covered too
 
@@ -215,7 +233,8 @@ def test_service_transfers_decode_like_stock(request_not_response):
         got = feed_all(reassembler, frames)
         assert got is not None, dtype.full_name
         assert (got.dest_node_id, got.request, got.source_node_id) == (21, request_not_response, 100)
-        assert repr(got.payload) == repr(stock_decode(frames).payload)
+        assert tree(got.payload) == tree(stock_decode(frames).payload), dtype.full_name
+        assert isinstance(got.payload, compiled.Record) == compiled.supports(dtype, mode)
     assert not reassembler.errors
 
 

@@ -1,4 +1,5 @@
-"""The speed paths of bench.canbus.messages give what stock dronecan gives, value for value and bit for bit."""
+"""The speed paths (bench.canbus.messages for dronecan values, bench.canbus.compiled records) give what
+stock dronecan gives, value for value and bit for bit."""
 from __future__ import annotations
 
 import random
@@ -11,7 +12,9 @@ from dronecan.transport import CompoundValue, PrimitiveValue
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from bench.canbus import codec, messages
+from test_canbus_codec import tree
+
+from bench.canbus import codec, compiled, messages
 from bench.canbus.ids import DataTypeId
 
 codec.register_vendor_types()
@@ -49,15 +52,17 @@ def _stock_unpack(dtype, data: bytes):
         payload._unpack(dronecan.transport.bits_from_bytes(data), True)
     except Exception as exc:
         return type(exc)
-    return repr(payload)
+    return tree(payload)
 
 
 def _fast_unpack(dtype, data: bytes):
+    """What the fast Reassembler decodes: a record, or (a type with a union) a dronecan value."""
     try:
-        payload = codec.unpack_payload(messages.new_payload(dtype), data)
+        if compiled.supports(dtype):
+            return tree(compiled.unpack(dtype, data))
+        return tree(codec.unpack_payload(messages.new_payload(dtype), data))
     except Exception as exc:
         return type(exc)
-    return repr(payload)
 
 
 def test_float16_value_reads_every_bit_pattern_like_stock():
@@ -96,9 +101,10 @@ def test_pack_and_unpack_equal_stock_for_every_message_type(seed):
     for dtype in MESSAGE_TYPES:
         payload = _random_value(dtype, rnd)
         stock_bits = payload._pack(tao=True)
-        assert codec.payload_bytes(payload) == bytes(dronecan.transport.bytes_from_bits(
-            stock_bits + "0" * (-len(stock_bits) % 8))), dtype.full_name
-        data = codec.payload_bytes(payload)
+        data = bytes(dronecan.transport.bytes_from_bits(stock_bits + "0" * (-len(stock_bits) % 8)))
+        assert codec.payload_bytes(payload) == data, dtype.full_name
+        if compiled.supports(dtype):
+            assert codec.payload_bytes(compiled.from_dronecan(payload)) == data, dtype.full_name
         assert _fast_unpack(dtype, data) == _stock_unpack(dtype, data), dtype.full_name
         for cut in {0, 1, len(data) // 2, max(0, len(data) - 1)}:        # truncated payloads fail alike
             assert _fast_unpack(dtype, data[:cut]) == _stock_unpack(dtype, data[:cut]), (dtype.full_name, cut)
@@ -127,8 +133,10 @@ def test_dynamic_primitive_arrays_fill_like_stock_setattr(cmd, covariance):
     assert list(codec.message(DataTypeId.ESC_RAW_COMMAND, cmd=tuple(cmd)).cmd) == list(_stock_message(raw, cmd=cmd).cmd)
     ahrs = codec.data_type(DataTypeId.AHRS_SOLUTION)
     fast = codec.message(DataTypeId.AHRS_SOLUTION, orientation_covariance=covariance)
-    assert codec.payload_bytes(fast) == codec.payload_bytes(_stock_message(ahrs, orientation_covariance=covariance))
-    assert all(type(item) is messages.Float16Value for item in fast._fields["orientation_covariance"]._ArrayValue__items)
+    stock = _stock_message(ahrs, orientation_covariance=covariance)
+    assert codec.payload_bytes(fast) == codec.payload_bytes(stock)
+    assert tree(fast.orientation_covariance) == tree(stock.orientation_covariance)      # NaN, inf, saturation alike
+    assert tree(codec.message(DataTypeId.ESC_RAW_COMMAND, cmd=cmd).cmd) == tree(_stock_message(raw, cmd=cmd).cmd)
 
 
 def test_dynamic_arrays_refuse_what_stock_refuses():
@@ -183,13 +191,17 @@ def test_primitive_fields_set_like_stock_setattr(count, rpm, small, flag):
 def test_values_of_arrays_equal_list_of_stock_arrays(seed):
     rnd = random.Random(seed)
     reassembler = codec.Reassembler()
+    arrays = 0
     for dtype in MESSAGE_TYPES:
         payload = _random_value(dtype, rnd)
         frames = codec.encode(payload, source_node_id=5, transfer_id=1, priority=16)
         decoded = [t for t in map(reassembler.feed, frames) if t is not None][0].payload
-        for value in (payload, decoded):
-            for name, field in value._fields.items():
-                if isinstance(field, messages.ArrayValue):
-                    got, want = messages.values(field), list(field)
-                    assert [struct.pack("<d", x) if isinstance(x, float) else x for x in got] == \
-                        [struct.pack("<d", x) if isinstance(x, float) else x for x in want], (dtype.full_name, name)
+        for name, field in payload._fields.items():
+            if isinstance(field, messages.ArrayValue) and not isinstance(field._type.value_type, dsdl.CompoundType):
+                want = [struct.pack("<d", x) if isinstance(x, float) else x for x in list(field)]
+                for array in (field, getattr(decoded, name)):          # a dronecan array, a record's list
+                    got = messages.values(array)
+                    assert [struct.pack("<d", x) if isinstance(x, float) else x for x in got] == want, (dtype.full_name, name)
+                    assert got is not array
+                arrays += 1
+    assert arrays > 50

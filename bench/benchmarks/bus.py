@@ -7,8 +7,8 @@ Prints and returns
 * round trips per second (send a frame, wait for the other process's answer:
   what a lockstep co-simulation step pays per exchange), raw frames and whole
   DroneCAN transfers through :class:`~bench.canbus.node.Node`,
-* microseconds per build, encode and decode of ahrs.Solution (5 frames) and
-  esc.RawCommand (1 frame), with stock dronecan for comparison.
+* microseconds per build, encode and decode of ahrs.Solution (5 classic frames,
+  1 CAN FD frame) and esc.RawCommand (1 frame), with stock dronecan for comparison.
 
 The other process is this module run with ``--child``; it is always ended
 (it quits by itself after its work or ``CHILD_LIFETIME_S``, and is killed if
@@ -173,7 +173,12 @@ def per_call_us(fn: Callable[[], object], repeats: int) -> float:
 
 
 def codec_timings(repeats: int) -> dict[str, float]:
-    """Microseconds per call of the codec, and of stock dronecan doing the same."""
+    """Microseconds per call of the codec, and of stock dronecan doing the same.
+
+    Classic frames (``encode``, ``decode``) and CAN FD, the default bus (``fd ...``);
+    ``build+encode fd`` is what a publisher pays per message, ``decode+values fd``
+    what a receiver pays until it holds the numbers of the message's arrays.
+    """
     ahrs_fields = dict(timestamp={"usec": 1_230_000}, orientation_xyzw=[0.01, -0.02, 0.3, 0.95],
                        angular_velocity=[0.01, 0.02, -0.03], linear_acceleration=[0.1, -0.2, -9.81])
     cases = {
@@ -183,12 +188,22 @@ def codec_timings(repeats: int) -> dict[str, float]:
     out = {}
     for name, (dtid, fields) in cases.items():
         payload = codec.message(dtid, **fields)
+        stock_payload = codec.to_dronecan(payload)           # the same message as a dronecan value
+        arrays = [key for key, value in fields.items() if isinstance(value, list)]
         frames = codec.encode(payload, source_node_id=NodeId.AHRS, transfer_id=1, priority=ids.PRIORITY_HIGH)
+        fd_frames = codec.encode(payload, source_node_id=NodeId.AHRS, transfer_id=1, priority=8, fd=True)
         reassembler = codec.Reassembler()
         stock_frames = [dronecan.transport.Frame(f.arbitration_id, f.data) for f in frames]
 
         def stock_decode():
             dronecan.transport.Transfer().from_frames(stock_frames)
+
+        def build_encode_fd():
+            codec.encode(codec.message(dtid, **fields), source_node_id=NodeId.AHRS, transfer_id=1, priority=8, fd=True)
+
+        def decode_values_fd():
+            transfer = [reassembler.feed(f) for f in fd_frames][-1]
+            return [codec.values(getattr(transfer.payload, key)) for key in arrays]
 
         out[f"{name} frames"] = len(frames)
         out[f"{name} build us"] = per_call_us(lambda: codec.message(dtid, **fields), repeats)
@@ -196,9 +211,15 @@ def codec_timings(repeats: int) -> dict[str, float]:
             lambda: codec.encode(payload, source_node_id=NodeId.AHRS, transfer_id=1, priority=8), repeats)
         out[f"{name} decode us"] = per_call_us(lambda: [reassembler.feed(f) for f in frames], repeats)
         out[f"{name} stock encode us"] = per_call_us(
-            lambda: dronecan.transport.Transfer(transfer_id=1, source_node_id=40, payload=payload,
+            lambda: dronecan.transport.Transfer(transfer_id=1, source_node_id=40, payload=stock_payload,
                                                 transfer_priority=8).to_frames(), repeats)
         out[f"{name} stock decode us"] = per_call_us(stock_decode, repeats)
+        out[f"{name} fd frames"] = len(fd_frames)
+        out[f"{name} fd encode us"] = per_call_us(
+            lambda: codec.encode(payload, source_node_id=NodeId.AHRS, transfer_id=1, priority=8, fd=True), repeats)
+        out[f"{name} fd decode us"] = per_call_us(lambda: [reassembler.feed(f) for f in fd_frames], repeats)
+        out[f"{name} build+encode fd us"] = per_call_us(build_encode_fd, repeats)
+        out[f"{name} decode+values fd us"] = per_call_us(decode_values_fd, repeats)
     return out
 
 

@@ -1,7 +1,8 @@
 """DroneCAN (UAVCAN v0) transfers to CAN frames and back, with the ``dronecan`` package.
 
-``dronecan`` owns the data types (DSDL) and their serialisation
-(:mod:`bench.canbus.messages`); python-can moves the frames.  This module:
+``dronecan`` owns the data types (DSDL) (:mod:`bench.canbus.messages`), which
+:mod:`bench.canbus.compiled` turns into plain-Python records serialised on ints
+(:mod:`bench.canbus.payload`); python-can moves the frames.  This module:
 
 * :func:`encode` turns a message into CAN frames (tail byte, transfer id,
   toggle, transfer CRC for multi-frame transfers), exactly as
@@ -10,21 +11,24 @@
   valid FD length, tail array optimisation off), as ArduPilot and AP_Periph
   speak it on an FD bus;
 * :class:`Reassembler` turns frames of either kind back into :class:`Transfer`
-  objects, as ``Transfer.from_frames`` does, and counts what it has to drop
+  objects, as ``Transfer.from_frames`` does (payloads as records; dronecan
+  values for the types that do not compile), and counts what it has to drop
   instead of raising.
 
 Speed: the transfer CRC (CRC-16-CCITT-FALSE seeded with the data type's
 ``base_crc``) is ``binascii.crc_hqx`` instead of dronecan's pure-Python loop.
 The tests prove every frame and every decoded value equal to stock dronecan;
-``Reassembler(stock=True)`` decodes with stock dronecan itself.
+``Reassembler(stock=True)`` decodes with stock dronecan itself (dronecan values).
 
-The message helpers of :mod:`bench.canbus.messages` (``message``,
-``data_type``, ``register_vendor_types``, ...) and :mod:`bench.canbus.payload`
+The message helpers of :mod:`bench.canbus.compiled` (``message``,
+``to_dronecan``, ``from_dronecan``), :mod:`bench.canbus.messages` (``data_type``,
+``register_vendor_types``, ``values``, ...) and :mod:`bench.canbus.payload`
 (``payload_bytes``) are available here too.
 """
 from __future__ import annotations
 
 import binascii
+import bisect
 import collections
 import logging
 from dataclasses import dataclass
@@ -34,14 +38,16 @@ import can
 import dronecan
 from dronecan.transport import CompoundValue, get_dronecan_data_type
 
+from bench.canbus import compiled
+from bench.canbus.compiled import from_dronecan, message, to_dronecan  # noqa: F401  (re-exported)
 from bench.canbus.messages import (  # noqa: F401  (re-exported: the codec's public helpers)
     KIND_MESSAGE,
     KIND_SERVICE,
     assign,
     bits_from_bytes,
     data_type,
+    dronecan_message,
     f16_from_f32,
-    message,
     new_payload,
     register_vendor_types,
     set_float16,
@@ -77,7 +83,7 @@ def fd_padding(payload_length: int) -> int:
     multi_frame = payload_length + 1 > FD_FRAME_PAYLOAD + 1
     total = payload_length + 1 + (2 if multi_frame else 0)
     last = total % FD_FRAME_PAYLOAD
-    pad = next(n for n in FD_LENGTHS if n >= last) - last
+    pad = FD_LENGTHS[bisect.bisect_left(FD_LENGTHS, last)] - last
     data = payload_length + pad + (2 if multi_frame else 0)           # bytes before the tail bytes
     if data % FD_FRAME_PAYLOAD == FD_FRAME_PAYLOAD - 1:              # dronecan: a 63-byte last frame
         pad += 1
@@ -102,10 +108,11 @@ def frame_data(payload: bytes, base_crc: int, transfer_id: int, fd: bool = False
     return frames
 
 
-def encode(payload: CompoundValue, *, source_node_id: int, transfer_id: int, priority: int,
+def encode(payload: Any, *, source_node_id: int, transfer_id: int, priority: int,
            fd: bool = False) -> list[can.Message]:
-    """The CAN frames (29-bit ids) of one message transfer: classic, or CAN FD with ``fd=True``."""
-    dtype = get_dronecan_data_type(payload)
+    """The CAN frames (29-bit ids) of one message transfer (a record or a dronecan value): classic,
+    or CAN FD with ``fd=True``."""
+    dtype = payload._type                 # get_dronecan_data_type(payload), of a record or a dronecan value
     if dtype.kind != KIND_MESSAGE or dtype.default_dtid is None:
         raise ValueError(f"encode: {dtype.full_name} is not a message type with a data type id")
     if not 1 <= source_node_id <= 127:
@@ -128,7 +135,7 @@ class Transfer:
     source_node_id: int
     transfer_id: int
     priority: int
-    payload: Any                      #: dronecan CompoundValue
+    payload: Any                      #: a compiled record (a dronecan CompoundValue if its type does not compile)
     timestamp: float = 0.0            #: of the first frame (s; simulated time in logs)
     dest_node_id: int | None = None   #: service transfers only
     request: bool | None = None       #: service transfers only: request or response
@@ -227,12 +234,12 @@ class Reassembler:
         if self._stock:
             payload = self._stock_decode(can_id, chunks, tail, msg)
         else:
-            payload = self._fast_decode(dtype, chunks, request, msg)   # tail arrays: classic frames only
+            payload = self._fast_decode(dtype, chunks, request, msg)
         if payload is None:
             return None
         return Transfer(dtid, can_id & 0x7F, tail & 0x1F, (can_id >> 24) & 0x1F, payload, timestamp, dest, request)
 
-    def _fast_decode(self, dtype, chunks: list, request: bool | None, msg: can.Message) -> CompoundValue | None:
+    def _fast_decode(self, dtype, chunks: list, request: bool | None, msg: can.Message) -> Any:
         data = b"".join(chunks)
         if len(chunks) > 1:
             if len(data) < 2:
@@ -241,12 +248,13 @@ class Reassembler:
                 return self._error("crc", msg, dtype.full_name)
             data = data[2:]
         mode = None if request is None else ("request" if request else "response")
-        payload = new_payload(dtype, mode)
+        unpack = compiled.unpacker(dtype, mode)
         try:
-            unpack_payload(payload, data, tao=not msg.is_fd)
+            if unpack is not None:
+                return unpack(data, not msg.is_fd)                     # tail arrays: classic frames only
+            return unpack_payload(new_payload(dtype, mode), data, tao=not msg.is_fd)
         except Exception as exc:  # malformed payloads must never be fatal
             return self._error("decode", msg, f"{dtype.full_name}: {exc}")
-        return payload
 
     def _stock_decode(self, can_id: int, chunks: list, tail: int, msg: can.Message) -> CompoundValue | None:
         count = len(chunks)

@@ -22,9 +22,11 @@ from pathlib import Path
 from typing import Any, Callable, Iterator, TextIO
 
 import can
+from dronecan import dsdl
 from dronecan.transport import ArrayValue, CompoundValue, get_fields
 
 from bench.canbus import codec, ids
+from bench.canbus.compiled import Record
 
 
 #: Writers that turn a frame into bytes at once and keep no reference to it.
@@ -152,20 +154,30 @@ def format_transfer(timestamp: float, item: codec.Transfer | LogError) -> str:
 
 
 def compact(value: Any) -> str:
-    """A dronecan value as ``name=value`` text on one line (floats with 6 significant digits)."""
+    """A record or dronecan value as ``name=value`` text on one line (floats with 6 significant digits)."""
+    if isinstance(value, Record):
+        return " ".join(f"{name}={_inner(getattr(value, name), ftype)}" for name, ftype in value._fields.items())
     if isinstance(value, CompoundValue):
         return " ".join(f"{name}={_inner(getattr(value, name))}" for name in get_fields(value) if not name.startswith("_void"))
     return _inner(value)
 
 
-def _inner(value: Any) -> str:
-    if isinstance(value, CompoundValue):
+def _inner(value: Any, ftype: Any = None) -> str:
+    """One value; ``ftype`` (its DSDL type) tells a record's string-like arrays (``uint8[<=N]``)."""
+    if isinstance(value, (Record, CompoundValue)):
         return "{" + compact(value) + "}"
     if isinstance(value, ArrayValue):
         if value._type.is_string_like:
             try:
                 return repr(value.decode())
             except UnicodeDecodeError:
+                pass
+        return "[" + ", ".join(_inner(item) for item in value) + "]"
+    if isinstance(value, list):
+        if isinstance(ftype, dsdl.ArrayType) and ftype.is_string_like:
+            try:
+                return repr(bytearray(value).decode())
+            except (UnicodeDecodeError, ValueError, TypeError):
                 pass
         return "[" + ", ".join(_inner(item) for item in value) + "]"
     if isinstance(value, float):

@@ -1,10 +1,13 @@
-"""DroneCAN data types and message values, with the ``dronecan`` package.
+"""DroneCAN data types, dronecan message values, and the casts of primitive values, with ``dronecan``.
 
 * :func:`register_vendor_types` puts the vendor namespace ``udrobot``
   (``bench/canbus/dsdl``) into ``dronecan.DATATYPES`` the way
   ``dronecan.load_dsdl`` does, without reading the user's home directory;
-* :func:`message` builds a message by data type id (``ids.DataTypeId``);
-* :mod:`bench.canbus.payload` serialises them (dronecan's ``_pack`` / ``_unpack``).
+* :func:`data_type` finds a type by data type id (``ids.DataTypeId``);
+* :func:`dronecan_message` / :func:`new_payload` build dronecan values (for the
+  types :mod:`bench.canbus.compiled` does not compile, and for tools and tests);
+* :class:`Plain` and the float16/float32 vectors cast primitive values as
+  dronecan's ``PrimitiveValue`` does, for the compiled records.
 
 Speed: dronecan builds values field by field and converts float16 with a
 pure-Python port of libuavcan's routine (about 15 us per value).  Here new
@@ -87,13 +90,12 @@ def data_type(data_type_id: int, kind: int = KIND_MESSAGE) -> dsdl.CompoundType:
     return dtype
 
 
-def message(data_type_id: int, **fields: Any) -> CompoundValue:
-    """A new message of the given data type id with the given field values.
+def dronecan_message(data_type_id: int, **fields: Any) -> CompoundValue:
+    """A new dronecan value of the given data type id with the given field values.
 
-    ``message(DataTypeId.ESC_RAW_COMMAND, cmd=[0, 100, -100, 0])``.  Nested
-    compound fields take a mapping, arrays of compounds a list of mappings:
-    ``timestamp={"usec": 10_000}``, ``commands=[{"actuator_id": 0, "command_value": 1.0}]``.
-    Raises ValueError for a field the type does not have.
+    What :func:`bench.canbus.compiled.message` builds for the types it does not
+    compile.  Nested compound fields take a mapping, arrays of compounds a list of
+    mappings.  Raises ValueError for a field the type does not have.
     """
     payload = new_payload(data_type(data_type_id))
     assign(payload, fields)
@@ -101,7 +103,7 @@ def message(data_type_id: int, **fields: Any) -> CompoundValue:
 
 
 def assign(payload: CompoundValue, fields: Mapping[str, Any]) -> CompoundValue:
-    """Set fields of a dronecan value by name (mappings for nested compounds)."""
+    """Set fields of a dronecan value by name (mappings for nested compounds), as ``setattr`` does."""
     own = get_fields(payload)
     for name, value in fields.items():
         if name not in own:
@@ -112,22 +114,6 @@ def assign(payload: CompoundValue, fields: Mapping[str, Any]) -> CompoundValue:
         target = own[name]
         if isinstance(value, Mapping) and isinstance(target, CompoundValue):
             assign(target, value)
-        elif isinstance(target, PrimitiveValue) and not payload._is_union:
-            target.value = value           # what CompoundValue.__setattr__ does for a primitive field
-        elif (
-            isinstance(target, ArrayValue)
-            and target._type.mode == dsdl.ArrayType.MODE_STATIC
-            and isinstance(target._type.value_type, dsdl.PrimitiveType)
-            and _is_float16(target._type.value_type)
-            and len(value) == target._type.max_size
-        ):
-            for item, number in zip(target._ArrayValue__items, value):
-                set_float16(item, number)
-        elif _is_short_primitive_list(target, value) and not payload._is_union:
-            try:
-                _fill(target, value)
-            except Exception:            # let dronecan say what is wrong with the value
-                setattr(payload, name, value)
         elif isinstance(target, ArrayValue) and isinstance(target._type.value_type, dsdl.CompoundType):
             item_type = target._type.value_type
             setattr(payload, name, [
@@ -138,32 +124,12 @@ def assign(payload: CompoundValue, fields: Mapping[str, Any]) -> CompoundValue:
     return payload
 
 
-def _is_short_primitive_list(target: Any, value: Any) -> bool:
-    """A dynamic array of primitives given a list or tuple that fits."""
-    return (
-        type(target) is ArrayValue
-        and type(value) in (list, tuple)
-        and target._type.mode == dsdl.ArrayType.MODE_DYNAMIC
-        and isinstance(target._type.value_type, dsdl.PrimitiveType)
-        and len(value) <= target._type.max_size
-    )
-
-
-def _fill(target: ArrayValue, values: Any) -> None:
-    """``setattr(payload, name, values)`` for a dynamic primitive array: new items set one by one,
-    as dronecan's ``clear()`` and ``append()`` do, without their per-item bookkeeping."""
-    new_item = _item_factory(target._type)
-    items = []
-    for number in values:
-        item = new_item()
-        item.value = number
-        items.append(item)
-    target._ArrayValue__items = items
-
-
-def values(array: ArrayValue) -> list:
+def values(array: ArrayValue | list) -> list:
     """``list(array)`` of an array of primitives: the items as ``ArrayValue.__getitem__`` gives them
-    (0 for an item without bits), without the sequence protocol's per-item calls."""
+    (0 for an item without bits), without the sequence protocol's per-item calls.  A record's
+    array (a list) comes back as a copy."""
+    if not isinstance(array, ArrayValue):
+        return list(array)
     items = array._ArrayValue__items
     if not all(isinstance(item, PrimitiveValue) for item in items):
         return list(array)
@@ -304,14 +270,127 @@ def _cloner(value: Any) -> Callable[[], Any]:
     return leaf
 
 
-# ---------------------------------------------------------------------- bits
+# ---------------------------------------------------------------------- plain values
+class Plain:
+    """A primitive type's casts between plain Python values and its bits, exactly as a dronecan
+    ``PrimitiveValue`` does them (float16 through :class:`Float16Value`, proven equal to stock).
+
+    The reference and slow path of :mod:`bench.canbus.compiled`, whose generated code takes
+    the common values (ints in range, bools) straight and the rest here.
+    """
+
+    def __init__(self, ptype: dsdl.PrimitiveType) -> None:
+        self.type = ptype
+        self._new = _cloner(_fast_float16(PrimitiveValue(ptype)))
+
+    def cast(self, value: Any) -> bool | int | float:
+        """``item.value = value; return item.value``: what stock dronecan gives back (raises as it does)."""
+        item = self._new()
+        item.value = value
+        return item.value
+
+    def word(self, value: Any) -> int:
+        """The unsigned ``bitlen``-bit word dronecan sends for ``value``."""
+        item = self._new()
+        item.value = value
+        return int(item._bits, 2)
+
+    def value(self, word: int) -> bool | int | float:
+        """``.value`` of an item holding ``word``."""
+        item = self._new()
+        item._bits = format(word, f"0{self.type.bitlen}b")
+        return item.value
+
+
 @functools.lru_cache(maxsize=None)
-def _item_factory(array_type: dsdl.ArrayType):
-    """New items of a dynamic array, as ``ArrayValue.new_item`` makes them (float16: :class:`Float16Value`)."""
-    vtype = array_type.value_type
-    if isinstance(vtype, dsdl.CompoundType):
-        return functools.partial(new_payload, vtype)
-    return _cloner(_fast_float16(ArrayValue(array_type).new_item()))
+def vector(code: str, count: int) -> struct.Struct:
+    """``struct.Struct`` of ``count`` little-endian items (``e``, ``f``, ``d``, ``H``, ``I``, ``Q``)."""
+    return struct.Struct(f"<{count}{code}")
+
+
+@functools.lru_cache(maxsize=None)
+def _low_bits(count: int) -> int:
+    """The low 12 mantissa bits of ``count`` little-endian float32 words, as one int."""
+    return int.from_bytes(b"\xff\x0f\x00\x00" * count, "little")
+
+
+def f16_value(word: int) -> float:
+    """A float16 word as ``dronecan.transport.f32_from_f16`` reads it (:class:`Float16Value`)."""
+    if word & 0x7C00 == 0x7C00 and word & 0x03FF:        # NaN
+        return f32_from_f16(word)
+    return _F16.unpack(_U16.pack(word))[0]
+
+
+def f16_values(data: bytes) -> list[float]:
+    """Little-endian float16 words read as :func:`f16_value` does, all at once."""
+    return f16_decoder(len(data) // 2)(data)
+
+
+def f16_bytes(values: Any, plain: Plain) -> bytes:
+    """The little-endian float16 words dronecan sends for ``values`` (cast as ``plain``)."""
+    return f16_encoder(plain, len(values))(values)
+
+
+def float_bytes(values: Any, plain: Plain) -> bytes:
+    """The little-endian float32/float64 words dronecan sends for ``values`` (cast as ``plain``)."""
+    return float_encoder(plain, len(values))(values)
+
+
+@functools.lru_cache(maxsize=None)
+def f16_decoder(count: int) -> Callable[[bytes], list[float]]:
+    """:func:`f16_values` of ``count`` words, its structs bound."""
+    halves, words = vector("e", count), vector("H", count)
+
+    def decode(data: bytes) -> list[float]:
+        out = list(halves.unpack(data))
+        total = sum(out)
+        if total != total:                               # a NaN among them (or inf - inf)
+            out = [f16_value(word) for word in words.unpack(data)]
+        return out
+    return decode
+
+
+@functools.lru_cache(maxsize=None)
+def f16_encoder(plain: Plain, count: int) -> Callable[[Any], bytes]:
+    """:func:`f16_bytes` of ``count`` values, its structs bound.
+
+    libuavcan rounds the float32 ``x`` to half at its bit 12, ignoring the 12 bits below;
+    with those 12 bits set to ones, ``struct``'s round-to-nearest-even decides alike (a
+    remainder with its low bits set is never a tie), subnormals included.  Values beyond
+    the half range, NaN and inf go through ``plain``.  The tests prove it for every
+    float32 class.
+    """
+    singles, halves, words = vector("f", count), vector("e", count), vector("H", count)
+    ones, size, fast = _low_bits(count), 4 * count, plain.type.cast_mode == _SATURATED
+
+    def encode(values: Any) -> bytes:
+        total = sum(values)
+        if fast and total - total == 0:                  # no NaN, no inf
+            try:
+                rounded = (int.from_bytes(singles.pack(*values), "little") | ones).to_bytes(size, "little")
+                return halves.pack(*singles.unpack(rounded))
+            except (OverflowError, struct.error):        # beyond 65504 (or a huge int): saturate below
+                pass
+        return words.pack(*[plain.word(value) for value in values])
+    return encode
+
+
+@functools.lru_cache(maxsize=None)
+def float_encoder(plain: Plain, count: int) -> Callable[[Any], bytes]:
+    """:func:`float_bytes` of ``count`` values, its structs bound."""
+    wide = plain.type.bitlen == 64
+    floats, words = vector("d" if wide else "f", count), vector("Q" if wide else "I", count)
+    fast = plain.type.cast_mode == _SATURATED
+
+    def encode(values: Any) -> bytes:
+        total = sum(values)
+        if fast and total - total == 0:                  # no NaN, no inf
+            try:
+                return floats.pack(*values)
+            except (OverflowError, struct.error):        # beyond the float32 range: saturate below
+                pass
+        return words.pack(*[plain.word(value) for value in values])
+    return encode
 
 
 def bytes_from_bits(bits: str) -> bytes:
