@@ -109,12 +109,16 @@ def random_fields(dtype, rnd: random.Random, wild: bool, mode=None, depth=0) -> 
 # ---------------------------------------------------------------------- construction and packing
 def check_like_stock(dtype, fields, tao) -> bool:
     """Values after construction, packed bytes and unpacked values equal stock's; False if both refuse."""
+    registered = dronecan.DATATYPES.get((dtype.default_dtid, dtype.kind)) is dtype
+    build = (lambda: codec.message(dtype.default_dtid, **fields)) if registered else \
+        (lambda: compiled.record_class(dtype)(**fields))
     stock = outcome(lambda: stock_value(dtype, fields))
-    fast = outcome(lambda: compiled.record_class(dtype)(**fields))
+    fast = outcome(build)
     assert fast == stock, dtype.full_name                               # same values, or the same exception
     if isinstance(stock, type):
         return False
-    record, value = compiled.record_class(dtype)(**fields), stock_value(dtype, fields)
+    record, value = build(), stock_value(dtype, fields)
+    assert isinstance(record, compiled.Record)
     data = compiled.pack(record, tao)
     assert data == stock_bytes(value, tao), dtype.full_name
     assert codec.payload_bytes(record, tao) == data

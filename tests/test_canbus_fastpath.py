@@ -176,15 +176,28 @@ def test_float16_rounding_of_every_float32_class_equals_the_reference():
 @given(st.integers(min_value=-(1 << 33), max_value=1 << 33), st.integers(min_value=-40000, max_value=40000),
        st.integers(min_value=-3, max_value=300), st.booleans())
 def test_primitive_fields_set_like_stock_setattr(count, rpm, small, flag):
-    status = dict(error_count=count, rpm=rpm, power_rating_pct=small, esc_index=small)
-    assert codec.payload_bytes(codec.message(DataTypeId.ESC_STATUS, **status)) == \
-        codec.payload_bytes(_stock_message(codec.data_type(DataTypeId.ESC_STATUS), **status))
-    node = dict(uptime_sec=count, health=small, mode=small, vendor_specific_status_code=rpm)
-    assert codec.payload_bytes(codec.message(DataTypeId.NODE_STATUS, **node)) == \
-        codec.payload_bytes(_stock_message(codec.data_type(DataTypeId.NODE_STATUS), **node))
-    setpoint = dict(gripper=small, armed=flag)
-    assert codec.payload_bytes(codec.message(DataTypeId.PILOT_SETPOINT, **setpoint)) == \
-        codec.payload_bytes(_stock_message(codec.data_type(DataTypeId.PILOT_SETPOINT), **setpoint))
+    cases = {DataTypeId.ESC_STATUS: dict(error_count=count, rpm=rpm, power_rating_pct=small, esc_index=small),
+             DataTypeId.NODE_STATUS: dict(uptime_sec=count, health=small, mode=small, vendor_specific_status_code=rpm),
+             DataTypeId.PILOT_SETPOINT: dict(gripper=small, armed=flag)}
+    for dtid, fields in cases.items():
+        fast, stock = codec.message(dtid, **fields), _stock_message(codec.data_type(dtid), **fields)
+        assert codec.payload_bytes(fast) == codec.payload_bytes(stock)
+        assert tree(fast) == tree(stock)                       # saturated, truncated, bools: read back alike
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(allow_nan=True, allow_infinity=True), st.floats(allow_nan=True, allow_infinity=True, width=32),
+       st.lists(st.floats(allow_nan=True, allow_infinity=True), min_size=3, max_size=3))
+def test_float_fields_set_like_stock_setattr(wide, single, vector):
+    cases = {DataTypeId.ESC_STATUS: dict(voltage=wide, current=single, temperature=-wide),          # float16
+             DataTypeId.STATIC_PRESSURE: dict(static_pressure=wide, static_pressure_variance=single),  # float32, float16
+             DataTypeId.AHRS_SOLUTION: dict(angular_velocity=vector, linear_acceleration=[single] * 3),
+             DataTypeId.CONTROLLER_STATUS: dict(wrench=vector + [wide], thrust=[single, wide, 0.0, -single])}
+    for dtid, fields in cases.items():
+        fast, stock = codec.message(dtid, **fields), _stock_message(codec.data_type(dtid), **fields)
+        assert tree(fast) == tree(stock), fields
+        for tao in (True, False):
+            assert codec.payload_bytes(fast, tao) == codec.payload_bytes(stock, tao)
 
 
 @pytest.mark.parametrize("seed", range(3))

@@ -20,7 +20,7 @@ Speed: the transfer CRC (CRC-16-CCITT-FALSE seeded with the data type's
 The tests prove every frame and every decoded value equal to stock dronecan;
 ``Reassembler(stock=True)`` decodes with stock dronecan itself (dronecan values).
 
-The message helpers of :mod:`bench.canbus.compiled` (``message``,
+The message helpers of :mod:`bench.canbus.compiled` (``message``, ``Record``,
 ``to_dronecan``, ``from_dronecan``), :mod:`bench.canbus.messages` (``data_type``,
 ``register_vendor_types``, ``values``, ...) and :mod:`bench.canbus.payload`
 (``payload_bytes``) are available here too.
@@ -39,7 +39,7 @@ import dronecan
 from dronecan.transport import CompoundValue, get_dronecan_data_type
 
 from bench.canbus import compiled
-from bench.canbus.compiled import from_dronecan, message, to_dronecan  # noqa: F401  (re-exported)
+from bench.canbus.compiled import Record, from_dronecan, message, to_dronecan  # noqa: F401  (re-exported)
 from bench.canbus.messages import (  # noqa: F401  (re-exported: the codec's public helpers)
     KIND_MESSAGE,
     KIND_SERVICE,
@@ -171,7 +171,9 @@ class Reassembler:
     ``unknown_type``  data type id dronecan does not know;
     ``decode``        the payload does not deserialise.
 
-    ``stock=True`` decodes complete transfers with ``dronecan.transport.Transfer.from_frames``.
+    Payloads are records of :mod:`bench.canbus.compiled` (dronecan values for the types
+    that do not compile); ``stock=True`` decodes complete transfers with
+    ``dronecan.transport.Transfer.from_frames`` (dronecan values).
     """
 
     def __init__(self, *, stock: bool = False) -> None:

@@ -128,6 +128,8 @@ def values(array: ArrayValue | list) -> list:
     """``list(array)`` of an array of primitives: the items as ``ArrayValue.__getitem__`` gives them
     (0 for an item without bits), without the sequence protocol's per-item calls.  A record's
     array (a list) comes back as a copy."""
+    if type(array) is list:
+        return array.copy()
     if not isinstance(array, ArrayValue):
         return list(array)
     items = array._ArrayValue__items
