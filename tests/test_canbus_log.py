@@ -2,16 +2,20 @@
 from __future__ import annotations
 
 import io
+import random
 import sys
 from pathlib import Path
 
 import can
+import dronecan
 import pytest
+from dronecan.transport import CompoundValue
+from test_canbus_codec import MESSAGE_TYPES, random_compound
 
-from bench.canbus import codec
+from bench.canbus import codec, compiled
 from bench.canbus.bus import BusSpec, open_bus
 from bench.canbus.ids import DataTypeId, NodeId
-from bench.canbus.log import LogError, SimTimeLogger, decode_command, decode_log, format_transfer
+from bench.canbus.log import LogError, SimTimeLogger, compact, decode_command, decode_log, format_transfer
 from bench.canbus.node import Node
 
 
@@ -137,3 +141,18 @@ def test_missing_or_unknown_log_is_a_clear_error(tmp_path: Path):
     (tmp_path / "notes.xyz").write_text("hello")
     with pytest.raises(ValueError, match=r"notes.xyz.*expected a format python-can reads"):
         decode_log(tmp_path / "notes.xyz")
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_records_print_as_their_dronecan_values(seed):
+    """bench decode prints the fast Reassembler's records as it printed dronecan values."""
+    rnd = random.Random(seed)
+    for dtype in MESSAGE_TYPES:
+        if compiled.supports(dtype):
+            value = random_compound(dtype, rnd)
+            assert compact(compiled.from_dronecan(value)) == compact(value), dtype.full_name
+    log_type = dronecan.TYPENAMES["uavcan.protocol.debug.LogMessage"]
+    for text in ("controller up", "h\u00e9llo", b"\xff\xfe"):
+        record = compiled.record_class(log_type)(source="ctrl", text=text)
+        assert compact(record) == compact(CompoundValue(log_type, source="ctrl", text=text))
+    assert compact(compiled.record_class(log_type)(text="up")).endswith("source='' text='up'")

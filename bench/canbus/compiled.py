@@ -45,7 +45,8 @@ from bench.canbus.messages import (
 )
 from bench.canbus.payload import add_serialisers, cast_expr, int_range, pack, zero
 
-__all__ = ["Record", "from_dronecan", "message", "pack", "record_class", "supports", "to_dronecan", "unpack"]
+__all__ = ["Record", "from_dronecan", "message", "pack", "record_class", "supports", "to_dronecan", "unpack",
+           "unpacker"]
 
 _STATIC = dsdl.ArrayType.MODE_STATIC
 _ARRAY_ERROR = "Array field could not be constructed from the provided value"   # dronecan's words
@@ -59,6 +60,7 @@ class Record:
     _type: ClassVar[dsdl.CompoundType]
     _mode: ClassVar[str | None] = None
     _fields: ClassVar[dict[str, dsdl.Type]] = {}   #: field name -> DSDL type, void fields left out
+    _source: ClassVar[str] = ""                     #: the generated code of the class's functions
 
     @classmethod
     def _cast(cls, value: Any) -> Record:
@@ -95,7 +97,7 @@ def supports(dtype: dsdl.CompoundType, mode: str | None = None) -> bool:
 def record_class(dtype: dsdl.CompoundType, mode: str | None = None) -> type[Record]:
     """The record class of a data type (compiled on first use).  ValueError for a type that does not compile."""
     if not _supported(dtype, mode):
-        raise ValueError(f"{dtype.full_name}: not compiled (a union in its tree, or mode {mode!r} does not apply)")
+        raise _not_compiled(dtype, mode)
     return _compile(dtype, mode)
 
 
@@ -123,7 +125,7 @@ def unpack(dtype: dsdl.CompoundType, data: bytes, tao: bool = True, mode: str | 
     """A record read from serialised bytes, as dronecan's ``_unpack(bits, tao)``; ValueError where it fails."""
     reader = unpacker(dtype, mode)
     if reader is None:
-        record_class(dtype, mode)                          # says why
+        raise _not_compiled(dtype, mode)
     return reader(data, tao)
 
 
@@ -227,18 +229,23 @@ def _compile(dtype: dsdl.CompoundType, mode: str | None) -> type[Record]:
     for field in named:
         src.add(1, f"self.{field.name} = {_INITS[field.type.category](src, field.type, field.name)}")
     add_serialisers(src, fields, lambda ctype: _compile(ctype, None))
-    exec("\n".join(src.lines), src.namespace)
+    source = "\n".join(src.lines)
+    exec(compile(source, f"<record {dtype.full_name}{'' if mode is None else ' ' + mode}>", "exec"), src.namespace)
     ns = src.namespace
     body = {
         "__slots__": tuple(field.name for field in named), "__init__": ns["__init__"],
         "_pack_tao": ns["_pack_tao"], "_pack_plain": ns["_pack_plain"],
         "_unpack_tao": staticmethod(ns["_unpack_tao"]), "_unpack_plain": staticmethod(ns["_unpack_plain"]),
-        "_type": dtype, "_mode": mode, "_fields": {field.name: field.type for field in named},
+        "_type": dtype, "_mode": mode, "_fields": {field.name: field.type for field in named}, "_source": source,
         "__module__": __name__, "__doc__": f"{dtype.full_name}{'' if mode is None else ' ' + mode} (a compiled record)",
         **{constant.name: constant.value for constant in constants},
     }
     ns["_cls"] = cls = type(dtype.full_name.rsplit(".", 1)[-1], (Record,), body)
     return cls
+
+
+def _not_compiled(dtype: dsdl.CompoundType, mode: str | None) -> ValueError:
+    return ValueError(f"{dtype.full_name}: not compiled (a union in its tree, or mode {mode!r} does not apply)")
 
 
 def _refuse(record: Record, unknown: Mapping[str, Any]) -> None:
