@@ -12,7 +12,7 @@ def test_soak_is_registered_but_not_in_the_default_set():
 
 @pytest.mark.skipif(soak.rss_mb() is None, reason="reads /proc (Linux)")
 def test_a_short_soak_reports_memory_and_descriptors_of_bench_and_controller(capsys):
-    f = soak.run(sim_seconds=12.0, sample_s=0.3)
+    f = soak.run(sim_seconds=12.0, sample_s=0.05)     # the run takes well under a second of wall clock
     out = capsys.readouterr().out
     assert f["sim_time_s"] == 12.0 and f["samples"] >= 2
     assert all(v is not None and v > 10 for v in (*f["bench_rss_mb"], *f["controller_rss_mb"]))
