@@ -233,7 +233,8 @@ class Controller:
                 if axis in self.reference_models:
                     self.reference_models[axis].reset(state.x[i])
             self._set_mode(Mode.ACTIVE)
-        wrench = [self.laws[axis](state.x[i], state.x_dot[i], state.x_ddot[i], self._reference(axis, i, t))
+        targets = self.setpoint.references()
+        wrench = [self.laws[axis](state.x[i], state.x_dot[i], state.x_ddot[i], self._reference(axis, targets[i], t))
                   for i, axis in enumerate(AXES)]
         allocation = self.allocator.allocate(wrench)
         if allocation.saturation != self.saturation:
@@ -242,7 +243,6 @@ class Controller:
         raw = self.curve.raw(allocation.thrust)
         return Command(t, raw, allocation.wrench, allocation.thrust, allocation.saturation, Mode.ACTIVE)
 
-    def _reference(self, axis: str, index: int, t_s: float) -> Reference:
-        target = self.setpoint.references()[index]
+    def _reference(self, axis: str, target: float, t_s: float) -> Reference:
         model = self.reference_models.get(axis)
         return model.update(t_s, target) if model is not None else Reference(target)

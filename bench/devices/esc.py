@@ -102,7 +102,7 @@ class EscModel(Device):
         return t >= self._last_command_s + self.params["timeout"]
 
     # ------------------------------------------------------------------ outputs
-    def status(self, t: float) -> codec.CompoundValue:
+    def status(self, t: float) -> codec.Record:
         """esc.Status now: rpm, supply voltage, current I = current_max (|n|/n_max)^3, temperature (K)."""
         load = min(abs(self.rpm) / self.params["n_max"], 1.0) ** 3
         return codec.message(

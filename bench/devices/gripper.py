@@ -86,7 +86,7 @@ class GripperModel(Device):
         return self.position <= _END_TOLERANCE
 
     # ------------------------------------------------------------------ outputs
-    def status(self) -> codec.CompoundValue:
+    def status(self) -> codec.Record:
         """hardpoint.Status: status 1 (GRIP) once fully closed, else 0; the held weight (N)."""
         return codec.message(
             ids.DataTypeId.HARDPOINT_STATUS,

@@ -32,9 +32,9 @@ def specific_force_body(accel_ned_m_s2: Sequence[float], euler_rad: Sequence[flo
 class AhrsSample:
     """One noisy AHRS output: Euler angles (rad), body rates (rad/s), specific force (m/s^2)."""
 
-    euler_rad: np.ndarray
-    omega_rad_s: np.ndarray
-    specific_force_m_s2: np.ndarray
+    euler_rad: tuple[float, float, float]
+    omega_rad_s: tuple[float, float, float]
+    specific_force_m_s2: tuple[float, float, float]
 
 
 class ImuAhrsModel(Device):
@@ -52,38 +52,46 @@ class ImuAhrsModel(Device):
         self.accel_sigma = params["accel_noise_density"] * math.sqrt(rate_hz)   # m/s^2
         self.attitude_sigma = params["attitude_noise"]                          # rad
         self.gyro_bias = np.full(3, params["gyro_bias"])                        # rad/s
-        self._truth = AhrsSample(np.zeros(3), np.zeros(3), np.zeros(3))
+        self._sigma = np.array([self.gyro_sigma] * 3 + [self.accel_sigma] * 3 + [self.attitude_sigma] * 3)
+        self._truth = AhrsSample((0.0,) * 3, (0.0,) * 3, (0.0,) * 3)
 
     def set_truth(self, euler_rad: Sequence[float], omega_rad_s: Sequence[float],
                   specific_force_m_s2: Sequence[float]) -> None:
         """The true attitude eta_2 (rad), body rates nu_2 (rad/s) and specific force (m/s^2, body)."""
-        self._truth = AhrsSample(np.asarray(euler_rad, float), np.asarray(omega_rad_s, float),
-                                 np.asarray(specific_force_m_s2, float))
+        self._truth = AhrsSample(_vector3(euler_rad), _vector3(omega_rad_s), _vector3(specific_force_m_s2))
 
     def due(self, t: float) -> bool:
         return self.rate.due(t)
 
     def sample(self) -> AhrsSample:
-        """A noisy reading of the truth (draws gyro, accelerometer, attitude noise in that order)."""
+        """A noisy reading of the truth (draws gyro, accelerometer, attitude noise in that order,
+        nine numbers from one call)."""
         truth = self._truth
-        omega = truth.omega_rad_s + self.gyro_bias + self.rng.normal(0.0, self.gyro_sigma, 3)
-        force = truth.specific_force_m_s2 + self.rng.normal(0.0, self.accel_sigma, 3)
-        euler = truth.euler_rad + self.rng.normal(0.0, self.attitude_sigma, 3)
-        return AhrsSample(euler, omega, force)
+        n = self.rng.normal(0.0, self._sigma).tolist()
+        b = self.gyro_bias.tolist()
+        w, f, e = truth.omega_rad_s, truth.specific_force_m_s2, truth.euler_rad
+        return AhrsSample((e[0] + n[6], e[1] + n[7], e[2] + n[8]),
+                          (w[0] + b[0] + n[0], w[1] + b[1] + n[1], w[2] + b[2] + n[2]),
+                          (f[0] + n[3], f[1] + n[4], f[2] + n[5]))
 
-    def solution(self, t: float) -> codec.CompoundValue:
+    def solution(self, t: float) -> codec.Record:
         """ahrs.Solution of a fresh sample; timestamp = simulated time ``t`` (us)."""
         sample = self.sample()
         return codec.message(
             ids.DataTypeId.AHRS_SOLUTION,
             timestamp={"usec": int(round(t * 1e6))},
             orientation_xyzw=quaternion_xyzw_from_euler(*sample.euler_rad),
-            angular_velocity=sample.omega_rad_s.tolist(),
-            linear_acceleration=sample.specific_force_m_s2.tolist(),
+            angular_velocity=sample.omega_rad_s,
+            linear_acceleration=sample.specific_force_m_s2,
         )
 
     def outputs(self, t: float) -> list[Outgoing]:
         return [Outgoing(self.solution(t), ids.PRIORITY_HIGH)] if self.due(t) else []
+
+
+def _vector3(values: Sequence[float]) -> tuple[float, float, float]:
+    x, y, z = values
+    return float(x), float(y), float(z)
 
 
 class DepthSensorModel(Device):
@@ -116,7 +124,7 @@ class DepthSensorModel(Device):
         noisy = self.pressure_Pa + self.rng.normal(0.0, self.noise_Pa)
         return round(noisy / self.resolution_Pa) * self.resolution_Pa
 
-    def static_pressure(self) -> codec.CompoundValue:
+    def static_pressure(self) -> codec.Record:
         return codec.message(ids.DataTypeId.STATIC_PRESSURE, static_pressure=self.reading(),
                              static_pressure_variance=self.variance_Pa2)
 
