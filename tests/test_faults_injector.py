@@ -324,3 +324,23 @@ def test_controller_watch_notes_health_and_mode_changes_on_simulated_time():
         (0.0, "controller_health", "OK"), (0.5, "controller_mode", "ACTIVE"),
         (2.0, "controller_health", "OK -> WARNING"), (5.5, "controller_mode", "ACTIVE -> FAILSAFE"),
         (6.0, "controller_health", "WARNING -> ERROR")]
+
+
+@pytest.mark.parametrize("fd", [True, False], ids=["fd", "classic"])
+def test_a_corrupted_sample_is_owed_an_answer_exactly_when_it_still_reaches_the_controller(fd):
+    """No transfer CRC protects a single frame (every message on CAN FD): the controller gets the changed
+    ahrs.Solution and answers it, so the barrier must wait for that answer; on classic CAN the five-frame
+    ahrs.Solution fails its CRC and is never answered."""
+    channel = f"faults-{next(_channels)}"
+    protocol = can.CanProtocol.CAN_FD if fd else can.CanProtocol.CAN_20
+    with can.Bus(interface="virtual", channel=channel, protocol=protocol) as bench_bus, \
+            can.Bus(interface="virtual", channel=channel, protocol=protocol) as ctrl_bus:
+        port = BenchPort(bench_bus, Restbus.NODE_IDS, clock=lambda: 1.0)
+        inj = injector([fault("bus_corrupt", 0.0, rate=1.0)], port)
+        inj.apply(1.0)
+        sample = codec.message(D.AHRS_SOLUTION, timestamp={"usec": 1_000_000}, orientation_xyzw=[0, 0, 0, 1])
+        assert not port.publish(ids.NodeId.AHRS, sample, 8)                   # changed on its way
+        reassembler = codec.Reassembler()
+        got = [t for t in (reassembler.feed(f) for f in received(ctrl_bus)) if t is not None]
+        assert len(got) == (1 if fd else 0)                                 # what the controller gets
+        assert inj.answers_owed() == len(got)

@@ -209,7 +209,8 @@ class FreezeController(Effect):
 class ControllerAnswers:
     """How many esc.RawCommand answers the controller owes, by its contract (bench/controller/app.py):
 
-    * one for every ahrs.Solution that reaches it intact, stamped with the sample's time;
+    * one for every ahrs.Solution that reaches it, stamped with the sample's time (a
+      message a fault changed counts as it decodes: see ``FaultInjector._arrive``);
     * while the AHRS is timed out (no sample for more than ``timeout_s`` of simulated
       time, "now" being the latest timestamp of any PilotSetpoint or ahrs.Solution),
       one for every PilotSetpoint, stamped "now";
@@ -217,8 +218,8 @@ class ControllerAnswers:
 
     The master waits for exactly that many (the lockstep barrier), so that a failsafe
     reply is applied at the step it answers, whatever the machine load.  Fed with
-    every transfer that reaches the bus intact, in bus order, with the simulated time
-    ``sent_s`` it was stamped with (the restbus stamps int(round(t * 1e6)) us).
+    every transfer that reaches the bus, in bus order, with the simulated time
+    ``sent_s`` it is stamped with (the restbus stamps int(round(t * 1e6)) us).
     """
 
     def __init__(self, timeout_s: float):
@@ -325,8 +326,7 @@ class FaultInjector:
         released, self._released = self._released, []
         for held in released:
             self.port.send_raw(held.frames)
-            if held.intact:
-                self.answers.arrived(_data_type_id(held.frames), held.sent_s)
+            self._arrive(held.frames, held.sent_s, held.intact)
 
     def answers_owed(self) -> int:
         """How many RawCommands the controller owes for what went out since the last call."""
@@ -369,10 +369,26 @@ class FaultInjector:
         self._original = original = frames
         for effect in self._active:
             frames = effect.frames(t, node_id, frames)
-        if frames and self.intact(frames):
-            self.answers.arrived(_data_type_id(original), t)
+        if frames:
+            self._arrive(frames, t, self.intact(frames))
         self._original = None
         return frames
+
+    def _arrive(self, frames: list[can.Message], sent_s: float, intact: bool) -> None:
+        """Tell the answer book what the controller will get from ``frames``: the transfer as sent
+        (stamped ``sent_s``), or, for frames a fault changed, what they decode to: nothing when a
+        transfer CRC catches the change, the changed message (its own timestamp) when none can
+        (a single-frame transfer: every message on CAN FD)."""
+        if intact:
+            self.answers.arrived(_data_type_id(frames), sent_s)
+            return
+        transfer = None
+        reassembler = codec.Reassembler()
+        for frame in frames:
+            transfer = reassembler.feed(frame) or transfer
+        stamp = getattr(transfer.payload, "timestamp", None) if transfer is not None else None
+        if stamp is not None:
+            self.answers.arrived(transfer.data_type_id, stamp.usec * 1e-6)
 
 
 def _data_type_id(frames: list[can.Message]) -> int:

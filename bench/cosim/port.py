@@ -2,15 +2,20 @@
 
 One python-can bus carries the frames of every restbus node (ESCs, gripper,
 sensors, pilot station), each with its own node id and transfer-id counters.
-Every frame the socket delivers, the bench's own echoes included, goes to the
-listeners first (the CAN log records the bus in bus order), then transfers
-from other nodes come out of :meth:`BenchPort.receive`.
+The listeners (the CAN log) see every frame of the bus once: the bench's own
+when it sends them, the others' when they are read, so the log's order is the
+order of the lockstep and never depends on when the kernel hands the bench its
+own echoes back.  Echoes are recognised as the frames sent, in order; a frame
+with one of the bench's node ids that it did not send (a node-id conflict on a
+real bus) is logged, counted in ``errors["own_id_conflict"]`` and ignored.
+Transfers from other nodes come out of :meth:`BenchPort.receive`.
 
 Outgoing frames pass through ``tx_filters`` (bus faults: drop, delay,
 corrupt, silence), each ``f(t, node_id, frames) -> frames``.
 """
 from __future__ import annotations
 
+import collections
 import logging
 from typing import Callable, Iterable, Sequence
 
@@ -29,6 +34,9 @@ TxFilter = Callable[[float, int, list], list]
 class BenchPort:
     """Publish as any bench node, receive what the others say."""
 
+    #: Sent frames remembered until their echo comes back (a bus that echoes nothing forgets them).
+    ECHOES_KEPT = 4096
+
     def __init__(self, bus: can.BusABC, own_node_ids: Iterable[int], clock: Callable[[], float],
                  listeners: Sequence[can.Listener] = ()):
         self.bus = bus
@@ -42,6 +50,7 @@ class BenchPort:
         self.frames_received = 0
         self.unknown_sources: dict[int, int] = {}
         self.fd = carries_fd(bus)
+        self._echoes: collections.deque = collections.deque(maxlen=self.ECHOES_KEPT)
 
     @property
     def errors(self):
@@ -58,15 +67,17 @@ class BenchPort:
             t = self.clock()
             for f in self.tx_filters:
                 sent = f(t, node_id, sent)
-        for frame in sent:
-            self.bus.send(frame)
-        self.frames_sent += len(sent)
+        self.send_raw(sent)
         return len(sent) == len(frames) and all(a is b for a, b in zip(sent, frames))
 
     def send_raw(self, frames: Iterable[can.Message]) -> None:
-        """Frames that a filter held back (delay fault) go out now."""
+        """Send frames as they are (also those a filter held back: delay fault) and log them."""
+        bus, listeners, echoes = self.bus, self.listeners, self._echoes
         for frame in frames:
-            self.bus.send(frame)
+            bus.send(frame)
+            echoes.append((frame.arbitration_id, bytes(frame.data)))
+            for listener in listeners:
+                listener.on_message_received(frame)
             self.frames_sent += 1
 
     def receive(self, timeout: float | None) -> Transfer | None:
@@ -80,15 +91,32 @@ class BenchPort:
             if msg is None:
                 return None
             self.frames_received += 1
+            if msg.is_extended_id and (msg.arbitration_id & 0x7F) in own:
+                if self._is_echo((msg.arbitration_id, bytes(msg.data))):
+                    continue                             # our own frame back: logged when it was sent
+                self.errors["own_id_conflict"] += 1      # someone else speaks with one of our node ids
+                for listener in listeners:
+                    listener.on_message_received(msg)
+                continue
             for listener in listeners:
                 listener.on_message_received(msg)
-            if (msg.arbitration_id & 0x7F) in own:
-                continue
             transfer = feed(msg)
             if transfer is not None:
                 if transfer.source_node_id not in _KNOWN_NODES:
                     self._unknown(transfer)
                 return transfer
+
+    def _is_echo(self, frame_key: tuple[int, bytes], look_ahead: int = 64) -> bool:
+        """``frame_key`` is one of the next frames sent (those before it lost their echo)."""
+        echoes = self._echoes
+        for index, sent in enumerate(echoes):
+            if sent == frame_key:
+                for _ in range(index + 1):
+                    echoes.popleft()
+                return True
+            if index >= look_ahead:
+                break
+        return False
 
     def _unknown(self, transfer: Transfer) -> None:
         """A transfer from a node id the bus does not define: counted (``errors["unknown_node"]``,

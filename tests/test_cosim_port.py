@@ -1,0 +1,54 @@
+"""The bench's port: the CAN log sees every frame once, its own at send time, whenever the echoes come back."""
+from __future__ import annotations
+
+import can
+
+from bench.canbus import codec
+from bench.canbus.ids import DataTypeId, NodeId
+from bench.cosim.port import BenchPort
+
+
+class Recorder(can.Listener):
+    def __init__(self) -> None:
+        self.frames: list[tuple[int, bytes]] = []
+
+    def on_message_received(self, msg: can.Message) -> None:
+        self.frames.append((msg.arbitration_id, bytes(msg.data)))
+
+
+def _raw(*cmd: int):
+    return codec.message(DataTypeId.ESC_RAW_COMMAND, cmd=list(cmd))
+
+
+def test_own_frames_are_logged_when_sent_and_their_echoes_skipped():
+    log = Recorder()
+    with can.Bus(interface="virtual", channel="port-echo", receive_own_messages=True) as bench_bus, \
+            can.Bus(interface="virtual", channel="port-echo") as ctrl_bus:
+        port = BenchPort(bench_bus, [NodeId.AHRS, NodeId.DEPTH], clock=lambda: 1.0, listeners=[log])
+        ahrs = codec.message(DataTypeId.AHRS_SOLUTION, timestamp={"usec": 5})
+        port.publish(NodeId.AHRS, ahrs, 8)
+        sent = list(log.frames)
+        for frame in codec.encode(_raw(1, 2, 3, 4), source_node_id=NodeId.CONTROLLER, transfer_id=0, priority=8):
+            ctrl_bus.send(frame)                       # the controller answers ...
+        port.publish(NodeId.DEPTH, codec.message(DataTypeId.STATIC_PRESSURE, static_pressure=1e5), 8)
+        got = port.receive(1.0)                        # ... and the echoes come back around it
+        assert got is not None and got.source_node_id == NodeId.CONTROLLER
+        assert port.receive(0.0) is None
+        assert len(log.frames) == len(sent) + 2        # each frame once: ahrs, pressure (when sent), RawCommand
+        assert log.frames[:len(sent)] == sent and log.frames[-1][0] & 0x7F == NodeId.CONTROLLER
+        assert (log.frames[len(sent)][0] >> 8) & 0xFFFF == DataTypeId.STATIC_PRESSURE
+        assert not port.errors
+
+
+def test_a_frame_with_our_node_id_that_we_did_not_send_is_a_conflict():
+    log = Recorder()
+    with can.Bus(interface="virtual", channel="port-conflict", receive_own_messages=True) as bench_bus, \
+            can.Bus(interface="virtual", channel="port-conflict") as other:
+        port = BenchPort(bench_bus, [NodeId.ESC1], clock=lambda: 0.0, listeners=[log])
+        port.publish(NodeId.ESC1, codec.message(DataTypeId.NODE_STATUS, uptime_sec=1), 24)
+        for frame in codec.encode(codec.message(DataTypeId.NODE_STATUS, uptime_sec=99), source_node_id=NodeId.ESC1,
+                                  transfer_id=3, priority=24):
+            other.send(frame)                          # a real ESC with the same node id
+        assert port.receive(0.1) is None               # neither our echo nor the impostor is a transfer for us
+        assert port.errors["own_id_conflict"] == 1
+        assert len(log.frames) == 2                    # ours (at send time) and the impostor's
