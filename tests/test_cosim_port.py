@@ -27,7 +27,10 @@ def test_own_frames_are_logged_when_sent_and_their_echoes_skipped():
         port = BenchPort(bench_bus, [NodeId.AHRS, NodeId.DEPTH], clock=lambda: 1.0, listeners=[log])
         ahrs = codec.message(DataTypeId.AHRS_SOLUTION, timestamp={"usec": 5})
         port.publish(NodeId.AHRS, ahrs, 8)
+        assert log.frames == []                        # handed to the log at the next receive ...
+        port.log_sent()                                # ... or when asked
         sent = list(log.frames)
+        assert len(sent) == len(codec.encode(ahrs, source_node_id=NodeId.AHRS, transfer_id=0, priority=8))
         for frame in codec.encode(_raw(1, 2, 3, 4), source_node_id=NodeId.CONTROLLER, transfer_id=0, priority=8):
             ctrl_bus.send(frame)                       # the controller answers ...
         port.publish(NodeId.DEPTH, codec.message(DataTypeId.STATIC_PRESSURE, static_pressure=1e5), 8)

@@ -103,8 +103,11 @@ class CoSimulation:
                                                    extra)
                     controller.start()
                     faults.controller = controller
-                self._await_controller(port, restbus, controller)
-                self._loop(plant, restbus, port, pilot, obj, gripper_b, telemetry, faults, controller)
+                try:
+                    self._await_controller(port, restbus, controller)
+                    self._loop(plant, restbus, port, pilot, obj, gripper_b, telemetry, faults, controller)
+                finally:
+                    port.log_sent()                 # the last frames the bench sent, into the CAN log
         except RunAborted as exc:
             rec.error = str(exc)
         except PlantError as exc:

@@ -3,9 +3,10 @@
 One python-can bus carries the frames of every restbus node (ESCs, gripper,
 sensors, pilot station), each with its own node id and transfer-id counters.
 The listeners (the CAN log) see every frame of the bus once: the bench's own
-when it sends them, the others' when they are read, so the log's order is the
-order of the lockstep and never depends on when the kernel hands the bench its
-own echoes back.  Echoes are recognised as the frames sent, in order; a frame
+as it sent them (handed over at the next :meth:`receive`, or :meth:`log_sent`,
+so that logging costs nothing between a sample and the controller's answer),
+the others' when they are read.  The log's order is the order of the lockstep
+and never depends on when the kernel hands the bench its own echoes back.  Echoes are recognised as the frames sent, in order; a frame
 with one of the bench's node ids that it did not send (a node-id conflict on a
 real bus) is logged, counted in ``errors["own_id_conflict"]`` and ignored.
 Transfers from other nodes come out of :meth:`BenchPort.receive`.
@@ -51,6 +52,7 @@ class BenchPort:
         self.unknown_sources: dict[int, int] = {}
         self.fd = carries_fd(bus)
         self._echoes: collections.deque = collections.deque(maxlen=self.ECHOES_KEPT)
+        self._unlogged: list[can.Message] = []
 
     @property
     def errors(self):
@@ -71,20 +73,28 @@ class BenchPort:
         return len(sent) == len(frames) and all(a is b for a, b in zip(sent, frames))
 
     def send_raw(self, frames: Iterable[can.Message]) -> None:
-        """Send frames as they are (also those a filter held back: delay fault) and log them."""
-        bus, listeners, echoes = self.bus, self.listeners, self._echoes
+        """Send frames as they are (also those a filter held back: delay fault); logged later."""
+        bus, echoes, unlogged = self.bus, self._echoes, self._unlogged
         for frame in frames:
             bus.send(frame)
             echoes.append((frame.arbitration_id, bytes(frame.data)))
-            for listener in listeners:
-                listener.on_message_received(frame)
+            unlogged.append(frame)
             self.frames_sent += 1
+
+    def log_sent(self) -> None:
+        """Hand the frames sent since the last call to the listeners, in the order they went out."""
+        if self._unlogged:
+            frames, self._unlogged = self._unlogged, []
+            for frame in frames:
+                for listener in self.listeners:
+                    listener.on_message_received(frame)
 
     def receive(self, timeout: float | None) -> Transfer | None:
         """The next complete transfer from a node that is not the bench (None on timeout).
 
         ``timeout=0`` polls: it returns None as soon as the socket is empty.
         """
+        self.log_sent()
         bus, listeners, feed, own = self.bus, self.listeners, self.reassembler.feed, self.own
         while True:
             msg = wait.recv(bus, timeout)
