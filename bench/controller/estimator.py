@@ -110,10 +110,14 @@ class LowPass:
 def attitude_from_quaternion(q_xyzw: Sequence[float]) -> tuple[float, float, float]:
     """eta_2 = (phi, theta, psi) (rad) of an ahrs.Solution quaternion, in the bus's one
     convention (bench.canbus.attitude)."""
-    q = [float(c) for c in q_xyzw]
-    if len(q) != 4 or not all(math.isfinite(c) for c in q) or math.hypot(*q) < 1e-6:
+    try:
+        x, y, z, w = (float(c) for c in q_xyzw)
+    except (TypeError, ValueError):
+        x = y = z = w = math.nan
+    norm = math.hypot(x, y, z, w)                # nan or inf when a component is not finite
+    if not 1e-6 <= norm < math.inf:
         raise ValueError(f"ahrs.Solution.orientation_xyzw={tuple(q_xyzw)!r}: expected a finite non-zero quaternion")
-    return euler_from_quaternion_xyzw(q)
+    return euler_from_quaternion_xyzw((x, y, z, w))
 
 
 def down_axis(eta2: Sequence[float]) -> tuple[float, float, float]:
@@ -261,8 +265,11 @@ def _dot(a: Sequence[float], b: Sequence[float]) -> float:
 
 
 def _finite3(name: str, value: Sequence[float], limit: float, unit: str) -> tuple[float, float, float]:
-    values = tuple(float(v) for v in value)
-    if len(values) != 3 or not all(math.isfinite(v) and -limit <= v <= limit for v in values):
+    try:
+        x, y, z = (float(v) for v in value)
+    except (TypeError, ValueError):
+        x = y = z = math.nan
+    if not (-limit <= x <= limit and -limit <= y <= limit and -limit <= z <= limit):    # False for nan
         raise ValueError(f"ahrs.Solution.{name}={tuple(value)!r}: expected 3 finite values within "
                          f"+-{limit:g} {unit} (the IMU's full scale)")
-    return values
+    return x, y, z
