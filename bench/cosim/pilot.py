@@ -13,7 +13,7 @@ object; 4 carry it to the release point and open the gripper.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 from enum import Enum, auto
 
 import numpy as np
@@ -21,8 +21,7 @@ import numpy as np
 from ..scenario.loader import Scenario
 
 
-@dataclass(frozen=True)
-class Setpoint:
+class Setpoint(NamedTuple):
     """What the pilot station sends (udrobot.PilotSetpoint)."""
 
     depth_m: float
@@ -33,9 +32,8 @@ class Setpoint:
     armed: bool = True
 
 
-@dataclass(frozen=True)
-class View:
-    """What the pilot sees at time t."""
+class View(NamedTuple):
+    """What the pilot sees at time t (made once per step: a named tuple, cheap to build)."""
 
     t: float
     x_m: float
