@@ -11,9 +11,11 @@ from bench.cosim.port import BenchPort
 class Recorder(can.Listener):
     def __init__(self) -> None:
         self.frames: list[tuple[int, bytes]] = []
+        self.stamps: list[float] = []
 
     def on_message_received(self, msg: can.Message) -> None:
         self.frames.append((msg.arbitration_id, bytes(msg.data)))
+        self.stamps.append(msg.timestamp)
 
 
 def _raw(*cmd: int):
@@ -24,22 +26,27 @@ def test_own_frames_are_logged_when_sent_and_their_echoes_skipped():
     log = Recorder()
     with can.Bus(interface="virtual", channel="port-echo", receive_own_messages=True) as bench_bus, \
             can.Bus(interface="virtual", channel="port-echo") as ctrl_bus:
-        port = BenchPort(bench_bus, [NodeId.AHRS, NodeId.DEPTH], clock=lambda: 1.0, listeners=[log])
+        clock = [1.0]
+        port = BenchPort(bench_bus, [NodeId.AHRS, NodeId.DEPTH], clock=lambda: clock[0], listeners=[log])
         ahrs = codec.message(DataTypeId.AHRS_SOLUTION, timestamp={"usec": 5})
         port.publish(NodeId.AHRS, ahrs, 8)
         assert log.frames == []                        # handed to the log at the next receive ...
-        port.log_sent()                                # ... or when asked
+        port.flush_log()                               # ... or when asked
         sent = list(log.frames)
         assert len(sent) == len(codec.encode(ahrs, source_node_id=NodeId.AHRS, transfer_id=0, priority=8))
         for frame in codec.encode(_raw(1, 2, 3, 4), source_node_id=NodeId.CONTROLLER, transfer_id=0, priority=8):
             ctrl_bus.send(frame)                       # the controller answers ...
+        clock[0] = 1.01
         port.publish(NodeId.DEPTH, codec.message(DataTypeId.STATIC_PRESSURE, static_pressure=1e5), 8)
         got = port.receive(1.0)                        # ... and the echoes come back around it
+        clock[0] = 1.02
+        port.flush_log()
         assert got is not None and got.source_node_id == NodeId.CONTROLLER
         assert port.receive(0.0) is None
         assert len(log.frames) == len(sent) + 2        # each frame once: ahrs, pressure (when sent), RawCommand
         assert log.frames[:len(sent)] == sent and log.frames[-1][0] & 0x7F == NodeId.CONTROLLER
         assert (log.frames[len(sent)][0] >> 8) & 0xFFFF == DataTypeId.STATIC_PRESSURE
+        assert log.stamps == [1.0] * len(sent) + [1.01, 1.01]     # simulated time when sent or read, not when logged
         assert not port.errors
 
 
@@ -54,4 +61,5 @@ def test_a_frame_with_our_node_id_that_we_did_not_send_is_a_conflict():
             other.send(frame)                          # a real ESC with the same node id
         assert port.receive(0.1) is None               # neither our echo nor the impostor is a transfer for us
         assert port.errors["own_id_conflict"] == 1
+        port.flush_log()
         assert len(log.frames) == 2                    # ours (at send time) and the impostor's

@@ -34,7 +34,9 @@ _FORMAT_AT_ONCE = (can.CanutilsLogWriter, can.ASCWriter, can.BLFWriter)
 
 
 class SimTimeLogger(can.Listener):
-    """Writes every frame it is given to ``path``, timestamped with ``clock()`` (s of simulated time).
+    """Writes every frame it is given to ``path``, timestamped with ``clock()`` (s of simulated time),
+    or with the frame's own timestamp when ``clock`` is None (the sender stamped it with simulated
+    time: :class:`bench.cosim.port.BenchPort` does, as it logs after the fact).
 
     The frame is not changed: writers that format it at once (candump, ASC,
     BLF) see it with the simulated time for the length of the call, others get
@@ -46,7 +48,7 @@ class SimTimeLogger(can.Listener):
     called more than once.
     """
 
-    def __init__(self, path: str | Path, clock: Callable[[], float], *, flush_period_s: float = 1.0) -> None:
+    def __init__(self, path: str | Path, clock: Callable[[], float] | None, *, flush_period_s: float = 1.0) -> None:
         self.path = Path(path)
         self.clock = clock
         self.flush_period_s = flush_period_s
@@ -59,7 +61,9 @@ class SimTimeLogger(can.Listener):
     def on_message_received(self, msg: can.Message) -> None:
         if self._stopped:
             return
-        if self._in_place:
+        if self.clock is None:
+            self._writer.on_message_received(msg)
+        elif self._in_place:
             received, msg.timestamp = msg.timestamp, float(self.clock())
             try:
                 self._writer.on_message_received(msg)

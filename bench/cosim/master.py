@@ -82,7 +82,7 @@ class CoSimulation:
         rng = np.random.default_rng(self.s.info.seed)
         fmu_path = Path(self.fmu) if self.fmu is not None else ensure_built()
         rec.versions = {"bench": __version__, "fmu": "unknown", "controller": "unknown"}
-        logger = SimTimeLogger(self.out / "bus.log", clock=lambda: self.t)
+        logger = SimTimeLogger(self.out / "bus.log", clock=None)      # the port stamps frames with self.t
         controller = None
         try:
             with open_bus(self.bus_spec) as bus, Plant(fmu_path, self._plant_parameters(), self._start()) as plant, \
@@ -107,7 +107,7 @@ class CoSimulation:
                     self._await_controller(port, restbus, controller)
                     self._loop(plant, restbus, port, pilot, obj, gripper_b, telemetry, faults, controller)
                 finally:
-                    port.log_sent()                 # the last frames the bench sent, into the CAN log
+                    port.flush_log()                # the last frames of the run, into the CAN log
         except RunAborted as exc:
             rec.error = str(exc)
         except PlantError as exc:

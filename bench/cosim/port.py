@@ -2,11 +2,12 @@
 
 One python-can bus carries the frames of every restbus node (ESCs, gripper,
 sensors, pilot station), each with its own node id and transfer-id counters.
-The listeners (the CAN log) see every frame of the bus once: the bench's own
-as it sent them (handed over at the next :meth:`receive`, or :meth:`log_sent`,
-so that logging costs nothing between a sample and the controller's answer),
-the others' when they are read.  The log's order is the order of the lockstep
-and never depends on when the kernel hands the bench its own echoes back.  Echoes are recognised as the frames sent, in order; a frame
+The listeners (the CAN log) see every frame of the bus once, in the order the
+bench sent or read them, each stamped with the simulated time (``clock()``) of
+that moment: the bench's own frames as it sent them, so the log never depends
+on when the kernel hands their echoes back.  Frames reach the listeners at the
+next :meth:`receive` call (or :meth:`flush_log`), i.e. while the bench waits for
+the controller: logging costs nothing between a sample and its answer.  Echoes are recognised as the frames sent, in order; a frame
 with one of the bench's node ids that it did not send (a node-id conflict on a
 real bus) is logged, counted in ``errors["own_id_conflict"]`` and ignored.
 Transfers from other nodes come out of :meth:`BenchPort.receive`.
@@ -52,7 +53,7 @@ class BenchPort:
         self.unknown_sources: dict[int, int] = {}
         self.fd = carries_fd(bus)
         self._echoes: collections.deque = collections.deque(maxlen=self.ECHOES_KEPT)
-        self._unlogged: list[can.Message] = []
+        self._unlogged: list[can.Message] = []      # stamped with simulated time, not yet logged
 
     @property
     def errors(self):
@@ -74,28 +75,33 @@ class BenchPort:
 
     def send_raw(self, frames: Iterable[can.Message]) -> None:
         """Send frames as they are (also those a filter held back: delay fault); logged later."""
-        bus, echoes, unlogged = self.bus, self._echoes, self._unlogged
+        bus, echoes, unlogged, now = self.bus, self._echoes, self._unlogged, self.clock()
         for frame in frames:
             bus.send(frame)
             echoes.append((frame.arbitration_id, bytes(frame.data)))
+            frame.timestamp = now
             unlogged.append(frame)
             self.frames_sent += 1
 
-    def log_sent(self) -> None:
-        """Hand the frames sent since the last call to the listeners, in the order they went out."""
+    def flush_log(self) -> None:
+        """Hand the frames sent or read since the last call to the listeners, in bus order."""
         if self._unlogged:
             frames, self._unlogged = self._unlogged, []
             for frame in frames:
                 for listener in self.listeners:
                     listener.on_message_received(frame)
 
+    def _log(self, frame: can.Message) -> None:
+        frame.timestamp = self.clock()
+        self._unlogged.append(frame)
+
     def receive(self, timeout: float | None) -> Transfer | None:
         """The next complete transfer from a node that is not the bench (None on timeout).
 
         ``timeout=0`` polls: it returns None as soon as the socket is empty.
         """
-        self.log_sent()
-        bus, listeners, feed, own = self.bus, self.listeners, self.reassembler.feed, self.own
+        self.flush_log()
+        bus, feed, own = self.bus, self.reassembler.feed, self.own
         while True:
             msg = wait.recv(bus, timeout)
             if msg is None:
@@ -105,12 +111,10 @@ class BenchPort:
                 if self._is_echo((msg.arbitration_id, bytes(msg.data))):
                     continue                             # our own frame back: logged when it was sent
                 self.errors["own_id_conflict"] += 1      # someone else speaks with one of our node ids
-                for listener in listeners:
-                    listener.on_message_received(msg)
+                self._log(msg)
                 continue
-            for listener in listeners:
-                listener.on_message_received(msg)
             transfer = feed(msg)
+            self._log(msg)                               # after reassembly, which keeps the wall-clock time
             if transfer is not None:
                 if transfer.source_node_id not in _KNOWN_NODES:
                     self._unknown(transfer)
