@@ -48,14 +48,20 @@ def scenario():
     return load(SCENARIOS / "ball.toml")
 
 
-def test_one_ahrs_sample_per_step_and_it_goes_last(scenario):
+def test_one_ahrs_sample_per_step_after_what_the_answer_needs_and_before_the_status_traffic(scenario):
     port = FakePort()
     rb = Restbus(scenario, params.load(), port, np.random.default_rng(0), real_esc=False)
     sp = Setpoint(1.0, 0.0, 0.0, 0.0, False)
     for k in range(100):                                     # 1 s at 10 ms
         port.sent.clear()
         assert rb.publish(k * 0.01, outputs_at_rest(), sp, 1) == 1
-        assert port.sent[-1] == (ids.NodeId.AHRS, D.AHRS_SOLUTION)
+        sample = port.sent.index((ids.NodeId.AHRS, D.AHRS_SOLUTION))
+        before, after = port.sent[:sample], port.sent[sample + 1:]
+        assert {dtid for _, dtid in before} <= {D.PILOT_SETPOINT, D.STATIC_PRESSURE, D.NODE_STATUS}
+        assert all(node in (ids.NodeId.PILOT, ids.NodeId.DEPTH, ids.NodeId.AHRS) for node, _ in before)
+        assert all(node not in (ids.NodeId.PILOT, ids.NodeId.DEPTH, ids.NodeId.AHRS) or dtid == D.NODE_STATUS
+                   for node, dtid in after)                  # ESC, gripper and NodeStatus traffic: after the sample
+        assert (D.STATIC_PRESSURE in {d for _, d in before}) == (k % 2 == 0)     # 50 Hz depth, before the sample
         if k == 0:
             published = {dtid for _, dtid in port.sent}
             assert {D.PILOT_SETPOINT, D.ESC_STATUS, D.HARDPOINT_STATUS, D.STATIC_PRESSURE, D.NODE_STATUS} <= published

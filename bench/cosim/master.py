@@ -3,8 +3,8 @@
 One communication step of ``h`` seconds (10 ms by default), at t_k = k h:
 
 1. read the plant outputs y(t_k); the pilot looks and sets its references;
-2. the restbus nodes publish: pilot setpoint, status messages, the depth
-   sensor, and last the AHRS sample, stamped t_k;
+2. the restbus nodes publish: pilot setpoint, the depth sensor and the AHRS
+   sample, stamped t_k, then the status traffic of the other nodes;
 3. lockstep: wait (wall-clock timeout) for the controller's esc.RawCommand
    answering that sample; everything else it sent arrives before it;
 4. the ESC models turn commands into rotor speeds over [t_k, t_k+1], the

@@ -2,7 +2,8 @@
 
 Four ESCs (or, in real-ESC mode, the rotor speeds that real ESCs report), the
 gripper board, the AHRS and the depth sensor, and the pilot station.  Each
-step the master calls, in order: :meth:`publish` (sensor sample last),
+step the master calls, in order: :meth:`publish` (setpoint, depth, AHRS sample,
+then the status traffic),
 :meth:`handle` for what arrives, :meth:`step` for the ESC and gripper physics,
 :meth:`row` for the telemetry.  Fault seams (``rpm_override``,
 ``esc_error_rate``, ``sensor_mode``, ``sensor_bias``, ``gripper_fail_close``)
@@ -141,18 +142,31 @@ class Restbus:
 
     # ------------------------------------------------------------------ publishing
     def publish(self, t: float, y, sp: Setpoint, stage: int) -> int:
-        """Everything due at ``t``; returns 1 if an AHRS sample went out intact (the controller will answer)."""
+        """Everything due at ``t``; returns 1 if an AHRS sample went out intact (the controller will answer).
+
+        What the controller's answer depends on goes first: the pilot setpoint, the depth
+        sample, and the AHRS sample, which the controller answers at once.  The status
+        traffic of the ESCs, the gripper and the pilot station follows while it computes;
+        the controller reads it after its answer and uses it at the next sample, as an
+        autopilot uses the latest telemetry it has when its control loop runs.
+        """
         pub = self.port.publish
         if self._setpoint_clock.due(t) or sp.gripper_close != self._last_gripper_request:
             self._last_gripper_request = sp.gripper_close
             pub(ids.NodeId.PILOT, codec.message(
                 D.PILOT_SETPOINT, timestamp={"usec": int(round(t * 1e6))}, depth=sp.depth_m, roll=sp.roll_rad,
                 pitch=sp.pitch_rad, yaw=sp.yaw_rad, gripper=int(sp.gripper_close), armed=sp.armed), ids.PRIORITY_MEDIUM)
+        sampled = self._publish_sensors(t, y)
         if self._pilot_status.due(t):
             pub(ids.NodeId.PILOT, codec.message(D.NODE_STATUS, uptime_sec=int(t), health=0, mode=0), ids.PRIORITY_LOW)
         for device in self._actuators:
             for out in device.messages(t):
                 pub(device.node_id, out.payload, out.priority)
+        return sampled
+
+    def _publish_sensors(self, t: float, y) -> int:
+        """The depth sample, then the AHRS sample (last: the controller answers it)."""
+        pub = self.port.publish
         self.depth.set_truth(y[I_PRESSURE] + self.sensor_bias["depth"])
         for out in self._sensor("depth", self.depth.messages(t), t):
             if not _is_status(out):
