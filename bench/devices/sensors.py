@@ -52,7 +52,7 @@ class ImuAhrsModel(Device):
         self.accel_sigma = params["accel_noise_density"] * math.sqrt(rate_hz)   # m/s^2
         self.attitude_sigma = params["attitude_noise"]                          # rad
         self.gyro_bias = np.full(3, params["gyro_bias"])                        # rad/s
-        self._sigma = np.array([self.gyro_sigma] * 3 + [self.accel_sigma] * 3 + [self.attitude_sigma] * 3)
+        self._sigma = [self.gyro_sigma] * 3 + [self.accel_sigma] * 3 + [self.attitude_sigma] * 3
         self._truth = AhrsSample((0.0,) * 3, (0.0,) * 3, (0.0,) * 3)
 
     def set_truth(self, euler_rad: Sequence[float], omega_rad_s: Sequence[float],
@@ -65,9 +65,9 @@ class ImuAhrsModel(Device):
 
     def sample(self) -> AhrsSample:
         """A noisy reading of the truth (draws gyro, accelerometer, attitude noise in that order,
-        nine numbers from one call)."""
+        nine standard normals from one call, scaled: the numbers ``rng.normal(0, sigma)`` gives)."""
         truth = self._truth
-        n = self.rng.normal(0.0, self._sigma).tolist()
+        n = [s * z for s, z in zip(self._sigma, self.rng.standard_normal(9).tolist())]
         b = self.gyro_bias.tolist()
         w, f, e = truth.omega_rad_s, truth.specific_force_m_s2, truth.euler_rad
         return AhrsSample((e[0] + n[6], e[1] + n[7], e[2] + n[8]),
