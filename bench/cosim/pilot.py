@@ -139,8 +139,8 @@ class ScriptedPilot:
         references through what a tilt buys, and moved smoothly (the stick has a time constant)."""
         if dt > 0:
             a = dt / (self.VIEW_TAU_S + dt)
-            self._vxy = tuple(vel + a * ((pos - last) / dt - vel)
-                              for vel, pos, last in zip(self._vxy, (v.x_m, v.y_m), self._last_xy))
+            (vx, vy), (x0, y0) = self._vxy, self._last_xy
+            self._vxy = (vx + a * ((v.x_m - x0) / dt - vx), vy + a * ((v.y_m - y0) / dt - vy))
         self._last_xy = (v.x_m, v.y_m)
         kp, kd = 0.8 * self.p.horizontal_gain, 4.0 * self.p.horizontal_gain   # N/m, N s/m
         fx = kp * (target_xy[0] - v.x_m) - kd * self._vxy[0]
