@@ -77,13 +77,18 @@ class Allocator:
 
     def allocate(self, wrench) -> Allocation:
         """Thrusts within the limits, yaw given up first (see the module doc)."""
-        w = tuple(float(v) for v in wrench)
-        if len(w) != 4 or not all(math.isfinite(v) for v in w):
+        try:
+            f_z, tau_x, tau_y, tau_z = (float(v) for v in wrench)
+        except (TypeError, ValueError):
+            f_z = tau_x = tau_y = tau_z = math.nan
+        isfinite = math.isfinite
+        if not (isfinite(f_z) and isfinite(tau_x) and isfinite(tau_y) and isfinite(tau_z)):
             raise ValueError(f"wrench: expected 4 finite values [F_Z, tau_X, tau_Y, tau_Z], got {wrench!r}")
-        c = self._columns
-        f_attitude = tuple(w[0] * c[0][i] + w[1] * c[1][i] + w[2] * c[2][i] for i in range(4))
-        f_yaw = tuple(w[3] * c[3][i] for i in range(4))
-        f = tuple(a + y for a, y in zip(f_attitude, f_yaw))
+        w = (f_z, tau_x, tau_y, tau_z)
+        c0, c1, c2, c3 = self._columns
+        f_attitude = tuple(f_z * c0[i] + tau_x * c1[i] + tau_y * c2[i] for i in range(4))
+        f_yaw = (tau_z * c3[0], tau_z * c3[1], tau_z * c3[2], tau_z * c3[3])
+        f = (f_attitude[0] + f_yaw[0], f_attitude[1] + f_yaw[1], f_attitude[2] + f_yaw[2], f_attitude[3] + f_yaw[3])
         if self._feasible(f):
             return Allocation(w, f, Saturation.NONE)
         if self._feasible(f_attitude):
