@@ -106,9 +106,12 @@ def test_node_status_after_a_gap_does_not_burst():
             sent.append(payload.uptime_sec)
 
     clock = NodeStatusClock(FakeNode(), period_s=1.0)  # type: ignore[arg-type]
+    due = []
     for t in (0.0, 5.5, 5.6, 6.4, 6.5):
-        clock.tick(t)
+        due.append(clock.due(t))
+        assert clock.tick(t) == due[-1]                       # due() says what tick() will do
     assert sent == [0, 5, 6]
+    assert due == [True, True, False, False, True]
 
 
 def status(node_id: int, health: int = 0) -> codec.Transfer:

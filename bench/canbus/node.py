@@ -118,6 +118,10 @@ class NodeStatusClock:
         self.period_s = period_s
         self._next_s: float | None = None
 
+    def due(self, sim_time_s: float) -> bool:
+        """Whether :meth:`tick` at ``sim_time_s`` would publish (so the caller can skip working out the health)."""
+        return self._next_s is None or sim_time_s >= self._next_s
+
     def tick(self, sim_time_s: float, health: int = 0, mode: int = 0, vendor_status: int = 0) -> bool:
         """Publish if a period has passed since the last NodeStatus; True if it did.
 

@@ -186,7 +186,8 @@ class ControllerNode:
                 DataTypeId.CONTROLLER_STATUS, timestamp={"usec": round(t * 1e6)},
                 wrench=[float(v) for v in command.wrench], thrust=[float(v) for v in command.thrust],
                 saturation=int(command.saturation), mode=int(command.mode)), priority=ids.PRIORITY_MEDIUM)
-        self._node_status.tick(t, int(self.controller.health), MODE_OPERATIONAL)
+        if self._node_status.due(t):
+            self._node_status.tick(t, int(self.controller.health), MODE_OPERATIONAL)
         self.node.publish(codec.message(DataTypeId.ESC_RAW_COMMAND, cmd=list(command.raw)), priority=ids.PRIORITY_HIGH)
 
 
