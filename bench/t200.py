@@ -133,6 +133,8 @@ def raw_from_unity(unity) -> int | np.ndarray:
 
 def unity_from_raw(raw) -> float | np.ndarray:
     """Normalised command(s) of esc.RawCommand value(s) (+-8191 full forward/reverse)."""
+    if type(raw) is int:                      # what a decoded RawCommand holds: always finite
+        return _unity_scalar(raw)
     fast = _fast(raw, _unity_scalar, float)
     if fast is not None:
         return fast

@@ -171,3 +171,14 @@ def test_a_refused_payload_changes_nothing(fmu_path):
         assert plant.get(["payload_m", "payload_V"]) == [0.0, 0.0]
         with pytest.raises(ValueError, match="no FMU variable 'mass'"):
             plant.get(["mass"])
+
+
+def test_the_loop_reads_the_same_outputs_as_the_named_view(fmu_path):
+    with Plant(fmu_path) as plant:
+        plant.set_rotor_speeds([1500.0, -800.0, 1200.0, 300.0])
+        for _ in range(20):
+            plant.do_step(0.01)
+            values = plant.output_values()
+            assert values == plant.outputs.values.tolist() and len(values) == len(OUTPUTS)
+            values[0] = 1e9                                   # a list of its own
+            assert plant.output_values()[0] != 1e9

@@ -144,7 +144,7 @@ class CoSimulation:
             self.t = t = k * h
             if self.realtime:
                 self._pace(pace0, t)
-            y = plant.outputs.values.tolist()
+            y = plant.output_values()
             eta_2 = (y[i_phi], y[i_th], y[i_psi])
             sp = pilot.update(View(t, y[i_x], y[i_y], y[i_z], y[i_psi], y[i_phi], y[i_th], y[i_gx], y[i_gy],
                                    restbus.gripper.position, obj.held))

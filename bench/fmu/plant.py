@@ -214,6 +214,10 @@ class Plant:
         """The outputs at time_s (a copy)."""
         return PlantOutputs(self._out.copy())
 
+    def output_values(self) -> list[float]:
+        """The outputs at time_s as a list in ``OUTPUTS`` order (what the co-simulation loop reads per step)."""
+        return self._out.tolist()
+
     # ---------------------------------------------------------------- any variable by name
 
     def get(self, names: Sequence[str]) -> list[float]:
