@@ -16,6 +16,9 @@ from bench import t200
 from bench.canbus import codec, ids
 from bench.devices.base import HEALTH_OK, HEALTH_WARNING, Device, Outgoing, RateClock
 
+#: Two instants closer than this (s) are the same: float sums like k h + dead_time miss a step by an ulp.
+_TIME_TOL_S = 1e-9
+
 _ESC_KEYS = ("n_max", "deadband", "reverse_gain", "tau", "dead_time", "timeout", "voltage", "current_max",
              "temperature")
 
@@ -72,11 +75,11 @@ class EscModel(Device):
         pending = self._pending
         stop_at = self._last_command_s + self.params["timeout"]
         while True:
-            while pending and pending[0][0] <= s:
+            while pending and pending[0][0] <= s + _TIME_TOL_S:     # t + dead_time lands on a step, give or take an ulp
                 self._unity = pending.popleft()[1]
             if s >= end:
                 break
-            nxt = min(end, pending[0][0]) if pending else end
+            nxt = pending[0][0] if pending and pending[0][0] < end - _TIME_TOL_S else end
             if s < stop_at < nxt:
                 nxt = stop_at
             target = 0.0 if s >= stop_at else self._steady_rpm(self._unity)
