@@ -7,10 +7,12 @@ bench sent or read them, each stamped with the simulated time (``clock()``) of
 that moment: the bench's own frames as it sent them, so the log never depends
 on when the kernel hands their echoes back.  Frames reach the listeners at the
 next :meth:`receive` call (or :meth:`flush_log`), i.e. while the bench waits for
-the controller: logging costs nothing between a sample and its answer.  Echoes are recognised as the frames sent, in order; a frame
-with one of the bench's node ids that it did not send (a node-id conflict on a
-real bus) is logged, counted in ``errors["own_id_conflict"]`` and ignored.
-Transfers from other nodes come out of :meth:`BenchPort.receive`.
+the controller: logging costs nothing between a sample and its answer.
+
+Echoes are recognised as the frames sent, in order; a frame with one of the
+bench's node ids that it did not send (a node-id conflict on a real bus) is
+logged, counted in ``errors["own_id_conflict"]`` and ignored.  Transfers from
+other nodes come out of :meth:`BenchPort.receive`.
 
 Outgoing frames pass through ``tx_filters`` (bus faults: drop, delay,
 corrupt, silence), each ``f(t, node_id, frames) -> frames``.
