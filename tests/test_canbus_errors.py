@@ -137,3 +137,18 @@ def test_garbage_never_raises(frames):
         r.feed(can.Message(arbitration_id=can_id, is_extended_id=True, data=data))
     # a good transfer still decodes after any garbage (its first frame restarts its id)
     assert len(feed(r, solution_frames(0))) == 1
+
+
+def test_a_quiet_reassembler_counts_drops_but_does_not_warn(caplog):
+    import logging
+
+    import can as _can
+    from bench.canbus import codec as _codec
+    frame = _can.Message(arbitration_id=0x1001, is_extended_id=False, data=b"\x00\xc0")   # standard id: not DroneCAN
+    for warn, expected in ((True, 1), (False, 0)):
+        caplog.clear()
+        reassembler = _codec.Reassembler(warn=warn)
+        with caplog.at_level(logging.DEBUG, logger="bench.canbus.codec"):
+            assert reassembler.feed(frame) is None
+        assert reassembler.errors["not_dronecan"] == 1
+        assert sum(r.levelno == logging.WARNING for r in caplog.records) == expected

@@ -173,12 +173,14 @@ class Reassembler:
 
     Payloads are records of :mod:`bench.canbus.compiled` (dronecan values for the types
     that do not compile); ``stock=True`` decodes complete transfers with
-    ``dronecan.transport.Transfer.from_frames`` (dronecan values).
+    ``dronecan.transport.Transfer.from_frames`` (dronecan values).  ``warn=False`` logs
+    drops at DEBUG level only: for a reassembler that predicts what another node gets.
     """
 
-    def __init__(self, *, stock: bool = False) -> None:
+    def __init__(self, *, stock: bool = False, warn: bool = True) -> None:
         self.errors: collections.Counter[str] = collections.Counter()
         self._stock = stock
+        self._warn = warn
         self._partial: dict[int, _Partial] = {}
         register_vendor_types()
 
@@ -275,6 +277,6 @@ class Reassembler:
 
     def _error(self, kind: str, msg: can.Message, detail: str = "") -> None:
         self.errors[kind] += 1
-        level = logging.WARNING if self.errors[kind] == 1 else logging.DEBUG  # warn once per kind
+        level = logging.WARNING if self._warn and self.errors[kind] == 1 else logging.DEBUG  # warn once per kind
         log.log(level, "dropped frame/transfer (%s%s): %s", kind, f", {detail}" if detail else "", msg)
         return None

@@ -298,6 +298,7 @@ class FaultInjector:
         self._released: list[Held] = []
         self._t = 0.0
         self._original: list[can.Message] | None = None   # the transfer being filtered, as encoded
+        self._decoder = codec.Reassembler(warn=False)       # what the controller makes of changed frames
         self.watch = ControllerWatch(self.events, clock=lambda: self._t)
         port.listeners.append(self.watch)
         port.tx_filters.append(self._filter)
@@ -383,9 +384,8 @@ class FaultInjector:
             self.answers.arrived(_data_type_id(frames), sent_s)
             return
         transfer = None
-        reassembler = codec.Reassembler()
         for frame in frames:
-            transfer = reassembler.feed(frame) or transfer
+            transfer = self._decoder.feed(frame) or transfer
         stamp = getattr(transfer.payload, "timestamp", None) if transfer is not None else None
         if stamp is not None:
             self.answers.arrived(transfer.data_type_id, stamp.usec * 1e-6)
