@@ -13,7 +13,8 @@ One communication step of ``h`` seconds (10 ms by default), at t_k = k h:
    controller works on it).
 
 Simulated time is k h (no accumulation).  The wall clock is read only for
-timeouts, the progress bar, the run time, and to pace ``realtime`` runs.
+timeouts, the progress bar, the run time (and how much of it the lockstep
+waited, for ``bench benchmark run``), and to pace ``realtime`` runs.
 """
 from __future__ import annotations
 
