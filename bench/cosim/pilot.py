@@ -76,6 +76,7 @@ class ScriptedPilot:
     SETTLE_S = 3.0          # how long the pilot waits for the robot to be steady
     POSITION_TOL_M = 0.04   # horizontal aim tolerance before going down
     DEPTH_TOL_M = 0.06
+    RETRY_AIM_FACTOR = 0.5  # after a miss the pilot re-aims by what the gripper camera showed of it
 
     def __init__(self, scenario: Scenario, gripper_z_m: float, planar_effectiveness, rng: np.random.Generator,
                  gripper_time_s: float):
@@ -90,6 +91,8 @@ class ScriptedPilot:
         self.object_xy = (obj.x_m, obj.y_m)
         #: depth of the body origin that puts the gripper at the object's grasp point
         self.grasp_depth_m = floor - obj.height_m / 2 - obj.hang_m - gripper_z_m
+        #: how close to the aim the pilot brings the gripper before closing it: within what it can catch
+        self.grasp_tol_m = min(self.POSITION_TOL_M, obj.capture_radius_m)
         self.phase = Phase.APPROACH
         self.phase_start = 0.0
         self.try_number = 0
@@ -113,7 +116,10 @@ class ScriptedPilot:
         return STAGE[self.phase]
 
     def _new_aim(self) -> tuple[float, float]:
-        dx, dy = self.rng.normal(0.0, self.p.aim_error_m, 2)
+        """Where the pilot aims the gripper: the object, with an error of ``aim_error_m`` (1 sigma)
+        at the first try, RETRY_AIM_FACTOR of it after a miss."""
+        sigma = self.p.aim_error_m * (self.RETRY_AIM_FACTOR if self.try_number > 1 else 1.0)
+        dx, dy = self.rng.normal(0.0, sigma, 2)
         return self.object_xy[0] + dx, self.object_xy[1] + dy
 
     def _goto(self, phase: Phase, t: float) -> None:
@@ -168,7 +174,7 @@ class ScriptedPilot:
                 self._goto(Phase.DESCEND, t)
         elif self.phase is Phase.DESCEND:
             self.depth_ref, target = self.grasp_depth_m, self.aim
-            if self._steady(v, target, self.POSITION_TOL_M, gripper=True) or t - self.phase_start > 60.0:
+            if self._steady(v, target, self.grasp_tol_m, gripper=True) or t - self.phase_start > 60.0:
                 self.close = True
                 self._goto(Phase.CLOSE, t)
         elif self.phase is Phase.CLOSE:

@@ -80,7 +80,7 @@ class Pilot:
     """The scripted pilot of the four stages (Section 5.1)."""
 
     approach_depth_m: float = field(default=1.0, metadata=rule(float, "m", minimum=0.0, doc="stage 1 hover depth above the object"))
-    aim_error_m: float = field(default=0.02, metadata=rule(float, "m", minimum=0.0, doc="1-sigma error of the pilot's aim at each try"))
+    aim_error_m: float = field(default=0.02, metadata=rule(float, "m", minimum=0.0, doc="1-sigma error of the pilot's aim at the first try (half of it after a miss: the gripper camera showed by how much)"))
     max_tries: int = field(default=6, metadata=rule(int, minimum=1, maximum=50))
     carry_depths_m: tuple[float, ...] = field(default=(1.3, 0.8, 1.3), metadata=rule("list", "m", minimum=0.0))
     carry_yaws_rad: tuple[float, ...] = field(default=(0.0, 0.8, -0.6), metadata=rule("list", "rad", minimum=-math.pi, maximum=math.pi))
