@@ -2,15 +2,22 @@
 
 One communication step of ``h`` seconds (10 ms by default), at t_k = k h:
 
-1. read the plant outputs y(t_k); the pilot looks and sets its references;
-2. the restbus nodes publish: pilot setpoint, the depth sensor and the AHRS
-   sample, stamped t_k, then the status traffic of the other nodes;
+1. faults switch on or off; the restbus nodes publish: pilot setpoint, the
+   depth sensor and the AHRS sample of y(t_k), stamped t_k, then the status
+   traffic of the other nodes;
+2. while the controller computes its answer, the plant steps over
+   [t_k, t_k+1]: the ESC models turn the commands they have into rotor speeds,
+   the gripper moves, the object is caught or released, the FMU steps; the
+   plant outputs y(t_k+1) are read and the pilot sets its references;
 3. lockstep: wait (wall-clock timeout) for the controller's esc.RawCommand
-   answering that sample; everything else it sent arrives before it;
-4. the ESC models turn commands into rotor speeds over [t_k, t_k+1], the
-   gripper moves, the object is caught or released, the FMU steps;
-5. one telemetry row (formatted after the next sample went out, while the
-   controller works on it).
+   answering the sample; everything else it sent arrives before it;
+4. one telemetry row (formatted after the next sample went out).
+
+Step 2 before step 3 is exact for the thrust, which acts on a command only
+``dead_time`` (20 ms) after it arrives; what acts at once on the answer to
+y(t_k) (a gripper command) acts from t_k+1 (see :meth:`CoSimulation._steps_ahead`).
+With a dead time shorter than the step, or in real-time mode, step 2
+follows step 3.
 
 Simulated time is k h (no accumulation).  The wall clock is read only for
 timeouts, the progress bar, the run time (and how much of it the lockstep
@@ -21,7 +28,7 @@ from __future__ import annotations
 import time
 import traceback
 from pathlib import Path
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
@@ -40,6 +47,20 @@ from .recorder import TelemetryRecorder
 from .restbus import Restbus, planar_effectiveness
 from .verdict import RunRecord
 from .world import GraspObject
+
+
+I_X, I_Y, I_Z, I_PHI, I_THETA, I_PSI = (INDEX[n] for n in ("x", "y", "z", "phi", "theta", "psi"))
+I_GX, I_GY, I_GZ = INDEX["gripper_x"], INDEX["gripper_y"], INDEX["gripper_z"]
+
+
+class _Rig(NamedTuple):
+    """The parts of one run that step together."""
+
+    plant: Plant
+    restbus: Restbus
+    pilot: ScriptedPilot
+    obj: GraspObject
+    gripper_b: tuple[float, float, float]     # the gripper's position in {b} (m)
 
 
 class RunAborted(Exception):
@@ -135,23 +156,24 @@ class CoSimulation:
         rec, h = self.record, self.h
         steps = int(round(self.s.info.duration_s / h))
         timeout = self.s.run.lockstep_timeout_s
-        ix = INDEX
-        i_x, i_y, i_z, i_phi, i_th, i_psi = (ix[n] for n in ("x", "y", "z", "phi", "theta", "psi"))
-        i_gx, i_gy, i_gz = ix["gripper_x"], ix["gripper_y"], ix["gripper_z"]
+        rig = _Rig(plant, restbus, pilot, obj, gripper_b)
+        ahead = self._steps_ahead(restbus)
+        rec.counters["plant_steps_while_controller_answers"] = int(ahead)
         pace0 = loop0 = time.perf_counter()
-        held_before = False
         waited = 0.0                                  # wall-clock s spent waiting for the controller
+        y, sp = self._look(rig, 0.0)
         for k in range(steps):
             self.t = t = k * h
             if self.realtime:
                 self._pace(pace0, t)
-            y = plant.output_values()
-            eta_2 = (y[i_phi], y[i_th], y[i_psi])
-            sp = pilot.update(View(t, y[i_x], y[i_y], y[i_z], y[i_psi], y[i_phi], y[i_th], y[i_gx], y[i_gy],
-                                   restbus.gripper.position, obj.held))
             faults.apply(t)
             restbus.publish(t, y, sp, pilot.stage)
             telemetry.catch_up()                     # off the critical path: the controller computes now
+            stage, try_number = pilot.stage, pilot.try_number
+            last = k + 1 == steps
+            if ahead:                                # the plant over [t_k, t_k+1] while the controller answers y(t_k)
+                self._physics(rig, t, y)
+                following = None if last else self._look(rig, t + h)
             sampled = faults.answers_owed()          # RawCommands the controller owes (its contract)
             if sampled and not self.realtime:
                 wait0 = time.perf_counter()
@@ -160,24 +182,13 @@ class CoSimulation:
                 waited += time.perf_counter() - wait0
             else:
                 self._drain(port, restbus, t)
-            # physics over [t_k, t_k+1]
-            rpm = restbus.step(t, h)
-            plant.set_rotor_speeds(rpm)
-            if restbus.gripper_closed() and not obj.held:
-                if obj.try_capture((y[i_gx], y[i_gy], y[i_gz]), gripper_b, eta_2):
-                    rec.events.append({"time_s": t, "kind": "grasp", "detail": f"try {pilot.try_number}"})
-                    restbus.hold(obj.net_weight_N)
-            elif obj.held and restbus.gripper_open_enough():
-                obj.release()
-                restbus.hold(0.0)
-                rec.events.append({"time_s": t, "kind": "release", "detail": f"at x={y[i_x]:.2f} y={y[i_y]:.2f}"})
-            if obj.held != held_before:
-                plant.set_payload(obj.payload())
-                held_before = obj.held
-            obj.update(h, (y[i_x], y[i_y], y[i_z]), eta_2)
-            telemetry.write(restbus.row(t, y, sp, pilot, obj))
-            plant.do_step(h)
-            self.progress.update(t, pilot.stage, pilot.try_number)
+            if not ahead:
+                self._physics(rig, t, y)
+                following = None if last else self._look(rig, t + h)
+            telemetry.write(restbus.row(t, y, sp, stage, try_number, obj))
+            self.progress.update(t, stage, try_number)
+            if following is not None:
+                y, sp = following
         self.t = steps * h
         rec.counters["loop_wall_s"] = round(time.perf_counter() - loop0, 3)
         rec.counters["lockstep_wait_wall_s"] = round(waited, 3)
@@ -185,6 +196,48 @@ class CoSimulation:
         rec.grasp_tries = pilot.tries_at_capture
         rec.versions["controller"] = restbus.controller_version or rec.versions["controller"]
         rec.counters.update(restbus.counters())
+
+    def _steps_ahead(self, restbus) -> bool:
+        """True when the plant can step over [t_k, t_k+1] while the controller works on y(t_k).
+
+        The thrust cannot answer a RawCommand within a step: the ESCs act on it
+        ``dead_time`` s after it arrives (20 ms, two steps of 10 ms), so rotor
+        speeds over [t_k, t_k+1] follow from commands the bench already has.  What
+        the answer could change at once acts from t_k+1 instead (a Jacobi step,
+        one step of latency): a gripper command, and the reset of the ESC's
+        command timeout.  With a dead time shorter than the step, in real-time
+        mode (nothing is waited for) or with real ESCs, the plant steps after the
+        answer (Gauss-Seidel).
+        """
+        if self.realtime or self.real_esc:
+            return False
+        return restbus.esc_params["dead_time"] >= self.h - 1e-9
+
+    def _look(self, rig: _Rig, t: float):
+        """The plant outputs y(t) and what the pilot, seeing them, sets at ``t``."""
+        y = rig.plant.output_values()
+        view = View(t, y[I_X], y[I_Y], y[I_Z], y[I_PSI], y[I_PHI], y[I_THETA], y[I_GX], y[I_GY],
+                    rig.restbus.gripper.position, rig.obj.held)
+        return y, rig.pilot.update(view)
+
+    def _physics(self, rig: _Rig, t: float, y) -> None:
+        """ESCs, gripper, grasp or release and the object over [t, t + h]; then the FMU steps."""
+        plant, restbus, obj, h = rig.plant, rig.restbus, rig.obj, self.h
+        eta_2 = (y[I_PHI], y[I_THETA], y[I_PSI])
+        plant.set_rotor_speeds(restbus.step(t, h))
+        held_before = obj.held
+        if restbus.gripper_closed() and not obj.held:
+            if obj.try_capture((y[I_GX], y[I_GY], y[I_GZ]), rig.gripper_b, eta_2):
+                self.record.events.append({"time_s": t, "kind": "grasp", "detail": f"try {rig.pilot.try_number}"})
+                restbus.hold(obj.net_weight_N)
+        elif obj.held and restbus.gripper_open_enough():
+            obj.release()
+            restbus.hold(0.0)
+            self.record.events.append({"time_s": t, "kind": "release", "detail": f"at x={y[I_X]:.2f} y={y[I_Y]:.2f}"})
+        if obj.held != held_before:
+            plant.set_payload(obj.payload())
+        obj.update(h, (y[I_X], y[I_Y], y[I_Z]), eta_2)
+        plant.do_step(h)
 
     def _await_controller(self, port, restbus, controller) -> None:
         """Before t = 0: wait until the controller node speaks (its start-up NodeStatus)."""

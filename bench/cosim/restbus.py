@@ -243,9 +243,11 @@ class Restbus:
         return rpm
 
     # ------------------------------------------------------------------ telemetry
-    def row(self, t: float, y, sp: Setpoint, pilot, obj) -> list[float]:
+    def row(self, t: float, y, sp: Setpoint, stage: int, try_number: int, obj) -> list[float]:
+        """The telemetry row of the step at ``t``: y(t), the pilot's stage and setpoint, the
+        samples sent, the answer received, and the ESC, gripper and object state after the step."""
         a = self.last_ahrs
-        return [t, pilot.stage, pilot.try_number, sp.depth_m, sp.roll_rad, sp.pitch_rad, sp.yaw_rad, int(sp.gripper_close),
+        return [t, stage, try_number, sp.depth_m, sp.roll_rad, sp.pitch_rad, sp.yaw_rad, int(sp.gripper_close),
                 y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7], y[8], y[9], y[10], y[11], y[2], self.last_depth_m,
                 a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8],
                 *self.raw_command, *self.rpm,

@@ -1,0 +1,66 @@
+"""The master steps the plant while the controller answers only where that changes no thrust."""
+from __future__ import annotations
+
+import csv
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+from bench.canbus.bus import BusSpec
+from bench.cosim.master import CoSimulation
+from bench.cosim.runner import RunOptions, run_scenario
+from bench.scenario.loader import load
+
+SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+
+
+def master(tmp_path, *, step_s: float = 0.01, realtime: bool = False) -> CoSimulation:
+    s = load(SCENARIOS / "ball.toml")
+    s = dataclasses.replace(s, info=dataclasses.replace(s.info, step_s=step_s))
+    return CoSimulation(s, tmp_path, bus=BusSpec.parse("udp_multicast"), controller_argv=None, realtime=realtime,
+                        progress=False)
+
+
+class _Restbus:
+    def __init__(self, dead_time_s: float):
+        self.esc_params = {"dead_time": dead_time_s}
+
+
+@pytest.mark.parametrize("step_s, dead_time_s, ahead", [
+    (0.01, 0.02, True),      # the robot's ESCs: 20 ms dead time, two steps
+    (0.01, 0.01, True),      # a command acts at the next communication point
+    (0.02, 0.02, True),
+    (0.05, 0.02, False),     # a command acts within the step: the plant waits for it
+    (0.01, 0.0, False),
+])
+def test_the_plant_steps_ahead_only_when_no_command_can_act_within_the_step(tmp_path, step_s, dead_time_s, ahead):
+    assert master(tmp_path, step_s=step_s)._steps_ahead(_Restbus(dead_time_s)) is ahead
+
+
+def test_real_time_runs_step_after_the_answer(tmp_path):
+    assert master(tmp_path, realtime=True)._steps_ahead(_Restbus(0.02)) is False
+
+
+def _telemetry(path: Path) -> list[list[str]]:
+    with open(path, newline="") as f:
+        return list(csv.reader(f))
+
+
+def test_stepping_ahead_gives_the_same_run_as_stepping_after_the_answer(tmp_path, monkeypatch):
+    """Before the first gripper command (the only thing that acts at once), both orders give
+    byte-identical telemetry: the thrust never depends on which one ran."""
+    text = (SCENARIOS / "ball.toml").read_text().replace("duration_s = 480.0", "duration_s = 6.0")
+    path = tmp_path / "ball6.toml"
+    path.write_text(text)
+    ahead = run_scenario(load(path), RunOptions(out_dir=tmp_path / "ahead", progress=False, report=False))
+    monkeypatch.setattr(CoSimulation, "_steps_ahead", lambda self, restbus: False)
+    after = run_scenario(load(path), RunOptions(out_dir=tmp_path / "after", progress=False, report=False))
+    assert ahead.summary["counters"]["plant_steps_while_controller_answers"] == 1
+    assert after.summary["counters"]["plant_steps_while_controller_answers"] == 0
+    rows = _telemetry(tmp_path / "ahead" / "telemetry.csv")
+    assert len(rows) == 601
+    assert {row[rows[0].index("gripper_cmd")] for row in rows[1:]} == {"0"}
+    assert len({row[rows[0].index("rpm1")] for row in rows[1:]}) > 100      # the thrusters worked
+    assert rows == _telemetry(tmp_path / "after" / "telemetry.csv")
+    assert (tmp_path / "ahead" / "bus.log").read_bytes() == (tmp_path / "after" / "bus.log").read_bytes()
