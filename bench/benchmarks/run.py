@@ -42,9 +42,10 @@ def run(scenario: str = "ball") -> dict:
           f"-> {figures['loop_real_time_factor']:.1f}x real time, {figures['steps_per_s']:.0f} steps/s, "
           f"{figures['frames_per_step']:.1f} frames/step on the bus; whole command {total:.1f} s "
           f"(verdict {summary['verdict']})")
-    print(f"run  per step: bench {figures['bench_us_per_step']:.0f} us (FMU, restbus, pilot, recording), "
-          f"waiting for the controller's answer {figures['lockstep_wait_us_per_step']:.0f} us "
-          f"(its frames on the bus both ways and its work)")
+    print(f"run  per step: {1e6 / figures['steps_per_s']:.0f} us; outside the lockstep wait "
+          f"{figures['bench_us_per_step']:.0f} us (the sample out, the plant step, the pilot), in it "
+          f"{figures['lockstep_wait_us_per_step']:.0f} us (the bench reads and logs its echoes and the "
+          f"controller's frames, formats telemetry, and idles until the answer is there)")
     return figures
 
 

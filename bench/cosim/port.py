@@ -67,11 +67,13 @@ class BenchPort:
         key = (node_id, dtid)
         tid = self._transfer_ids.get(key, 0)
         self._transfer_ids[key] = (tid + 1) & 0x1F
-        frames = sent = encode(payload, source_node_id=node_id, transfer_id=tid, priority=priority, fd=self.fd)
-        if self.tx_filters:
-            t = self.clock()
-            for f in self.tx_filters:
-                sent = f(t, node_id, sent)
+        frames = encode(payload, source_node_id=node_id, transfer_id=tid, priority=priority, fd=self.fd)
+        if not self.tx_filters:
+            self.send_raw(frames)
+            return True
+        sent, t = frames, self.clock()
+        for f in self.tx_filters:
+            sent = f(t, node_id, sent)
         self.send_raw(sent)
         return len(sent) == len(frames) and all(a is b for a, b in zip(sent, frames))
 

@@ -16,8 +16,7 @@ from __future__ import annotations
 
 import abc
 import math
-from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 from bench.canbus import codec, ids
 
@@ -27,8 +26,7 @@ HEALTH_ERROR = 2
 MODE_OPERATIONAL = 0
 
 
-@dataclass(frozen=True)
-class Outgoing:
+class Outgoing(NamedTuple):
     """A message a device wants published, with its transfer priority."""
 
     payload: Any
@@ -49,17 +47,18 @@ class RateClock:
         self.period_s = 1.0 / rate_hz
         self._t0: float | None = None
         self._k = 0
+        self._next_s = -math.inf          # t0 + k period, less the 1 ns tolerance
 
     def due(self, t: float) -> bool:
+        if t < self._next_s:
+            return False
         if self._t0 is None:
             self._t0, self._k = t, 1
-            return True
-        next_t = self._t0 + self._k * self.period_s
-        if t + 1e-9 < next_t:
-            return False
-        self._k += 1
-        if t + 1e-9 >= self._t0 + self._k * self.period_s:  # fell behind by a whole period: skip ahead
-            self._t0, self._k = t, 1
+        else:
+            self._k += 1
+            if t + 1e-9 >= self._t0 + self._k * self.period_s:  # fell behind by a whole period: skip ahead
+                self._t0, self._k = t, 1
+        self._next_s = self._t0 + self._k * self.period_s - 1e-9
         return True
 
 

@@ -9,8 +9,7 @@ D * sqrt(rate_hz) per sample.  Parameters: the ``[sensors]`` values of
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import Mapping, NamedTuple, Sequence
 
 import numpy as np
 
@@ -28,8 +27,7 @@ def specific_force_body(accel_ned_m_s2: Sequence[float], euler_rad: Sequence[flo
     return r_bi.T @ (np.asarray(accel_ned_m_s2, dtype=float) - np.array([0.0, 0.0, g_m_s2]))
 
 
-@dataclass(frozen=True)
-class AhrsSample:
+class AhrsSample(NamedTuple):
     """One noisy AHRS output: Euler angles (rad), body rates (rad/s), specific force (m/s^2)."""
 
     euler_rad: tuple[float, float, float]
