@@ -51,3 +51,17 @@ def test_procedure_meets_its_bounds(tmp_path, name):
     spec = BusSpec.parse(on_disk["bus"])
     if bus is None:
         assert spec.interface == "udp_multicast" and spec.channel.startswith("ff11:") and spec.options["hop_limit"] == 0
+
+
+@pytest.mark.parametrize("seed", [1, 5, 6])     # the old pilot missed the bottle at all eight tries at these
+def test_the_bottle_is_grasped_at_other_seeds(tmp_path, seed):
+    """The grasp does not hang on the scenario's own seed: the first 260 s (approach and grasp)."""
+    text = (SCENARIOS / "bottle.toml").read_text().replace("duration_s = 660.0", "duration_s = 260.0")
+    path = tmp_path / "bottle260.toml"
+    path.write_text(text)
+    scenario = load(path)
+    outcome = run_scenario(scenario, RunOptions(out_dir=tmp_path / "run", seed=seed, progress=False, report=False))
+    assert outcome.summary["error"] is None and outcome.summary["seed"] == seed
+    telemetry = Telemetry.load(tmp_path / "run" / "telemetry.csv")
+    assert telemetry.payload_attached.max() == 1
+    assert 1 <= outcome.summary["grasp_tries"] <= scenario.pilot.max_tries
