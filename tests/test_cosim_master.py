@@ -18,7 +18,7 @@ SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 def master(tmp_path, *, step_s: float = 0.01, realtime: bool = False) -> CoSimulation:
     s = load(SCENARIOS / "ball.toml")
     s = dataclasses.replace(s, info=dataclasses.replace(s.info, step_s=step_s))
-    return CoSimulation(s, tmp_path, bus=BusSpec.parse("udp_multicast"), controller_argv=None, realtime=realtime,
+    return CoSimulation(s, tmp_path, bus=BusSpec.fresh_default(), controller_argv=None, realtime=realtime,
                         progress=False)
 
 
