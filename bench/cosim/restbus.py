@@ -2,10 +2,10 @@
 
 Four ESCs (or, in real-ESC mode, the rotor speeds that real ESCs report), the
 gripper board, the AHRS and the depth sensor, and the pilot station.  Each
-step the master calls, in order: :meth:`publish` (setpoint, depth, AHRS sample,
-then the status traffic),
-:meth:`handle` for what arrives, :meth:`step` for the ESC and gripper physics,
-:meth:`row` for the telemetry.  Fault seams (``rpm_override``,
+step the master calls :meth:`publish` (setpoint, depth, AHRS sample, then the
+status traffic), :meth:`step` for the ESC and gripper physics and
+:meth:`handle` for what arrives (``step`` first while the controller computes,
+see :mod:`bench.cosim.master`), then :meth:`row` for the telemetry.  Fault seams (``rpm_override``,
 ``esc_error_rate``, ``sensor_mode``, ``sensor_bias``, ``gripper_fail_close``)
 are set by :class:`bench.cosim.faults.FaultInjector`.
 """
