@@ -91,6 +91,7 @@ def test_realtime_mode_paces_by_the_wall_clock_and_reports_jitter(tmp_path):
     assert 0.0 <= rt["max_jitter_s"] < 1.0 and rt["missed_deadlines"] >= 0
     assert summary["wall_time_s"] >= 3.0                     # it really took the simulated time
     assert summary["counters"]["commands_received"] > 200     # the controller kept up without lockstep
+    assert summary["counters"]["plant_steps_while_controller_answers"] == 0   # nothing is waited for
 
 
 def test_report_regenerates_from_the_files(tmp_path):
