@@ -127,7 +127,7 @@ class CoSimulation:
                     faults.controller = controller
                 try:
                     self._await_controller(port, restbus, controller)
-                    self._loop(plant, restbus, port, pilot, obj, gripper_b, telemetry, faults, controller)
+                    self._loop(_Rig(plant, restbus, pilot, obj, gripper_b), port, telemetry, faults, controller)
                 finally:
                     port.flush_log()                # the last frames of the run, into the CAN log
         except RunAborted as exc:
@@ -152,11 +152,11 @@ class CoSimulation:
         return rec
 
     # ------------------------------------------------------------------ the loop
-    def _loop(self, plant, restbus, port, pilot, obj, gripper_b, telemetry, faults, controller) -> None:
+    def _loop(self, rig: _Rig, port, telemetry, faults, controller) -> None:
         rec, h = self.record, self.h
+        restbus, pilot, obj = rig.restbus, rig.pilot, rig.obj
         steps = int(round(self.s.info.duration_s / h))
         timeout = self.s.run.lockstep_timeout_s
-        rig = _Rig(plant, restbus, pilot, obj, gripper_b)
         ahead = self._steps_ahead(restbus)
         rec.counters["plant_steps_while_controller_answers"] = int(ahead)
         pace0 = loop0 = time.perf_counter()
@@ -172,8 +172,7 @@ class CoSimulation:
             stage, try_number = pilot.stage, pilot.try_number
             last = k + 1 == steps
             if ahead:                                # the plant over [t_k, t_k+1] while the controller answers y(t_k)
-                self._physics(rig, t, y)
-                following = None if last else self._look(rig, t + h)
+                following = self._advance(rig, t, y, last)
             sampled = faults.answers_owed()          # RawCommands the controller owes (its contract)
             if sampled and not self.realtime:
                 wait0 = time.perf_counter()
@@ -183,8 +182,7 @@ class CoSimulation:
             else:
                 self._drain(port, restbus, t)
             if not ahead:
-                self._physics(rig, t, y)
-                following = None if last else self._look(rig, t + h)
+                following = self._advance(rig, t, y, last)
             telemetry.write(restbus.row(t, y, sp, stage, try_number, obj))
             self.progress.update(t, stage, try_number)
             if following is not None:
@@ -212,6 +210,11 @@ class CoSimulation:
         if self.realtime or self.real_esc:
             return False
         return restbus.esc_params["dead_time"] >= self.h - 1e-9
+
+    def _advance(self, rig: _Rig, t: float, y, last: bool):
+        """The plant over [t, t + h]; then y(t + h) and the pilot's setpoint (None after the last step)."""
+        self._physics(rig, t, y)
+        return None if last else self._look(rig, t + self.h)
 
     def _look(self, rig: _Rig, t: float):
         """The plant outputs y(t) and what the pilot, seeing them, sets at ``t``."""
