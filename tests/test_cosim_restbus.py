@@ -54,7 +54,7 @@ def test_one_ahrs_sample_per_step_after_what_the_answer_needs_and_before_the_sta
     sp = Setpoint(1.0, 0.0, 0.0, 0.0, False)
     for k in range(100):                                     # 1 s at 10 ms
         port.sent.clear()
-        assert rb.publish(k * 0.01, outputs_at_rest(), sp, 1) == 1
+        assert rb.publish(k * 0.01, outputs_at_rest(), sp) == 1
         sample = port.sent.index((ids.NodeId.AHRS, D.AHRS_SOLUTION))
         before, after = port.sent[:sample], port.sent[sample + 1:]
         assert {dtid for _, dtid in before} <= {D.PILOT_SETPOINT, D.STATIC_PRESSURE, D.NODE_STATUS}
@@ -88,7 +88,7 @@ def test_raw_command_drives_the_escs_and_is_the_lockstep_barrier(scenario):
 def test_real_esc_mode_takes_the_rotor_speeds_from_esc_status(scenario):
     port = FakePort()
     rb = Restbus(scenario, params.load(), port, np.random.default_rng(0), real_esc=True)
-    rb.publish(0.0, outputs_at_rest(), Setpoint(1.0, 0.0, 0.0, 0.0, False), 1)
+    rb.publish(0.0, outputs_at_rest(), Setpoint(1.0, 0.0, 0.0, 0.0, False))
     assert not any(dtid == D.ESC_STATUS for _, dtid in port.sent)    # the bench does not emulate ESCs
     for index, rpm in enumerate((1200, -800, 300, 0)):
         status = codec.message(D.ESC_STATUS, rpm=rpm, esc_index=index)

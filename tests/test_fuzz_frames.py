@@ -256,7 +256,7 @@ def test_bench_port_and_restbus_survive_garbage_and_random_payloads(restbus_on_v
     for transfer in transfers:                                 # decoded random payloads, straight to the handlers
         restbus.handle(transfer, 0.5)
     restbus.step(0.5, 0.01)
-    restbus.publish(0.5, [0.0] * 64, Setpoint(1.0, 0.0, 0.0, 0.0, False), 1)
+    restbus.publish(0.5, [0.0] * 64, Setpoint(1.0, 0.0, 0.0, 0.0, False))
     errors = port.errors
     assert sum(errors.values()) > 1000
     assert errors["unknown_node"] == sum(port.unknown_sources.values()) > 0

@@ -167,8 +167,8 @@ class CoSimulation:
             if self.realtime:
                 self._pace(pace0, t)
             faults.apply(t)
-            restbus.publish(t, y, sp, pilot.stage)
-            telemetry.catch_up()                     # off the critical path: the controller computes now
+            restbus.publish(t, y, sp)
+            telemetry.catch_up()                     # while the controller computes its answer
             stage, try_number = pilot.stage, pilot.try_number
             last = k + 1 == steps
             if ahead:                                # the plant over [t_k, t_k+1] while the controller answers y(t_k)

@@ -141,7 +141,7 @@ class Restbus:
         self.gripper.open_spontaneously()
 
     # ------------------------------------------------------------------ publishing
-    def publish(self, t: float, y, sp: Setpoint, stage: int) -> int:
+    def publish(self, t: float, y, sp: Setpoint) -> int:
         """Everything due at ``t``; returns 1 if an AHRS sample went out intact (the controller will answer).
 
         What the controller's answer depends on goes first: the pilot setpoint, the depth
