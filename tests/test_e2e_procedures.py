@@ -57,6 +57,7 @@ def test_procedure_meets_its_bounds(tmp_path, name):
 def test_the_bottle_is_grasped_at_other_seeds(tmp_path, seed):
     """The grasp does not hang on the scenario's own seed: the first 260 s (approach and grasp)."""
     text = (SCENARIOS / "bottle.toml").read_text().replace("duration_s = 660.0", "duration_s = 260.0")
+    assert "duration_s = 260.0" in text
     path = tmp_path / "bottle260.toml"
     path.write_text(text)
     scenario = load(path)
