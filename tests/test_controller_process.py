@@ -12,6 +12,7 @@ from bench.canbus.bus import BusSpec, open_bus
 from bench.canbus.ids import DataTypeId
 from bench.canbus.node import Node
 from bench import params
+from bench.cosim.process import die_with_parent
 
 PLANT = params.load().values("plant")
 
@@ -61,7 +62,8 @@ def controller_process():
     spec = BusSpec.fresh_default()
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen([sys.executable, "-m", "bench.controller", "--bus", str(spec), "--log-level", "WARNING"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                            preexec_fn=die_with_parent())
     try:
         yield spec, proc
     finally:

@@ -35,6 +35,7 @@ from bench.cosim.pilot import Setpoint
 from bench.cosim.port import BenchPort
 from bench.cosim.restbus import Restbus
 from bench.scenario.loader import load
+from bench.cosim.process import die_with_parent
 
 FAULTS = Path(__file__).resolve().parent.parent / "scenarios" / "faults"
 OUR_NODES = {int(n) for n in ids.NodeId}
@@ -186,7 +187,7 @@ def test_controller_process_survives_a_burst_of_garbage_and_still_answers(tmp_pa
     log = tmp_path / "controller.log"
     with open(log, "wb") as out:
         proc = subprocess.Popen([sys.executable, "-m", "bench.controller", "--bus", str(spec)], stdout=out,
-                                stderr=subprocess.STDOUT, start_new_session=True)
+                                stderr=subprocess.STDOUT, start_new_session=True, preexec_fn=die_with_parent())
     try:
         with open_bus(spec) as bus:
             node = Node(bus, ids.NodeId.PILOT)

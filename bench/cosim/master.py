@@ -261,10 +261,9 @@ class CoSimulation:
         deadline = time.monotonic() + timeout_s
         while True:
             transfer = port.receive(0.05)
-            if transfer is not None:
-                if restbus.handle(transfer, t):
-                    return
-                continue
+            if transfer is not None and restbus.handle(transfer, t):
+                return
+            # checked whatever arrived: steady traffic without the answer must not disable the timeout
             if controller is not None and controller.exit_code() is not None:
                 raise RunAborted(f"the controller exited with status {controller.exit_code()} at t = {t:.2f} s "
                                  f"(see controller.log)")

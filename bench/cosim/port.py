@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import collections
 import logging
+import time
 from typing import Callable, Iterable, Sequence
 
 import can
@@ -106,10 +107,14 @@ class BenchPort:
         """
         self.flush_log()
         bus, feed, own = self.bus, self.reassembler.feed, self.own
+        deadline = None if not timeout else time.monotonic() + timeout
+        remaining = timeout
         while True:
-            msg = wait.recv(bus, timeout)
+            msg = wait.recv(bus, remaining)
             if msg is None:
                 return None
+            if deadline is not None:        # steady traffic that is not a transfer must not outlast the timeout
+                remaining = max(0.0, deadline - time.monotonic())
             self.frames_received += 1
             if msg.is_extended_id and (msg.arbitration_id & 0x7F) in own:
                 if self._is_echo((msg.arbitration_id, bytes(msg.data))):

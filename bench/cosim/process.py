@@ -5,17 +5,33 @@ ends with it; its stdout and stderr go to a log file in the run directory.
 """
 from __future__ import annotations
 
+import ctypes
 import os
 import shlex
 import signal
 import subprocess
 import sys
 from pathlib import Path
-from typing import Sequence
+from typing import Callable, Sequence
 
 
 class ControllerProcessError(RuntimeError):
     """The controller command could not be started."""
+
+
+def die_with_parent() -> Callable[[], None] | None:
+    """A ``preexec_fn`` that has the kernel SIGKILL the child when the bench dies (Linux
+    ``PR_SET_PDEATHSIG``), so that even a SIGKILLed bench leaves no controller behind;
+    None where the system has no such call.  The C function is looked up here, before the
+    fork, so the child makes one foreign call and nothing else."""
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        prctl = ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):
+        return None
+    pr_set_pdeathsig, sigkill = 1, int(signal.SIGKILL)
+    return lambda: prctl(pr_set_pdeathsig, sigkill)
 
 
 def default_command() -> list[str]:
@@ -49,7 +65,7 @@ class ControllerProcess:
         env = dict(os.environ, PYTHONUNBUFFERED="1")
         try:
             self.proc = subprocess.Popen(self.argv, stdin=subprocess.DEVNULL, stdout=self._log, stderr=subprocess.STDOUT,
-                                         start_new_session=True, env=env)
+                                         start_new_session=True, env=env, preexec_fn=die_with_parent())
         except OSError as exc:
             self._log.close()
             raise ControllerProcessError(f"cannot start the controller {self.argv[0]!r}: {exc.strerror}") from None
