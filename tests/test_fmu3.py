@@ -59,3 +59,21 @@ def test_fmpy_compiles_the_fmi3_sources_with_the_build_description(fmu3_path, tm
     result = fmpy.simulate_fmu(str(unzipdir), stop_time=0.5, output_interval=0.01, output=["z"])
     reference = fmpy.simulate_fmu(str(fmu3_path), stop_time=0.5, output_interval=0.01, output=["z"])
     assert result["z"][-1] == pytest.approx(reference["z"][-1], rel=1e-12)
+
+
+def test_a_run_on_the_fmi3_fmu_records_what_the_fmi2_run_records(fmu_path, fmu3_path, tmp_path):
+    """``bench run --fmu`` takes the FMI 3.0 build: the same scenario and seed give the same
+    telemetry.csv and bus.log, byte for byte, as on the FMI 2.0 build."""
+    from bench.cosim.runner import RunOptions, run_scenario
+    from bench.scenario.loader import load
+
+    scenario = load(Path(__file__).resolve().parent.parent / "scenarios" / "faults" / "esc_errors.toml")
+    outcomes = {}
+    for name, path in (("fmi2", fmu_path), ("fmi3", fmu3_path)):
+        outcomes[name] = run_scenario(scenario, RunOptions(out_dir=tmp_path / name, progress=False, report=False,
+                                                           fmu=Path(path)))
+    assert outcomes["fmi3"].exit_status == outcomes["fmi2"].exit_status == 0
+    assert outcomes["fmi3"].summary["versions"]["fmu"] == outcomes["fmi2"].summary["versions"]["fmu"]
+    for file in ("telemetry.csv", "bus.log"):
+        assert (tmp_path / "fmi3" / file).read_bytes() == (tmp_path / "fmi2" / file).read_bytes(), file
+    assert outcomes["fmi3"].summary["metrics"]["rmse"]["depth_m"] > 0      # it flew

@@ -1,5 +1,6 @@
-"""Run the UDrobot plant FMU through fmpy, fast: one fmi2SetReal, one fmi2DoStep and
-one fmi2GetReal per communication step, on preallocated ctypes arrays."""
+"""Run the UDrobot plant FMU through fmpy, fast: one set, one step and one get of reals
+per communication step, on preallocated ctypes arrays; FMI 2.0 or FMI 3.0 Co-Simulation
+(:mod:`bench.fmu.binding`)."""
 from __future__ import annotations
 
 import ctypes
@@ -10,23 +11,11 @@ from typing import Mapping, Sequence
 
 import fmpy
 import numpy as np
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-from fmpy.logging import addLoggerProxy
 
+from .binding import BINDINGS
 from .build import ensure_built
 from .errors import FmuError, PlantError
 from .variables import INDEX, NO_PAYLOAD, OUTPUTS, PAYLOAD, REQUIRED, ROTORS, START, Payload, fmu_parameter_name
-
-
-_TRUE = ctypes.c_int(1)
-
-
-def _raw(dll: ctypes.CDLL, name: str):
-    """A new pointer to an FMI function, without argtypes: arguments must be ctypes objects."""
-    function = dll[name]
-    function.restype = ctypes.c_int
-    return function
 
 
 class PlantOutputs:
@@ -67,8 +56,8 @@ def _model_description(path: Path):
         md = fmpy.read_model_description(str(path))
     except Exception as exc:   # fmpy raises plain Exceptions for broken archives and XML
         raise FmuError(f"{path}: not an FMU ({exc})") from None
-    if md.fmiVersion != "2.0" or md.coSimulation is None:
-        raise FmuError(f"{path}: expected an FMI 2.0 Co-Simulation FMU, got FMI {md.fmiVersion}"
+    if md.fmiVersion not in BINDINGS or md.coSimulation is None:
+        raise FmuError(f"{path}: expected an FMI {' or '.join(BINDINGS)} Co-Simulation FMU, got FMI {md.fmiVersion}"
                        f"{'' if md.coSimulation else ' without Co-Simulation'}")
     names = {v.name for v in md.modelVariables}
     missing = [n for n in REQUIRED if n not in names]
@@ -78,7 +67,7 @@ def _model_description(path: Path):
 
 
 class Plant:
-    """The plant FMU as a context manager, stepped in simulated time.
+    """The plant FMU (FMI 2.0 or 3.0 Co-Simulation) as a context manager, stepped in simulated time.
 
     ``parameters`` uses the names of bench/udrobot.toml (or the FMU's own names, e.g.
     ``h_int``); ``start`` sets the initial eta by component name (x, y, z, phi, theta, psi).
@@ -95,18 +84,11 @@ class Plant:
         self.log: deque[str] = deque(maxlen=50)
         self._unzipdir = fmpy.extract(str(path))
         try:
-            self._fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._unzipdir,
-                                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
+            self._fmi = BINDINGS[md.fmiVersion](md, self._unzipdir, instance_name, self.log)
         except Exception as exc:
             shutil.rmtree(self._unzipdir, ignore_errors=True)
             raise FmuError(f"{path}: cannot load the binary for {fmpy.platform} ({exc})") from None
-        self._callbacks = self._make_callbacks()
-        self._fmu.instantiate(callbacks=self._callbacks)
-        dll = self._fmu.dll
-        self._c, self._set, self._get = self._fmu.component, dll.fmi2SetReal, dll.fmi2GetReal
-        # the per-step calls: fresh function pointers without fmpy's argtypes, called with ready ctypes objects
-        self._raw_set, self._raw_get, self._raw_step = (_raw(dll, f) for f in ("fmi2SetReal", "fmi2GetReal", "fmi2DoStep"))
-        self._raw_c, self._four, self._n_out = ctypes.c_void_p(self._c), ctypes.c_size_t(4), ctypes.c_size_t(len(OUTPUTS))
+        self._four, self._n_out = ctypes.c_size_t(4), ctypes.c_size_t(len(OUTPUTS))
         self._rotor_vr = self._vrs(ROTORS)
         self._rotor_buf = (ctypes.c_double * len(ROTORS))()
         self._payload_vr = self._vrs(PAYLOAD)
@@ -135,20 +117,6 @@ class Plant:
             settings[START[key]] = float(value)
         return settings
 
-    def _make_callbacks(self) -> fmi2CallbackFunctions:
-        labels = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
-
-        def logger(env, instance, status, category, message):
-            self.log.append(f"[{labels[status] if 0 <= status < 6 else status}] "
-                            f"{message.decode('utf-8', 'replace') if message else ''}")
-
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(logger)
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
-        addLoggerProxy(ctypes.byref(cb))   # formats printf-style messages before they reach Python
-        return cb
-
     def _vrs(self, names: Sequence[str]):
         unknown = [n for n in names if n not in self._vr]
         if unknown:
@@ -156,25 +124,22 @@ class Plant:
         return (ctypes.c_uint32 * len(names))(*(self._vr[n] for n in names))
 
     def _check(self, function: str, status: int) -> None:
-        if status > 1:   # fmi2Warning is fine
+        if status > 1:   # a warning is fine
             detail = self.log[-1] if self.log else "(no log message)"
             self.log.clear()
             raise PlantError(f"{function} failed at t = {self.time_s:.6g} s: {detail}")
 
     def _initialize(self) -> None:
         self._t0, self._n, self._h, self._h_c = self.start_time_s, 0, 0.0, ctypes.c_double(0.0)
-        dll, stop = self._fmu.dll, self.stop_time_s
-        self._check("fmi2SetupExperiment", dll.fmi2SetupExperiment(
-            self._c, 0, 0.0, self.start_time_s, stop is not None, 0.0 if stop is None else float(stop)))
-        self._check("fmi2EnterInitializationMode", dll.fmi2EnterInitializationMode(self._c))
+        self._check(*self._fmi.enter_initialization(self.start_time_s, self.stop_time_s))
         self.set_variables(self._settings)
-        self._check("fmi2ExitInitializationMode", dll.fmi2ExitInitializationMode(self._c))
+        self._check(*self._fmi.exit_initialization())
         self._payload = NO_PAYLOAD
-        self._check("fmi2GetReal", self._get(self._c, self._out_vr, len(OUTPUTS), self._out_buf))
+        self._check(self._fmi.GET, self._fmi.get_reals(self._out_vr, self._n_out, self._out_buf))
 
     def reset(self) -> None:
         """Back to the initial state, parameters and start time given at construction."""
-        self._check("fmi2Reset", self._fmu.dll.fmi2Reset(self._c))
+        self._check(*self._fmi.reset())
         self._initialize()
 
     # ---------------------------------------------------------------- stepping
@@ -188,26 +153,27 @@ class Plant:
         """The four signed rotor speeds (rpm) of thrusters 1..4, held until the next call."""
         buf = self._rotor_buf
         buf[0], buf[1], buf[2], buf[3] = n_rpm
-        if (status := self._raw_set(self._raw_c, self._rotor_vr, self._four, buf)) > 1:
-            self._check("fmi2SetReal", status)
+        if (status := self._fmi.set_reals(self._rotor_vr, self._four, buf)) > 1:
+            self._check(self._fmi.SET, status)
 
     def set_payload(self, payload: Payload | None) -> None:
         """Attach (or with None release) a payload at run time."""
         values = NO_PAYLOAD if payload is None else payload.values()
         if values != self._payload:
-            self._check("fmi2SetReal", self._set(self._c, self._payload_vr, len(PAYLOAD),
-                                                 (ctypes.c_double * len(PAYLOAD))(*values)))
+            self._check(self._fmi.SET, self._fmi.set_reals(self._payload_vr, ctypes.c_size_t(len(PAYLOAD)),
+                                                           (ctypes.c_double * len(PAYLOAD))(*values)))
             self._payload = values
 
     def do_step(self, h_s: float) -> None:
         """Advance by h_s seconds (RK4 inside, internal steps <= h_int)."""
         if h_s != self._h:
             self._t0, self._n, self._h, self._h_c = self.time_s, 0, h_s, ctypes.c_double(h_s)
-        if (status := self._raw_step(self._raw_c, ctypes.c_double(self._t0 + self._n * h_s), self._h_c, _TRUE)) > 1:
-            self._check("fmi2DoStep", status)
+        fmi = self._fmi
+        if (status := fmi.do_step(ctypes.c_double(self._t0 + self._n * h_s), self._h_c)) > 1:
+            self._check(fmi.STEP, status)
         self._n += 1
-        if (status := self._raw_get(self._raw_c, self._out_vr, self._n_out, self._out_buf)) > 1:
-            self._check("fmi2GetReal", status)
+        if (status := fmi.get_reals(self._out_vr, self._n_out, self._out_buf)) > 1:
+            self._check(fmi.GET, status)
 
     @property
     def outputs(self) -> PlantOutputs:
@@ -224,7 +190,7 @@ class Plant:
         """Current values of FMU variables by their FMU names."""
         vr = self._vrs(names)
         buf = (ctypes.c_double * len(names))()
-        self._check("fmi2GetReal", self._get(self._c, vr, len(names), buf))
+        self._check(self._fmi.GET, self._fmi.get_reals(vr, ctypes.c_size_t(len(names)), buf))
         return list(buf)
 
     def set_variables(self, values: Mapping[str, float]) -> None:
@@ -233,16 +199,15 @@ class Plant:
             return
         names = list(values)
         buf = (ctypes.c_double * len(names))(*(float(values[n]) for n in names))
-        self._check("fmi2SetReal", self._set(self._c, self._vrs(names), len(names), buf))
+        self._check(self._fmi.SET, self._fmi.set_reals(self._vrs(names), ctypes.c_size_t(len(names)), buf))
 
     # ---------------------------------------------------------------- life cycle
 
     def close(self) -> None:
-        if getattr(self, "_fmu", None) is None:
+        if getattr(self, "_fmi", None) is None:
             return
-        self._fmu.dll.fmi2Terminate(self._c)   # status ignored: the instance is freed either way
-        self._fmu.freeInstance()
-        self._fmu = None
+        self._fmi.free()
+        self._fmi = None
         shutil.rmtree(self._unzipdir, ignore_errors=True)
 
     def __enter__(self) -> Plant:
