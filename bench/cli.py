@@ -78,10 +78,14 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 
 def cmd_decode(args: argparse.Namespace) -> int:
-    from .canbus.log import decode_command
+    from .canbus.log import LogFilter, decode_command
 
     try:
-        return decode_command(Path(args.log))
+        keep = LogFilter(tuple(args.type or ()), tuple(args.node or ()))
+    except ValueError as exc:
+        raise BadInput(str(exc)) from None
+    try:
+        return decode_command(Path(args.log), keep=keep, json_lines=args.json)
     except (FileNotFoundError, ValueError) as exc:
         raise BadInput(f"{args.log}: {exc}") from None
     except BrokenPipeError:            # bench decode LOG | head
@@ -128,6 +132,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     decode = sub.add_parser("decode", help="print a CAN log (.log, .asc, .blf) as decoded DroneCAN messages")
     decode.add_argument("log")
+    decode.add_argument("--type", action="append", metavar="TYPE",
+                        help="only this message type: full name, its last part (RawCommand) or data type id; repeatable")
+    decode.add_argument("--node", action="append", metavar="NODE",
+                        help="only messages from this source node: id or name (controller, esc1, ahrs...); repeatable")
+    decode.add_argument("--json", action="store_true", help="one JSON object per message (JSON Lines)")
     decode.set_defaults(func=cmd_decode)
 
     bench = sub.add_parser("benchmark", help="print performance figures (fmu, bus, run, soak)")

@@ -156,3 +156,46 @@ def test_records_print_as_their_dronecan_values(seed):
         record = compiled.record_class(log_type)(source="ctrl", text=text)
         assert compact(record) == compact(CompoundValue(log_type, source="ctrl", text=text))
     assert compact(compiled.record_class(log_type)(text="up")).endswith("source='' text='up'")
+
+
+def _mixed_log(path: Path) -> Path:
+    logger = SimTimeLogger(path, lambda: 0.5)
+    messages = [(NodeId.CONTROLLER, codec.message(DataTypeId.ESC_RAW_COMMAND, cmd=[1, -2, 3, 4])),
+                (NodeId.ESC2, codec.message(DataTypeId.ESC_STATUS, esc_index=1, rpm=1200)),
+                (NodeId.CONTROLLER, codec.message(DataTypeId.NODE_STATUS, uptime_sec=3))]
+    for node, message in messages:
+        for frame in codec.encode(message, source_node_id=node, transfer_id=0, priority=16):
+            logger.on_message_received(frame)
+    logger.stop()
+    return path
+
+
+def test_decode_filters_by_type_and_node_and_writes_json_lines(tmp_path: Path):
+    import json
+
+    from bench.canbus.log import LogFilter
+    path = _mixed_log(tmp_path / "mixed.log")
+    out = io.StringIO()
+    decode_command(path, out, keep=LogFilter(types=("RawCommand",)))
+    assert [line.split()[2] for line in out.getvalue().splitlines()[:-1]] == ["uavcan.equipment.esc.RawCommand"]
+    out = io.StringIO()
+    decode_command(path, out, keep=LogFilter(nodes=("controller",)), json_lines=True)
+    rows = [json.loads(line) for line in out.getvalue().splitlines()]
+    assert [r["type"] for r in rows] == ["uavcan.equipment.esc.RawCommand", "uavcan.protocol.NodeStatus"]
+    assert rows[0] == {"time_s": 0.5, "source": 10, "type": "uavcan.equipment.esc.RawCommand",
+                       "data_type_id": int(DataTypeId.ESC_RAW_COMMAND), "fields": {"cmd": [1, -2, 3, 4]}}
+    out = io.StringIO()
+    decode_command(path, out, keep=LogFilter(types=("1034",), nodes=("23",)))   # ESC 3 sent nothing
+    assert out.getvalue().splitlines() == ["# 3 transfers; dropped: none"]
+    with pytest.raises(ValueError, match="--node 'bogus': expected a node id"):
+        LogFilter(nodes=("bogus",))
+
+
+def test_a_garbage_file_with_a_log_suffix_is_a_clear_error(tmp_path: Path, capsys):
+    from bench.cli import main
+    path = tmp_path / "garbage.log"
+    path.write_text("hello world\nthis is not a CAN log\n")
+    with pytest.raises(ValueError, match="not a CAN log python-can can read: after 0 frames"):
+        list(decode_log(path))
+    assert main(["decode", str(path)]) == 2
+    assert "garbage.log: not a CAN log" in capsys.readouterr().err

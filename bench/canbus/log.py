@@ -133,7 +133,18 @@ def _decode(reader: can.io.generic.MessageReader) -> Iterator[tuple[float, codec
     reassembler = codec.Reassembler()
     seen = reassembler.errors.copy()
     with reader:
-        for frame in reader:
+        frames = iter(reader)
+        count = 0
+        while True:
+            try:
+                frame = next(frames)
+            except StopIteration:
+                return
+            except (ValueError, IndexError, KeyError, TypeError, OSError, EOFError) as exc:
+                # python-can's readers raise whatever their parser hits on a line they cannot read
+                raise ValueError(f"not a CAN log python-can can read: after {count} frames, "
+                                 f"{type(exc).__name__}: {exc}") from None
+            count += 1
             transfer = reassembler.feed(frame)
             if transfer is not None:
                 yield transfer.timestamp, transfer
@@ -196,15 +207,95 @@ def _node_name(node_id: int) -> str:
         return f"node({node_id})"
 
 
-def decode_command(path: str | Path, out: TextIO = sys.stdout) -> int:
-    """``bench decode LOG``: print the log as decoded DroneCAN messages and a summary; returns 0."""
+def plain(value: Any, ftype: Any = None) -> Any:
+    """A record or dronecan value as JSON-ready Python: dicts, lists, numbers, strings."""
+    if isinstance(value, Record):
+        return {name: plain(getattr(value, name), t) for name, t in value._fields.items()}
+    if isinstance(value, CompoundValue):
+        return {name: plain(getattr(value, name)) for name in get_fields(value) if not name.startswith("_void")}
+    if isinstance(value, ArrayValue):
+        if value._type.is_string_like:
+            try:
+                return value.decode()
+            except UnicodeDecodeError:
+                pass
+        return [plain(item) for item in value]
+    if isinstance(value, list):
+        if isinstance(ftype, dsdl.ArrayType) and ftype.is_string_like:
+            try:
+                return bytearray(value).decode()
+            except (UnicodeDecodeError, ValueError, TypeError):
+                pass
+        return [plain(item) for item in value]
+    return value if isinstance(value, (bool, int, float, str)) or value is None else str(value)
+
+
+def as_json(timestamp: float, item: codec.Transfer | LogError) -> dict[str, Any]:
+    """One message (or dropped frame) of a log as a JSON object: ``bench decode --json``."""
+    if isinstance(item, LogError):
+        return {"time_s": timestamp, "error": item.kind, "frame_id": item.frame.arbitration_id,
+                "data": bytes(item.frame.data).hex()}
+    out = {"time_s": timestamp, "source": item.source_node_id, "type": item.type_name,
+           "data_type_id": item.data_type_id}
+    if item.dest_node_id is not None:
+        out.update(dest=item.dest_node_id, kind="request" if item.request else "response")
+    out["fields"] = plain(item.payload)
+    return out
+
+
+@dataclass(frozen=True)
+class LogFilter:
+    """Which messages ``bench decode`` prints: by type (full name, its last part, or data type
+    id) and by source node (id or ``ids.NodeId`` name); empty means all.  Dropped frames are
+    printed only without a type or node filter."""
+
+    types: tuple[str, ...] = ()
+    nodes: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        object.__setattr__(self, "_node_ids", frozenset(_node_id(n) for n in self.nodes))
+
+    def __call__(self, item: codec.Transfer | LogError) -> bool:
+        if isinstance(item, LogError):
+            return not (self.types or self.nodes)
+        if self._node_ids and item.source_node_id not in self._node_ids:
+            return False
+        return not self.types or any(_type_matches(t, item) for t in self.types)
+
+
+def _node_id(text: str) -> int:
+    if text.isdigit():
+        return int(text)
+    try:
+        return int(ids.NodeId[text.upper()])
+    except KeyError:
+        raise ValueError(f"--node {text!r}: expected a node id (0-127) or one of "
+                         f"{', '.join(n.name.lower() for n in ids.NodeId)}") from None
+
+
+def _type_matches(text: str, item: codec.Transfer) -> bool:
+    if text.isdigit():
+        return item.data_type_id == int(text)
+    name = item.type_name
+    return name == text or name.rsplit(".", 1)[-1] == text or name.endswith("." + text)
+
+
+def decode_command(path: str | Path, out: TextIO = sys.stdout, *, keep: LogFilter = LogFilter(),
+                   json_lines: bool = False) -> int:
+    """``bench decode LOG``: print the log as decoded DroneCAN messages (or JSON Lines) and a
+    summary; returns 0.  Raises ValueError for a file that is not a readable CAN log."""
+    import json
+
     transfers, errors = 0, {}
     for timestamp, item in decode_log(path):
-        print(format_transfer(timestamp, item), file=out)
+        if keep(item):
+            print(json.dumps(as_json(timestamp, item), allow_nan=True) if json_lines else format_transfer(timestamp, item),
+                  file=out)
         if isinstance(item, LogError):
             errors[item.kind] = errors.get(item.kind, 0) + 1
         else:
             transfers += 1
-    summary = ", ".join(f"{kind} {count}" for kind, count in sorted(errors.items())) or "none"
-    print(f"# {transfers} transfers; dropped: {summary}", file=out)
+    if not json_lines:
+        summary = ", ".join(f"{kind} {count}" for kind, count in sorted(errors.items())) or "none"
+        print(f"# {transfers} transfers; dropped: {summary}", file=out)
     return 0
