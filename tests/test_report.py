@@ -17,7 +17,7 @@ from bench.report.junit import build
 from bench.report.synthetic import synthetic_telemetry, write_synthetic_run
 from bench.report.telemetry import COLUMNS, Telemetry
 
-PLOT_FILES = ("depth.png", "attitude.png", "thrusters.png", "path.png")
+PLOT_FILES = ("depth.png", "attitude.png", "thrusters.png", "errors.png", "gripper.png", "path.png")
 
 
 def png_size(data: bytes) -> tuple[int, int]:
@@ -202,3 +202,35 @@ def test_plots_survive_non_finite_samples(tmp_path):
     paths = write_plots(Telemetry(columns), tmp_path)
     assert [p.name for p in paths] == list(PLOT_FILES)
     assert all(png_size(p.read_bytes())[0] > 700 for p in paths)
+
+
+def test_fault_windows_come_from_the_fault_events_and_are_drawn(tmp_path):
+    from bench.report import fault_windows, plot_options
+    summary = {"verdict": "fail", "sim_time_s": 16.0, "events": [
+        {"time_s": 2.0, "kind": "fault_start", "detail": "esc_dead (index=2) from 2 s for 3 s"},
+        {"time_s": 3.0, "kind": "grasp", "detail": "try 1"},
+        {"time_s": 5.0, "kind": "fault_end", "detail": "esc_dead (index=2) from 2 s for 3 s"},
+        {"time_s": 9.0, "kind": "fault_start", "detail": "sensor_bias (sensor=depth, bias=0.3) from 9 s"}]}
+    windows = fault_windows(summary)
+    assert [(w.start_s, w.end_s, w.label) for w in windows] == [
+        (2.0, 5.0, "esc_dead (index=2)"), (9.0, 16.0, "sensor_bias (sensor=depth, bias=0.3)")]
+    from bench.report.plots import errors_plot
+    figure = errors_plot(synthetic_telemetry(np.random.default_rng(1), duration_s=20.0), plot_options(summary))
+    hatched = [p for ax in figure.axes for p in ax.patches if p.get_hatch() == "///"]
+    assert len(hatched) == 2 * len(figure.axes)       # both windows on every axis
+
+
+def test_yaw_and_command_axes_follow_the_data():
+    """A yaw step of 0.6 rad and commands of +-1000 fill their axes instead of +-pi and +-8191."""
+    from bench.report.plots import PlotOptions, attitude_plot, thrusters_plot
+    tm = synthetic_telemetry(np.random.default_rng(2), duration_s=20.0)
+    columns = {name: np.array(tm[name]) for name in tm.names}
+    columns["ref_yaw_rad"] = np.where(columns["time_s"] > 10.0, 0.6, 0.0)
+    columns["yaw_rad"] = columns["ref_yaw_rad"] * 0.98
+    for i in range(1, 5):
+        columns[f"cmd{i}"] = 1000.0 * np.sin(columns["time_s"] + i)
+    tm = Telemetry(columns)
+    low, high = attitude_plot(tm, PlotOptions()).axes[2].get_ylim()
+    assert low < 0.0 and 0.6 < high and high - low < 1.0
+    low, high = thrusters_plot(tm, PlotOptions()).axes[0].get_ylim()
+    assert -1300 < low < -1000 and 1000 < high < 1300

@@ -14,7 +14,7 @@ from typing import Mapping
 
 from bench.report.html import write_html
 from bench.report.junit import write_junit
-from bench.report.plots import PlotOptions, Zone, write_plots
+from bench.report.plots import FaultWindow, PlotOptions, Zone, write_plots
 from bench.report.telemetry import Telemetry, TelemetryError
 
 __all__ = ["ReportError", "load_summary", "plot_options", "write_report", "Telemetry", "TelemetryError"]
@@ -66,6 +66,23 @@ def _target(summary: Mapping) -> Zone | None:
     return None
 
 
+def fault_windows(summary: Mapping) -> tuple[FaultWindow, ...]:
+    """The faults of a run from its ``fault_start`` / ``fault_end`` events (a fault still
+    active when the run ended lasts to its end)."""
+    events = [e for e in summary.get("events") or [] if isinstance(e, Mapping)]
+    end_of_run = float(summary.get("sim_time_s") or 0.0)
+    windows, open_ = [], {}
+    for e in events:
+        if e.get("kind") == "fault_start":
+            open_.setdefault(e.get("detail", ""), []).append(float(e["time_s"]))
+        elif e.get("kind") == "fault_end" and open_.get(e.get("detail", "")):
+            start = open_[e["detail"]].pop(0)
+            windows.append(FaultWindow(start, float(e["time_s"]), str(e["detail"]).split(" from ")[0]))
+    for detail, starts in open_.items():
+        windows.extend(FaultWindow(start, end_of_run, str(detail).split(" from ")[0]) for start in starts)
+    return tuple(sorted(windows, key=lambda w: w.start_s))
+
+
 def plot_options(summary: Mapping) -> PlotOptions:
     """Plot options from a summary: title, target zone, the floor depth of the run's [plant]
     overrides (``plant = {floor_depth: ..}``, else udrobot.toml) and, if given as
@@ -77,7 +94,8 @@ def plot_options(summary: Mapping) -> PlotOptions:
             raise ValueError(f"walls {walls} are not [min, max] pairs")
         floor = (summary.get("plant") or {}).get("floor_depth")
         return PlotOptions(title=str(summary.get("scenario", "")), target=_target(summary),
-                           floor_depth_m=None if floor is None else float(floor), **walls)
+                           floor_depth_m=None if floor is None else float(floor), faults=fault_windows(summary),
+                           **walls)
     except (KeyError, TypeError, ValueError) as exc:
         raise ReportError(f"summary.json: bad pool or target ({exc}); expected pool = {{x_m: [min, max], "
                           f"y_m: [min, max]}} and target = {{x_m, y_m, radius_m}} in m") from exc

@@ -28,6 +28,9 @@ STAGE_NAMES = {1: "descend", 2: "grasp", 3: "take off", 4: "carry & release"}
 THRUSTER_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728")
 EVENT_STYLE = {"grasp": ("#2a9d40", "grasp"), "release": ("#c0392b", "release")}
 RESPONSE, REFERENCE, MEASURED = "#1f4e9c", "#222222", "#9bb7e0"
+FAULT_COLOUR = "#e74c3c"
+#: A stage shorter than this share of the time axis gets no number (they would overlap).
+MIN_LABELLED_SHARE = 0.04
 
 
 @dataclass(frozen=True)
@@ -40,13 +43,23 @@ class Zone:
 
 
 @dataclass(frozen=True)
+class FaultWindow:
+    """A declared fault, active from ``start_s`` to ``end_s`` (s of simulated time)."""
+
+    start_s: float
+    end_s: float
+    label: str
+
+
+@dataclass(frozen=True)
 class PlotOptions:
     """What the plots need besides the telemetry.
 
     ``pool_x_m`` / ``pool_y_m``: the walls (m) in the NED frame of the run (a
     4 m x 2 m pool, Section 5, centred on the origin unless the run says
     otherwise); ``target``: the release zone, if the scenario has one;
-    ``max_points``: samples per line before decimation.
+    ``max_points``: samples per line before decimation; ``faults``: the fault windows,
+    shaded on every time axis.
     """
 
     pool_x_m: tuple[float, float] = (-2.0, 2.0)
@@ -56,6 +69,7 @@ class PlotOptions:
     dpi: int = 110
     max_points: int = 6000
     floor_depth_m: float | None = None
+    faults: tuple[FaultWindow, ...] = ()
 
 
 PlotFunction = Callable[[Telemetry, PlotOptions], Figure]
@@ -111,32 +125,59 @@ def _figure(options: PlotOptions, rows: int, height_in: float, title: str) -> tu
     return figure, axes
 
 
-def _mark_procedure(telemetry: Telemetry, axes: list[Axes]) -> None:
-    """Shade and number the stages on every axis, draw grasp and release lines."""
+def _mark_procedure(telemetry: Telemetry, axes: list[Axes], options: PlotOptions | None = None) -> None:
+    """Shade and number the stages on every axis, hatch the fault windows, draw grasp, release and
+    try lines.  Labels sit at the top of the first axis, inside it; stages too short to hold a
+    number get none."""
     stages = telemetry.stages() if "stage" in telemetry else []
     events = telemetry.events()
+    t = telemetry.time_s
+    duration = float(t[-1] - t[0]) if t.size > 1 else 1.0
+    faults = options.faults if options is not None else ()
     for i, ax in enumerate(axes):
+        top = ax.get_xaxis_transform()
         for s in stages:
             ax.axvspan(s.start_s, s.end_s, color=STAGE_COLOURS.get(s.stage, "#999999"), alpha=0.10, lw=0)
-            if i == 0:
-                ax.text((s.start_s + s.end_s) / 2, 1.0, str(s.stage), transform=ax.get_xaxis_transform(),
+            if i == 0 and (s.end_s - s.start_s) >= MIN_LABELLED_SHARE * duration:
+                ax.text((s.start_s + s.end_s) / 2, 1.0, str(s.stage), transform=top,
                         ha="center", va="bottom", fontsize=10, fontweight="bold", color="white",
                         bbox=dict(boxstyle="circle,pad=0.25", fc=STAGE_COLOURS.get(s.stage, "#999"), ec="none"))
+        for f in faults:
+            ax.axvspan(f.start_s, min(f.end_s, float(t[-1])), fc="none", ec=FAULT_COLOUR, hatch="///", lw=0.0,
+                       alpha=0.5)
+            if i == 0:
+                ax.text(f.start_s, 0.97, f" {f.label} ", transform=top, ha="left", va="top", fontsize=7,
+                        color=FAULT_COLOUR, bbox=dict(fc="white", ec="none", alpha=0.7, pad=0.5))
         for e in events:
             if e.kind == "try":
                 ax.axvline(e.time_s, color="#7f7f7f", lw=0.8, ls=":")
                 if i == 0:
-                    ax.text(e.time_s, 0.03, f" {e.detail.removeprefix('grasp ')} ", transform=ax.get_xaxis_transform(),
-                            rotation=90, ha="right", va="bottom", fontsize=7, color="#555555")
+                    ax.text(e.time_s, 0.97, f" {e.detail.removeprefix('grasp ')} ", transform=top,
+                            rotation=90, ha="right", va="top", fontsize=7, color="#555555")
             if e.kind not in EVENT_STYLE:
                 continue
             colour, label = EVENT_STYLE[e.kind]
             ax.axvline(e.time_s, color=colour, lw=1.2, ls="--")
             if i == 0:
-                ax.text(e.time_s, 0.03, f" {label} ", transform=ax.get_xaxis_transform(), rotation=90,
-                        ha="right", va="bottom", fontsize=8, color=colour, fontweight="bold")
-    if telemetry.time_s.size:
-        axes[-1].set_xlim(telemetry.time_s[0], telemetry.time_s[-1])
+                ax.text(e.time_s, 0.97, f" {label} ", transform=top, rotation=90,
+                        ha="right", va="top", fontsize=8, color=colour, fontweight="bold")
+    if t.size:
+        axes[-1].set_xlim(t[0], t[-1])
+
+
+def _limits(*series: np.ndarray, floor: float, margin: float = 0.12) -> tuple[float, float]:
+    """Axis limits around the finite values of ``series``, at least ``floor`` wide, with a margin."""
+    finite = np.concatenate([np.asarray(v, dtype=float)[np.isfinite(v)] for v in series])
+    if finite.size == 0:
+        return -floor / 2, floor / 2
+    low, high = float(finite.min()), float(finite.max())
+    centre, width = (low + high) / 2, max(high - low, floor)
+    return centre - width * (0.5 + margin), centre + width * (0.5 + margin)
+
+
+def _wrap(angle_rad: np.ndarray) -> np.ndarray:
+    """Angles (or angle differences) into [-pi, pi)."""
+    return (np.asarray(angle_rad, dtype=float) + np.pi) % (2 * np.pi) - np.pi
 
 
 def _span(values: np.ndarray, low: float, high: float) -> tuple[float, float]:
@@ -174,9 +215,8 @@ def depth_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     floor = options.floor_depth_m
     if floor is None:
         floor = load_parameters().values("plant")["floor_depth"]
-    ax.axhspan(floor, floor + 0.2, color="#c8b89a", alpha=0.5, lw=0)
+    ax.axhspan(floor, floor + 0.2, color="#c8b89a", alpha=0.5, lw=0, label="pool floor")
     ax.axhline(floor, color="#8a7550", lw=1.0)
-    ax.text(t[0], floor, "  pool floor", va="bottom", fontsize=8, color="#6b5a3a")
     if "sensor_depth_m" in telemetry:
         ax.plot(t, telemetry.sensor_depth_m[k], color=MEASURED, lw=0.8, label="depth sensor")
     ax.plot(t, telemetry.ref_depth_m[k], color=REFERENCE, lw=1.2, ls="--", label="reference")
@@ -184,7 +224,7 @@ def depth_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     low = _span(telemetry.depth_m, 0.0, 0.0)[0]
     ax.set_ylim(floor + 0.1, low - 0.1)  # inverted: down is deeper
     ax.set_ylabel("Depth (m)")
-    _mark_procedure(telemetry, [ax])
+    _mark_procedure(telemetry, [ax], options)
     _legend(ax)
     return figure
 
@@ -201,14 +241,14 @@ def attitude_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
             ax.plot(_time_with_breaks(t, ref), _break_wraps(ref), color=REFERENCE, lw=1.2, ls="--",
                     label="reference")
             ax.plot(_time_with_breaks(t, angle), _break_wraps(angle), color=RESPONSE, lw=1.2, label=name)
-            ax.set_ylim(-np.pi * 1.05, np.pi * 1.05)
-            ax.set_yticks([-np.pi, -np.pi / 2, 0, np.pi / 2, np.pi], ["$-\\pi$", "$-\\pi/2$", "0", "$\\pi/2$", "$\\pi$"])
+            low, high = _limits(ref, angle, floor=0.2)
+            ax.set_ylim(max(low, -np.pi * 1.05), min(high, np.pi * 1.05))   # autoscaled: a 0.6 rad step shows
         else:
             ax.plot(t, ref, color=REFERENCE, lw=1.2, ls="--", label="reference")
             ax.plot(t, angle, color=RESPONSE, lw=1.2, label=name)
         ax.set_ylabel(f"{name.capitalize()} ${symbol}$ (rad)")
         _legend(ax)
-    _mark_procedure(telemetry, axes)
+    _mark_procedure(telemetry, axes, options)
     return figure
 
 
@@ -225,15 +265,63 @@ def thrusters_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
                 ax.plot(t, telemetry[pattern.format(i)][k], color=colour, lw=0.9, label=f"thruster {i}")
         ax.set_ylabel(label)
         _legend(ax)
+    commands = [telemetry[f"cmd{i}"] for i in range(1, 5) if f"cmd{i}" in telemetry]
+    low, high = _limits(*commands, floor=200.0) if commands else (-RAW_COMMAND_FULL_SCALE, RAW_COMMAND_FULL_SCALE)
     for limit in (-RAW_COMMAND_FULL_SCALE, RAW_COMMAND_FULL_SCALE):
-        axes[0].axhline(limit, color="#888888", lw=0.8, ls=":")
-    axes[0].set_ylim(-1.15 * RAW_COMMAND_FULL_SCALE, 1.3 * RAW_COMMAND_FULL_SCALE)
+        if low <= limit <= high:                      # full scale drawn where the commands reach it
+            axes[0].axhline(limit, color="#888888", lw=0.8, ls=":")
+    axes[0].set_ylim(max(low, -1.15 * RAW_COMMAND_FULL_SCALE), min(high, 1.15 * RAW_COMMAND_FULL_SCALE))
     if "saturation" in telemetry:
         saturated = np.asarray(telemetry.saturation >= 1)
         axes[0].fill_between(telemetry.time_s, 0, 1, where=saturated, transform=axes[0].get_xaxis_transform(),
                              color="#e74c3c", alpha=0.18, lw=0, label="saturated")
         _legend(axes[0])
-    _mark_procedure(telemetry, axes)
+    _mark_procedure(telemetry, axes, options)
+    return figure
+
+
+@plot("errors")
+def errors_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
+    """Tracking errors, reference minus response: depth (m), pitch, roll and yaw (rad, yaw wrapped)."""
+    figure, axes = _figure(options, 4, 8.5, "Tracking errors (reference - response)")
+    k = _decimate(telemetry, options.max_points)
+    t = telemetry.time_s[k]
+    panels = (("depth", "m", lambda: telemetry.ref_depth_m - telemetry.depth_m),
+              ("pitch", "rad", lambda: telemetry.ref_pitch_rad - telemetry.pitch_rad),
+              ("roll", "rad", lambda: telemetry.ref_roll_rad - telemetry.roll_rad),
+              ("yaw", "rad", lambda: _wrap(telemetry.ref_yaw_rad - telemetry.yaw_rad)))
+    for ax, (name, unit, error) in zip(axes, panels):
+        e = np.asarray(error())[k]
+        ax.axhline(0.0, color="#888888", lw=0.8)
+        ax.plot(t, e, color=RESPONSE, lw=0.9, label=f"{name} error")
+        ax.set_ylim(*_limits(e, floor=0.02 if unit == "m" else 0.02))
+        ax.set_ylabel(f"{name.capitalize()} ({unit})")
+        _legend(ax)
+    _mark_procedure(telemetry, axes, options)
+    return figure
+
+
+@plot("gripper")
+def gripper_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
+    """The gripper: pilot's command and finger position (0 open, 1 closed), payload held (kg)."""
+    figure, axes = _figure(options, 2, 4.8, "Gripper")
+    k = _decimate(telemetry, options.max_points)
+    t = telemetry.time_s[k]
+    ax = axes[0]
+    if "gripper_cmd" in telemetry:
+        ax.step(t, telemetry.gripper_cmd[k], where="post", color=REFERENCE, lw=1.0, ls="--", label="close command")
+    if "gripper_pos" in telemetry:
+        ax.plot(t, telemetry.gripper_pos[k], color=RESPONSE, lw=1.3, label="position")
+    ax.set_ylim(-0.1, 1.15)
+    ax.set_ylabel("Closed (1)")
+    _legend(ax)
+    ax = axes[1]
+    if "payload_kg" in telemetry:
+        ax.step(t, telemetry.payload_kg[k], where="post", color="#2a9d40", lw=1.3, label="payload held")
+        ax.set_ylim(-0.05, max(0.2, float(np.nanmax(telemetry.payload_kg)) * 1.2))
+    ax.set_ylabel("Payload (kg)")
+    _legend(ax)
+    _mark_procedure(telemetry, axes, options)
     return figure
 
 
