@@ -22,12 +22,19 @@ def _run() -> None:
     run.run()
 
 
+def _reaction() -> None:
+    from . import reaction
+    reaction.run()
+
+
 def _soak() -> None:
     from . import soak
     soak.run()
 
 
 #: name -> callable printing its figures (modules are imported only when run).
-BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run, "soak": _soak}
-#: what ``bench benchmark`` runs when no name is given: all but the soak (an hour of simulated time).
-DEFAULT: tuple[str, ...] = tuple(name for name in BENCHMARKS if name != "soak")
+BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run, "reaction": _reaction,
+                                             "soak": _soak}
+#: what ``bench benchmark`` runs when no name is given: all but the soak (an hour of simulated time)
+#: and the reaction times (a minute of starting and ending runs).
+DEFAULT: tuple[str, ...] = tuple(name for name in BENCHMARKS if name not in ("soak", "reaction"))
