@@ -5,26 +5,32 @@ co-simulation master; :func:`write_report` turns them into the plots
 (``depth.png``, ``attitude.png``, ``thrusters.png``, ``path.png``), a
 self-contained ``report.html`` and a ``junit.xml``, from those two files
 alone, also for a run that aborted (verdict "error").
+
+The outputs are the list :data:`OUTPUTS` of functions ``(run_dir, summary, telemetry) ->
+[paths written]``, run in order (report.html comes last: it links every file beside it);
+a new output is one function added to the list.
 """
 from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Mapping
+from typing import Callable, Mapping, Sequence
 
+from bench.errors import BadInput
 from bench.report.html import write_html
 from bench.report.junit import write_junit
-from bench.report.plots import PlotOptions, Zone, write_plots
+from bench.report.plots import PLOTS, PlotOptions, Zone, write_plots
 from bench.report.telemetry import Telemetry, TelemetryError
 
-__all__ = ["ReportError", "load_summary", "plot_options", "write_report", "Telemetry", "TelemetryError"]
+__all__ = ["OUTPUTS", "Output", "ReportError", "load_summary", "plot_options", "write_report", "Telemetry",
+           "TelemetryError"]
 
 SUMMARY = "summary.json"
 TELEMETRY = "telemetry.csv"
 VERDICTS = ("pass", "fail", "error")
 
 
-class ReportError(Exception):
+class ReportError(BadInput):
     """A run directory that cannot be reported on (missing or unreadable files); the CLI exits 2."""
 
 
@@ -83,8 +89,32 @@ def plot_options(summary: Mapping) -> PlotOptions:
                           f"y_m: [min, max]}} and target = {{x_m, y_m, radius_m}} in m") from exc
 
 
-def write_report(run_dir: str | Path) -> list[Path]:
-    """Write the plots, ``report.html`` and ``junit.xml`` of a run directory; returns the paths written.
+#: One output of a report: ``(run_dir, summary, telemetry) -> [paths written]``.
+Output = Callable[[Path, Mapping, Telemetry], Sequence[Path]]
+
+
+def plots_output(run_dir: Path, summary: Mapping, telemetry: Telemetry) -> list[Path]:
+    """depth.png, attitude.png, thrusters.png, path.png (none for a recording without samples)."""
+    return write_plots(telemetry, run_dir, plot_options(summary))
+
+
+def junit_output(run_dir: Path, summary: Mapping, telemetry: Telemetry) -> list[Path]:
+    """junit.xml: one test case per bound."""
+    return [write_junit(run_dir / "junit.xml", summary)]
+
+
+def html_output(run_dir: Path, summary: Mapping, telemetry: Telemetry) -> list[Path]:
+    """report.html, embedding the plots of this recording and linking every file beside it."""
+    plots = [run_dir / f"{stem}.png" for stem in PLOTS] if len(telemetry) else []
+    return [write_html(run_dir / "report.html", summary, telemetry, [p for p in plots if p.is_file()])]
+
+
+#: The outputs of ``bench report``, in the order they are written.
+OUTPUTS: tuple[Output, ...] = (plots_output, junit_output, html_output)
+
+
+def write_report(run_dir: str | Path, outputs: Sequence[Output] = OUTPUTS) -> list[Path]:
+    """Run every output of ``outputs`` over a run directory; returns the paths written, in order.
 
     Raises :class:`ReportError` when summary.json or telemetry.csv is missing or unreadable.
     """
@@ -96,11 +126,8 @@ def write_report(run_dir: str | Path) -> list[Path]:
         raise ReportError(f"{run_dir}: no {TELEMETRY} (is this a run directory?)")
     try:
         telemetry = Telemetry.load(run_dir / TELEMETRY)
-        plots = write_plots(telemetry, run_dir, plot_options(summary))
-        junit = write_junit(run_dir / "junit.xml", summary)
-        report = write_html(run_dir / "report.html", summary, telemetry, plots)
+        return [path for output in outputs for path in output(run_dir, summary, telemetry)]
     except TelemetryError as exc:
         raise ReportError(str(exc)) from exc
     except OSError as exc:
         raise ReportError(f"{run_dir}: cannot write the report: {exc}") from exc
-    return [*plots, report, junit]
