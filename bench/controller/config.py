@@ -43,12 +43,13 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from bench import params as robot_params
+from bench.errors import BadInput
 from bench.canbus.ids import NodeId
 from bench.controller.estimator import EstimatorSettings
 from bench.controller.gains import AXES, Gains, algorithm1, axis_models
 
 
-class ConfigError(ValueError):
+class ConfigError(BadInput, ValueError):
     """Bad controller configuration; the message names the file or option, key and expectation."""
 
 

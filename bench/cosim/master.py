@@ -32,7 +32,7 @@ from typing import NamedTuple, Sequence
 
 import numpy as np
 
-from .. import __version__, params as robot_params
+from .. import __version__, errors, params as robot_params
 from ..canbus import ids
 from ..canbus.bus import BusSpec, open_bus
 from ..canbus.log import SimTimeLogger
@@ -63,7 +63,7 @@ class _Rig(NamedTuple):
     gripper_b: tuple[float, float, float]     # the gripper's position in {b} (m)
 
 
-class RunAborted(Exception):
+class RunAborted(errors.RunAborted):
     """The run cannot go on (controller crash or silence, FMU error, interruption)."""
 
 

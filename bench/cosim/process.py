@@ -14,8 +14,10 @@ import sys
 from pathlib import Path
 from typing import Callable, Sequence
 
+from ..errors import BadInput
 
-class ControllerProcessError(RuntimeError):
+
+class ControllerProcessError(BadInput, RuntimeError):
     """The controller command could not be started."""
 
 

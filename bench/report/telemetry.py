@@ -18,6 +18,8 @@ from typing import Iterator, Mapping
 
 import numpy as np
 
+from ..errors import BadInput
+
 #: Column names of ``telemetry.csv``, in the order the master writes them.
 #: Units are in the names (SI); ``stage`` 0..4 (0 = pre-roll), ``try`` the grasp
 #: try number, ``cmd*`` esc.RawCommand values, ``rpm*`` rotor speeds (rpm),
@@ -40,7 +42,7 @@ COLUMNS: tuple[str, ...] = (
 PROCEDURE: tuple[int, ...] = (1, 2, 3, 4)
 
 
-class TelemetryError(ValueError):
+class TelemetryError(BadInput, ValueError):
     """Telemetry that cannot be read or used (names the file, line or column)."""
 
 

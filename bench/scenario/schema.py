@@ -13,8 +13,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
+from ..errors import BadInput
 
-class ScenarioError(ValueError):
+
+class ScenarioError(BadInput, ValueError):
     """A scenario file is malformed: names the file, the key and what was expected."""
 
     def __init__(self, path: Path | str, key: str, expected: str, got: Any = dataclasses.MISSING):
