@@ -13,31 +13,8 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from . import __version__
-from .errors import BadInput
-
-EXIT_BAD_INPUT = 2
-
-
-def _bad_input_types() -> tuple[type[BaseException], ...]:
-    from .fmu import FmuError
-    from .scenario.schema import ScenarioError
-    from .cosim.process import ControllerProcessError
-    from .report import ReportError
-    return (BadInput, ScenarioError, FmuError, ControllerProcessError, ReportError)
-
-
-def scenarios_dir() -> Path:
-    """The scenarios shipped in the repository."""
-    return Path(__file__).resolve().parent.parent / "scenarios"
-
-
-def resolve_scenario(name: str) -> Path:
-    """A path, or the name of a shipped scenario (``ball`` -> scenarios/ball.toml)."""
-    path = Path(name)
-    if path.exists() or path.suffix == ".toml":
-        return path
-    shipped = scenarios_dir() / f"{name}.toml"
-    return shipped if shipped.exists() else path
+from .errors import BadInput, BenchError
+from .scenario.resolve import resolve_scenario, shipped_scenarios
 
 
 # ------------------------------------------------------------------ commands
@@ -55,7 +32,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 def cmd_list(args: argparse.Namespace) -> int:
     from .scenario.loader import load
 
-    for path in sorted(scenarios_dir().glob("*.toml")):
+    for path in shipped_scenarios():
         s = load(path)
         print(f"{path.stem:10s} {s.info.duration_s:6.0f} s  {len(s.bounds):2d} bounds  {s.info.description}")
     return 0
@@ -149,9 +126,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     restore = _terminate_on_sigterm()
     try:
         return args.func(args)
-    except _bad_input_types() as exc:
+    except BenchError as exc:           # BadInput: 2, RunAborted: 3 (bench.errors)
         print(f"bench: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return exc.exit_status
     except KeyboardInterrupt:
         print("bench: interrupted", file=sys.stderr)
         return 130

@@ -13,7 +13,7 @@ from pathlib import Path
 
 
 def run(scenario: str = "ball") -> dict:
-    from ..cli import resolve_scenario
+    from ..scenario.resolve import resolve_scenario
     from ..cosim.runner import RunOptions, run_scenario
     from ..scenario.loader import load
 

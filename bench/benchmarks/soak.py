@@ -101,7 +101,7 @@ class Sampler(threading.Thread):
 
 
 def run(sim_seconds: float = 3600.0, scenario: str = "ball", sample_s: float = 2.0) -> dict:
-    from ..cli import resolve_scenario
+    from ..scenario.resolve import resolve_scenario
     from ..cosim.runner import RunOptions, run_scenario
     from ..fmu import ensure_built
     from ..scenario.loader import load

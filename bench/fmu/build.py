@@ -27,7 +27,7 @@ from typing import Callable
 import fmpy
 from fmpy.util import create_zip_archive
 
-from .. import params
+from .. import params, shipped
 from .errors import FmuBuildError
 from .variables import EXTRA_PARAMETERS, fmu_parameter_name
 
@@ -90,8 +90,8 @@ def _repo_root() -> Path:
 
 
 def sources_dir() -> Path:
-    """The ``fmus/`` folder (UDrobot model and framework) of the source checkout."""
-    fmus = _repo_root() / "fmus"
+    """The ``fmus/`` folder (UDrobot model and framework) of the source checkout or the installed package."""
+    fmus = shipped.folder(shipped.FMU_SOURCES)
     if not (fmus / MODEL / "modelDescription.xml").is_file():
         raise FmuBuildError(f"the FMU sources are not at {fmus} (fmus/{MODEL}, fmus/framework): "
                             "build from a source checkout of udrobot-bench")
