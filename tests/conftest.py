@@ -4,6 +4,8 @@
   so the processes the tests started are reaped), instead of killing pytest and
   leaving its children behind.  Processes the tests start also get
   ``preexec_fn=die_with_parent()``, so that even a SIGKILLed pytest leaves none.
+* Shared fixtures live here (``fmu_path``); shared helpers that are not fixtures live in
+  ``tests/support/`` (plain modules, no tests): no test module imports another.
 * Every test has a time limit (``timeout`` in pyproject.toml, pytest-timeout):
   no wait can hold CI for its 90 minutes.
 """
@@ -12,6 +14,8 @@ from __future__ import annotations
 import signal
 
 import pytest
+
+from bench.fmu import build
 
 
 def _interrupt(signum, frame):
@@ -27,3 +31,9 @@ def pytest_sessionfinish(session):
     previous = getattr(session.config, "_previous_sigterm", None)
     if previous is not None:
         signal.signal(signal.SIGTERM, previous)
+
+
+@pytest.fixture(scope="session")
+def fmu_path():
+    """The FMI 2.0 FMU, built once (and reused from the cache while the sources are unchanged)."""
+    return build()

@@ -17,10 +17,11 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from bench.scenario import scenarios_dir
 from bench.scenario.loader import SECTIONS, Scenario, load
 from bench.scenario.schema import ScenarioError
 
-ROOT = Path(__file__).resolve().parent.parent / "scenarios"
+ROOT = scenarios_dir()
 SOURCES = [ROOT / "ball.toml", ROOT / "faults" / "combined.toml", ROOT / "faults" / "gripper_open.toml"]
 KNOWN_KEYS = sorted({key for path in SOURCES for table in tomllib.loads(path.read_text()).values()
                      for item in (table if isinstance(table, list) else [table]) if isinstance(item, dict)

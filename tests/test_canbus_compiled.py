@@ -11,7 +11,7 @@ from dronecan import dsdl
 from dronecan.transport import CompoundValue, bits_from_bytes, bytes_from_bits, get_dronecan_data_type
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from test_canbus_codec import MESSAGE_TYPES, SERVICE_TYPES, feed_all, random_compound, random_field, tree
+from support.codec import MESSAGE_TYPES, SERVICE_TYPES, feed_all, random_compound, random_field, tree
 
 from bench.canbus import codec, compiled, messages
 from bench.canbus.ids import DataTypeId

@@ -12,7 +12,7 @@ from dronecan.transport import CompoundValue, PrimitiveValue
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from test_canbus_codec import tree
+from support.codec import tree
 
 from bench.canbus import codec, compiled, messages
 from bench.canbus.ids import DataTypeId

@@ -10,7 +10,7 @@ import can
 import dronecan
 import pytest
 from dronecan.transport import CompoundValue
-from test_canbus_codec import MESSAGE_TYPES, random_compound
+from support.codec import MESSAGE_TYPES, random_compound
 
 from bench.canbus import codec, compiled
 from bench.canbus.bus import BusSpec, open_bus

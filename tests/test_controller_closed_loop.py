@@ -29,6 +29,7 @@ from bench import t200
 from bench.controller.config import default_config
 from bench.controller.core import Controller, Mode, Setpoint
 from bench.controller.gains import AXES, axis_models, closed_loop, settling_time, step_overshoot
+from support.closed_loop import step_metrics, theory_settling
 
 DT = 0.01          # controller sample period (s), the bench's communication step
 H = 0.002          # plant integration step (s)
@@ -140,32 +141,6 @@ def run_step(config, axis, step, *, duration=15.0, quadratic=False, x0=(0.5, 0.0
         commands.append(command)
         plant.step(wrench, DT)
     return np.array(times), np.array(xs), commands, np.array(states)
-
-
-def step_metrics(t, x, step, t_step=1.0):
-    """Overshoot (fraction of the step) and 2 % settling time (s) relative to the final value."""
-    after = t >= t_step
-    t, x = t[after] - t_step, x[after]
-    x0, final = x[0], x[-100:].mean()
-    size = final - x0
-    overshoot = max(0.0, (np.max(np.sign(step) * x) - np.sign(step) * final) / abs(size))
-    outside = np.nonzero(np.abs(x - final) > 0.02 * abs(size))[0]
-    settle = t[outside[-1] + 1] if len(outside) else 0.0
-    return overshoot, settle, final
-
-
-def theory_settling(omega_n, zeta):
-    """Exact 2 % settling time of the unit-step response of omega_n^2/(s^2 + 2 zeta omega_n s + omega_n^2)."""
-    t = np.linspace(0, 40 / omega_n, 400001)
-    if zeta < 1:
-        wd = omega_n * math.sqrt(1 - zeta**2)
-        y = 1 - np.exp(-zeta * omega_n * t) * (np.cos(wd * t) + zeta / math.sqrt(1 - zeta**2) * np.sin(wd * t))
-    else:                                    # over-damped: two real poles (zeta = 1 is the limit)
-        zeta = max(zeta, 1 + 1e-9)
-        s1, s2 = -omega_n * (zeta - math.sqrt(zeta**2 - 1)), -omega_n * (zeta + math.sqrt(zeta**2 - 1))
-        y = 1 - (s2 * np.exp(s1 * t) - s1 * np.exp(s2 * t)) / (s2 - s1)
-    outside = np.nonzero(np.abs(y - 1) > 0.02)[0]
-    return t[outside[-1] + 1]
 
 
 STEPS = {"depth": 0.5, "roll": 0.2, "pitch": 0.2, "yaw": 0.5}     # m, rad

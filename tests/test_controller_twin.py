@@ -19,7 +19,7 @@ esc_module = pytest.importorskip("bench.devices.esc")
 sensors_module = pytest.importorskip("bench.devices.sensors")
 from bench.fmu.variables import INDEX  # noqa: E402  (with the twin)
 
-from test_controller_closed_loop import step_metrics, theory_settling  # noqa: E402
+from support.closed_loop import step_metrics, theory_settling  # noqa: E402
 
 DT = 0.01
 

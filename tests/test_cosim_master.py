@@ -10,13 +10,12 @@ import pytest
 from bench.canbus.bus import BusSpec
 from bench.cosim.master import CoSimulation
 from bench.cosim.runner import RunOptions, run_scenario
+from bench.scenario import scenarios_dir
 from bench.scenario.loader import load
-
-SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
 
 def master(tmp_path, *, step_s: float = 0.01, realtime: bool = False) -> CoSimulation:
-    s = load(SCENARIOS / "ball.toml")
+    s = load(scenarios_dir() / "ball.toml")
     s = dataclasses.replace(s, info=dataclasses.replace(s.info, step_s=step_s))
     return CoSimulation(s, tmp_path, bus=BusSpec.fresh_default(), controller_argv=None, realtime=realtime,
                         progress=False)
@@ -50,7 +49,7 @@ def _telemetry(path: Path) -> list[list[str]]:
 def test_stepping_ahead_gives_the_same_run_as_stepping_after_the_answer(tmp_path, monkeypatch):
     """Before the first gripper command (the only thing that acts at once), both orders give
     byte-identical telemetry: the thrust never depends on which one ran."""
-    text = (SCENARIOS / "ball.toml").read_text().replace("duration_s = 480.0", "duration_s = 6.0")
+    text = (scenarios_dir() / "ball.toml").read_text().replace("duration_s = 480.0", "duration_s = 6.0")
     path = tmp_path / "ball6.toml"
     path.write_text(text)
     ahead = run_scenario(load(path), RunOptions(out_dir=tmp_path / "ahead", progress=False, report=False))

@@ -2,19 +2,17 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from bench.cosim.pilot import ScriptedPilot
+from bench.scenario import scenarios_dir
 from bench.scenario.loader import load
-
-SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
 
 def pilot(name: str, seed: int = 1) -> ScriptedPilot:
-    s = load(SCENARIOS / f"{name}.toml")
+    s = load(scenarios_dir() / f"{name}.toml")
     return ScriptedPilot(s, 0.1, lambda holding: (1.0, -1.0), np.random.default_rng(seed), 1.0)
 
 

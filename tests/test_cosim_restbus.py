@@ -1,8 +1,6 @@
 """The restbus on its own: what it publishes per step, what it does with commands, real-ESC mode."""
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -12,9 +10,9 @@ from bench.canbus.codec import Transfer
 from bench.cosim.pilot import Setpoint
 from bench.cosim.restbus import Restbus
 from bench.fmu import OUTPUTS, INDEX
+from bench.scenario import scenarios_dir
 from bench.scenario.loader import load
 
-SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 D = ids.DataTypeId
 
 
@@ -45,7 +43,7 @@ def transfer(dtid, payload, source) -> Transfer:
 
 @pytest.fixture
 def scenario():
-    return load(SCENARIOS / "ball.toml")
+    return load(scenarios_dir() / "ball.toml")
 
 
 def test_one_ahrs_sample_per_step_after_what_the_answer_needs_and_before_the_status_traffic(scenario):

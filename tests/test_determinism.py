@@ -6,14 +6,13 @@ from pathlib import Path
 import pytest
 
 from bench.cosim.runner import RunOptions, run_scenario
+from bench.scenario import scenarios_dir
 from bench.scenario.loader import load
-
-SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
 
 @pytest.fixture(scope="module")
 def short_ball(tmp_path_factory) -> Path:
-    text = (SCENARIOS / "ball.toml").read_text().replace("duration_s = 480.0", "duration_s = 25.0")
+    text = (scenarios_dir() / "ball.toml").read_text().replace("duration_s = 480.0", "duration_s = 25.0")
     path = tmp_path_factory.mktemp("scenario") / "ball25.toml"
     path.write_text(text)
     return path

@@ -9,22 +9,21 @@ from __future__ import annotations
 import json
 import math
 import os
-from pathlib import Path
 
 import pytest
 
 from bench.canbus.bus import BusSpec
 from bench.cosim.runner import RunOptions, run_scenario
 from bench.report.telemetry import Telemetry
+from bench.scenario import scenarios_dir
 from bench.scenario.loader import load
 
-SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 pytestmark = pytest.mark.e2e
 
 
 @pytest.mark.parametrize("name", ["ball", "bottle", "plant"])
 def test_procedure_meets_its_bounds(tmp_path, name):
-    scenario = load(SCENARIOS / f"{name}.toml")
+    scenario = load(scenarios_dir() / f"{name}.toml")
     bus = os.environ.get("UDROBOT_TEST_BUS")        # e.g. socketcan:vcan0 in ci/github-workflow.yml
     outcome = run_scenario(scenario, RunOptions(out_dir=tmp_path, bus=bus, progress=False))
     summary = outcome.summary
@@ -56,7 +55,7 @@ def test_procedure_meets_its_bounds(tmp_path, name):
 @pytest.mark.parametrize("seed", [1, 5, 6])     # the old pilot missed the bottle at all eight tries at these
 def test_the_bottle_is_grasped_at_other_seeds(tmp_path, seed):
     """The grasp does not hang on the scenario's own seed: the first 260 s (approach and grasp)."""
-    text = (SCENARIOS / "bottle.toml").read_text().replace("duration_s = 660.0", "duration_s = 260.0")
+    text = (scenarios_dir() / "bottle.toml").read_text().replace("duration_s = 660.0", "duration_s = 260.0")
     assert "duration_s = 260.0" in text
     path = tmp_path / "bottle260.toml"
     path.write_text(text)

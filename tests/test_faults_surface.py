@@ -18,7 +18,7 @@ import pytest
 from bench.canbus.bus import BusSpec, multicast_hop_limit, open_bus
 from bench.cli import main
 from bench.scenario.loader import Run, load
-from test_process_faults import BenchProcess, children, quiet_scenario
+from support.processes import BenchProcess, children, quiet_scenario
 
 BENCH = Path(__file__).resolve().parent.parent / "bench"
 pytestmark = pytest.mark.skipif(not Path("/proc/net/udp6").exists(), reason="reads /proc (Linux)")

@@ -11,7 +11,6 @@ from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
 from bench.fmu import OUTPUTS, build
-from fmu_fixtures import fmu_path  # noqa: F401 (fixture)
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,7 @@ from fmpy.validation import validate_fmu
 from bench import params
 from bench.fmu import INPUTS, OUTPUTS, FmuBuildError, FmuError, Plant, build, fmu_parameter_name
 from bench.fmu.variables import EXTRA_PARAMETERS, REQUIRED
-from fmu_fixtures import PLANT, fmu_path  # noqa: F401 (fixture)
+from support.fmu import PLANT
 
 MODEL = Path(__file__).resolve().parents[1] / "fmus" / "UDrobot"
 TOML = params.load()

@@ -11,7 +11,6 @@ import numpy as np
 
 from bench.fmu import OUTPUTS, Payload, Plant, build
 from bench.twin import Twin
-from fmu_fixtures import fmu_path  # noqa: F401 (fixture)
 
 CSV = Path(__file__).resolve().parents[1] / "fmus" / "UDrobot" / "UDrobot_ref.csv"
 H, SAMPLE, DURATION = 0.01, 5, 10.0        # 10 ms steps, a row every 50 ms, 10 s

@@ -9,7 +9,7 @@ from fmpy.fmi2 import FMU2Slave
 
 import fmpy
 from bench.fmu import OUTPUTS, Payload, Plant, PlantError
-from fmu_fixtures import fmu_path, run  # noqa: F401 (fixture)
+from support.fmu import run
 
 BALL = Payload(mass_kg=0.121, volume_m3=0.000112, position_b_m=(0.0, 0.03, 0.25), added_mass_kg=0.05, drag_Kq=0.3)
 

@@ -8,7 +8,7 @@ import pytest
 
 from bench.fmu import Payload, Plant
 from bench.twin import Twin
-from fmu_fixtures import PLANT, col, fmu_path, neutral, run  # noqa: F401 (fixture)
+from support.fmu import PLANT, col, neutral, run
 
 P = PLANT
 G, RHO = P["g"], P["rho"]

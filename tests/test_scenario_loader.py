@@ -6,16 +6,16 @@ from pathlib import Path
 
 import pytest
 
+from bench.scenario import scenarios_dir
 from bench.scenario.loader import load
 from bench.scenario.schema import ScenarioError
 
-SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
-BALL = (SCENARIOS / "ball.toml").read_text()
+BALL = (scenarios_dir() / "ball.toml").read_text()
 
 
 @pytest.mark.parametrize("name", ["ball", "bottle", "plant"])
 def test_shipped_scenarios_load(name):
-    s = load(SCENARIOS / f"{name}.toml")
+    s = load(scenarios_dir() / f"{name}.toml")
     assert s.name == name
     assert s.object.name == name
     assert s.floor_depth_m == pytest.approx(1.8)          # the objects lay 1.8 m deep
@@ -29,7 +29,7 @@ def test_paper_rms_errors_are_the_default_limits():
     expected = {"ball": (0.0432, 0.0133, 0.0407, 0.3474), "bottle": (0.0822, 0.0527, 0.0659, 0.3323),
                 "plant": (0.1572, 0.0728, 0.061, 0.5164)}
     for name, limits in expected.items():
-        bounds = {b.metric: b.max for b in load(SCENARIOS / f"{name}.toml").bounds}
+        bounds = {b.metric: b.max for b in load(scenarios_dir() / f"{name}.toml").bounds}
         got = tuple(bounds[m] for m in ("rmse_depth_m", "rmse_pitch_rad", "rmse_roll_rad", "rmse_yaw_rad"))
         assert got == limits
 
@@ -94,6 +94,6 @@ def test_missing_file(tmp_path):
 
 
 def test_with_seed_changes_only_the_seed():
-    s = load(SCENARIOS / "ball.toml")
+    s = load(scenarios_dir() / "ball.toml")
     t = s.with_seed(99)
     assert t.info.seed == 99 and t.info.duration_s == s.info.duration_s and t.bounds == s.bounds

@@ -5,7 +5,6 @@ import numpy as np
 
 from bench.fmu import OUTPUTS, Payload, Plant
 from bench.twin import Twin
-from fmu_fixtures import fmu_path  # noqa: F401 (fixture)
 
 TOLERANCE = dict(rtol=1e-9, atol=1e-9)
 

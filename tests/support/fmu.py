@@ -1,19 +1,12 @@
-"""Shared fixtures and helpers of the FMU, twin and physics tests (import what you use)."""
+"""Helpers of the FMU, twin and physics tests (the FMU itself is the ``fmu_path`` fixture of conftest.py)."""
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from bench import params
-from bench.fmu import OUTPUTS, Plant, build
+from bench.fmu import OUTPUTS, Plant
 
 PLANT = params.load().values("plant")
-
-
-@pytest.fixture(scope="session")
-def fmu_path():
-    """The FMI 2.0 FMU, built once (and reused from the cache while the sources are unchanged)."""
-    return build()
 
 
 def neutral(**overrides: float) -> dict[str, float]:

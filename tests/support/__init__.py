@@ -1,0 +1,1 @@
+"""Helpers shared by the test modules (not tests; the fixtures are in tests/conftest.py)."""
