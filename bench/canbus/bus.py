@@ -17,7 +17,10 @@ The default bus is python-can's ``udp_multicast`` on an interface-local IPv6
 group (ff11::/16) with ``hop_limit=0``: the kernel loops the datagrams back to
 the sockets of this machine and never transmits them.  That rule is enforced
 here (a spec asking for anything else needs ``allow_network=true``) and checked
-on the opened socket itself.  ``udp_multicast`` echoes a node's own frames back
+on the opened socket itself.  On Linux that socket is the bench's own, not
+python-can's: IPv6 only, bound to the group (no other host can reach it), with a
+receive buffer sized for a run (:func:`receive_buffer_bytes`) and a count of what
+the kernel dropped when it was full (:func:`kernel_drops`).  ``udp_multicast`` echoes a node's own frames back
 to it; :class:`bench.canbus.node.Node` ignores them.
 
 The default bus carries CAN FD frames (DroneCAN over CAN FD, as ArduPilot
@@ -28,8 +31,8 @@ Nodes follow the bus: :func:`carries_fd`.
 """
 from __future__ import annotations
 
-import ctypes
 import ipaddress
+import os
 import socket
 import struct
 import sys
@@ -43,8 +46,14 @@ import numpy as np
 DEFAULT_INTERFACE = "udp_multicast"
 #: Option of the text form (not passed to python-can) that lifts the local-only rule.
 ALLOW_NETWORK = "allow_network"
-#: Linux socket option: deliver only the groups this socket joined (since 4.20).
-_IPV6_MULTICAST_ALL = getattr(socket, "IPV6_MULTICAST_ALL", 29)
+#: Receive buffer asked for the default bus's socket (bytes): about 5,000 datagrams, a quarter of a
+#: second of a run's traffic (the kernel caps it at net.core.rmem_max; :func:`receive_buffer_bytes`).
+RECEIVE_BUFFER_BYTES = 4 * 1024 * 1024
+#: Linux socket options (not all in :mod:`socket`): receive time stamps (python-can asks for them),
+#: socket memory counters, and the index of the drop counter in them (include/uapi/linux/sock_diag.h).
+_SO_TIMESTAMPNS = getattr(socket, "SO_TIMESTAMPNS", 35)
+_SO_MEMINFO = getattr(socket, "SO_MEMINFO", 55)
+_SK_MEMINFO_DROPS = 8
 
 
 @dataclass(frozen=True)
@@ -256,39 +265,113 @@ def _free_udp_port() -> int:
 
 
 def _harden_multicast(bus: can.BusABC, spec: BusSpec) -> None:
-    """Check the hop limit on the socket itself; hear only our own group."""
-    if not spec.allow_network and multicast_hop_limit(bus) != 0:
+    """Give a local-only bus a socket of its own (see :func:`_group_socket`); check its hop limit."""
+    if spec.allow_network:
+        return
+    if sys.platform.startswith("linux"):
+        _rebind_to_group(bus, spec)
+    if multicast_hop_limit(bus) != 0:
         raise can.CanInitializationError(
             f"{spec}: the opened socket has IPV6_MULTICAST_HOPS != 0; refusing to send frames off the machine"
         )
-    if sys.platform.startswith("linux"):
-        with socket.fromfd(bus.fileno(), socket.AF_INET6, socket.SOCK_DGRAM) as sock:
-            try:
-                sock.setsockopt(socket.IPPROTO_IPV6, _IPV6_MULTICAST_ALL, 0)
-            except OSError:  # older kernels: distinct ports keep runs apart anyway
-                pass
-            _accept_only_group(sock, spec.channel)
 
 
-#: Linux: SO_ATTACH_FILTER, and the offset of the network header for classic BPF loads.
-_SO_ATTACH_FILTER = 26
-_SKF_NET_OFF = -0x100000
+def _rebind_to_group(bus: can.BusABC, spec: BusSpec) -> None:
+    """Swap python-can's socket (bound to ``[::]:port``, IPv4 and IPv6 of every interface) for
+    :func:`_group_socket`, under the same file descriptor (python-can's bus keeps using it)."""
+    fd = bus.fileno()
+    with socket.socket(fileno=os.dup(fd)) as current:
+        timestamps = current.getsockopt(socket.SOL_SOCKET, _SO_TIMESTAMPNS)   # python-can's recv expects them
+    interface = _loopback_interface(spec.channel)
+    with _group_socket(spec.channel, spec.options["port"], interface, bool(timestamps)) as sock:
+        os.dup2(sock.fileno(), fd, inheritable=False)
 
 
-def _accept_only_group(sock: socket.socket, group: str) -> None:
-    """Make the kernel drop every datagram not addressed to ``group``.
+def _group_socket(group: str, port: int, interface: int, timestamps: bool) -> socket.socket:
+    """A UDP socket that hears only datagrams sent to ``[group]:port`` on this machine.
 
-    python-can binds its udp_multicast socket to ``[::]:port``, so a unicast
-    datagram to that port would otherwise become a CAN frame.  A classic BPF
-    socket filter compares the IPv6 destination address (bytes 24-39 of the
-    header) with the group and keeps the datagram only if they are equal.
+    IPv6 only (IPV6_V6ONLY: no IPv4 datagram reaches it), bound to the group
+    address on ``interface`` (a datagram to another group, or a unicast one to the
+    port, finds no socket), hop limit 0 and the same interface for sending.  The
+    kernel drops interface-local (ff11::/16) multicast that arrives from a wire, so
+    only processes of this machine can reach it.  The receive buffer is asked for
+    :data:`RECEIVE_BUFFER_BYTES`.  (No SO_RXQ_OVFL: python-can's recv refuses any
+    ancillary data but the time stamp; :func:`kernel_drops` reads the count instead.)
     """
-    words = struct.unpack("!4I", socket.inet_pton(socket.AF_INET6, group))
-    program = []
-    for i, word in enumerate(words):
-        program.append((0x20, 0, 0, (_SKF_NET_OFF + 24 + 4 * i) & 0xFFFFFFFF))   # ld  [net + 24 + 4i]
-        program.append((0x15, 0, 2 * (3 - i) + 1, word))                           # jne word -> drop
-    program += [(0x06, 0, 0, 0xFFFFFFFF), (0x06, 0, 0, 0)]                          # accept; drop
-    code = ctypes.create_string_buffer(b"".join(struct.pack("HBBI", *ins) for ins in program))
-    sock.setsockopt(socket.SOL_SOCKET, _SO_ATTACH_FILTER,
-                    struct.pack("HxxxxxxQ", len(program), ctypes.addressof(code)))
+    sock = socket.socket(socket.AF_INET6, socket.SOCK_DGRAM)
+    try:
+        sock.setsockopt(socket.IPPROTO_IPV6, socket.IPV6_V6ONLY, 1)
+        sock.setsockopt(socket.IPPROTO_IPV6, socket.IPV6_MULTICAST_HOPS, 0)
+        sock.setsockopt(socket.IPPROTO_IPV6, socket.IPV6_MULTICAST_IF, interface)
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        if hasattr(socket, "SO_REUSEPORT"):
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEPORT, 1)
+        if timestamps:
+            sock.setsockopt(socket.SOL_SOCKET, _SO_TIMESTAMPNS, 1)
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, RECEIVE_BUFFER_BYTES)
+        sock.bind((group, port, 0, interface))
+        sock.setsockopt(socket.IPPROTO_IPV6, socket.IPV6_JOIN_GROUP,
+                        socket.inet_pton(socket.AF_INET6, group) + struct.pack("@I", interface))
+    except OSError as exc:
+        sock.close()
+        raise can.CanInitializationError(f"cannot bind a socket to [{group}]:{port}: {exc}") from exc
+    return sock
+
+
+def _loopback_interface(group: str, timeout_s: float = 1.0) -> int:
+    """The index of the interface on which the kernel loops a datagram to ``group`` back.
+
+    It is the interface of the multicast route, the one python-can's own sockets
+    send on and join; learnt by sending one empty datagram (hop limit 0) to the
+    group on a port of a probe socket and reading its IPV6_PKTINFO.
+    """
+    target = socket.inet_pton(socket.AF_INET6, group)
+    with socket.socket(socket.AF_INET6, socket.SOCK_DGRAM) as probe:
+        try:
+            probe.setsockopt(socket.IPPROTO_IPV6, socket.IPV6_V6ONLY, 1)
+            probe.setsockopt(socket.IPPROTO_IPV6, socket.IPV6_MULTICAST_HOPS, 0)
+            probe.setsockopt(socket.IPPROTO_IPV6, socket.IPV6_RECVPKTINFO, 1)
+            probe.bind(("::", 0))
+            probe.setsockopt(socket.IPPROTO_IPV6, socket.IPV6_JOIN_GROUP, target + struct.pack("@I", 0))
+            probe.settimeout(timeout_s)
+            probe.sendto(b"", (group, probe.getsockname()[1]))
+            while True:                                  # skip anything else sent to the probe's port
+                _, ancillary, _, _ = probe.recvmsg(1, socket.CMSG_SPACE(20))
+                for level, kind, data in ancillary:
+                    if (level, kind) == (socket.IPPROTO_IPV6, socket.IPV6_PKTINFO) and data[:16] == target:
+                        return struct.unpack_from("@I", data, 16)[0]
+        except OSError as exc:                           # socket.timeout included
+            raise can.CanInitializationError(
+                f"multicast to {group} (hop limit 0) does not loop back on this machine: {exc}") from exc
+
+
+def _socket_of(bus: can.BusABC) -> socket.socket | None:
+    """A duplicate of the bus's socket (close it after use), None if the bus has none."""
+    try:
+        fd = bus.fileno()
+    except NotImplementedError:
+        return None
+    return socket.socket(fileno=os.dup(fd)) if fd >= 0 else None
+
+
+def receive_buffer_bytes(bus: can.BusABC) -> int | None:
+    """The receive buffer the kernel granted to the bus's socket (bytes, SO_RCVBUF), None if unknown."""
+    sock = _socket_of(bus)
+    if sock is None:
+        return None
+    with sock:
+        return sock.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF)
+
+
+def kernel_drops(bus: can.BusABC) -> int | None:
+    """Datagrams (frames) the kernel dropped on the bus's socket since it was opened: its receive
+    buffer was full, the bus is overloaded (Linux SO_MEMINFO, ``sk_drops``); None where unknown."""
+    sock = _socket_of(bus) if sys.platform.startswith("linux") else None
+    if sock is None:
+        return None
+    with sock:
+        try:
+            info = sock.getsockopt(socket.SOL_SOCKET, _SO_MEMINFO, 4 * (_SK_MEMINFO_DROPS + 1))
+        except OSError:
+            return None
+    return struct.unpack_from("@I", info, 4 * _SK_MEMINFO_DROPS)[0] if len(info) > 4 * _SK_MEMINFO_DROPS else None

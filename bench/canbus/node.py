@@ -10,10 +10,16 @@ Every frame the node reads (its own echoes too, which udp_multicast (hop_limit=0
 returns and other buses return because :func:`bench.canbus.bus.open_bus` asks
 for them) goes to the node's python-can listeners first, so a logger on one
 node records the whole bus in bus order.  The node itself ignores its own
-transfers, recognised by the source node id in the CAN id without decoding.
+transfers, recognised by the source node id in the CAN id without decoding; a
+frame with its node id that it did not send (another node on the bus uses the
+same id: a node-id conflict, which DroneCAN asks every node to detect) is
+counted in ``errors["own_id_conflict"]``, logged once and ignored.  A datagram
+that is not a CAN frame is counted too (:func:`bench.canbus.wait.recv_counted`).
 """
 from __future__ import annotations
 
+import collections
+import logging
 import time
 from typing import Any, Iterable, Sequence
 
@@ -22,6 +28,8 @@ from dronecan.transport import get_dronecan_data_type
 
 from bench.canbus import codec, ids, wait
 from bench.canbus.bus import carries_fd
+
+log = logging.getLogger(__name__)
 
 #: DroneCAN: a node is offline when no NodeStatus came for this long (s).
 OFFLINE_TIMEOUT_S = 3.0
@@ -38,9 +46,11 @@ class Node:
         self.node_id = int(node_id)
         self.listeners = list(listeners)
         self._reassembler = codec.Reassembler()
-        #: Reassembly errors (see :class:`codec.Reassembler`) and ``unknown_node``:
-        #: transfers from node ids not in ``ids.NodeId`` (delivered all the same).
+        #: Reassembly errors (see :class:`codec.Reassembler`), ``unknown_node``: transfers
+        #: from node ids not in ``ids.NodeId`` (delivered all the same), ``own_id_conflict``
+        #: and ``bad_datagram`` (see the module doc).
         self.errors = self._reassembler.errors
+        self._sent = SentFrames()
         self._transfer_ids: dict[int, int] = {}
         #: CAN FD frames if the bus was opened for FD, else classic ones.
         self.fd = carries_fd(bus)
@@ -56,6 +66,7 @@ class Node:
         for frame in codec.encode(payload, source_node_id=self.node_id, transfer_id=transfer_id, priority=priority,
                                   fd=self.fd):
             self.bus.send(frame)
+            self._sent.add(frame)
 
     # ------------------------------------------------------------------ receiving
     def receive(self, timeout: float | None = None) -> codec.Transfer | None:
@@ -66,7 +77,7 @@ class Node:
         deadline = None if timeout is None else time.monotonic() + timeout
         remaining = timeout
         while True:
-            frame = wait.recv(self.bus, remaining)
+            frame = wait.recv_counted(self.bus, remaining, self.errors)
             if frame is None:
                 return None
             transfer = self.accept(frame)
@@ -80,11 +91,19 @@ class Node:
         for listener in self.listeners:
             listener.on_message_received(frame)
         if frame.is_extended_id and (frame.arbitration_id & 0x7F) == self.node_id:
+            if not self._sent.is_echo(frame):
+                self._conflict(frame)
             return None
         transfer = self._reassembler.feed(frame)
         if transfer is not None and transfer.source_node_id not in _KNOWN_NODES:
             self.errors["unknown_node"] += 1
         return transfer
+
+    def _conflict(self, frame: can.Message) -> None:
+        self.errors["own_id_conflict"] += 1
+        if self.errors["own_id_conflict"] == 1:
+            log.warning("node-id conflict: another node on the bus sends as node %d (a frame this node did not "
+                        "send: %s); counting them as 'own_id_conflict'", self.node_id, frame)
 
     def drain(self) -> list[codec.Transfer]:
         """Every transfer already waiting on the bus (does not block)."""
@@ -106,6 +125,33 @@ class Node:
 
     def __exit__(self, *exc_info: object) -> None:
         self.close()
+
+
+class SentFrames:
+    """The frames a node sent, until their echo comes back, to tell its own echoes from
+    another node's frames with the same source id (a bus that echoes nothing forgets them)."""
+
+    KEPT = 4096
+    #: Echoes of frames sent before the one that came back are taken as lost after this many.
+    LOOK_AHEAD = 64
+
+    def __init__(self) -> None:
+        self._frames: collections.deque = collections.deque(maxlen=self.KEPT)
+
+    def add(self, frame: can.Message) -> None:
+        self._frames.append((frame.arbitration_id, bytes(frame.data)))
+
+    def is_echo(self, frame: can.Message) -> bool:
+        """Whether ``frame`` is one of the next frames sent (those sent before it lost their echo)."""
+        key, frames = (frame.arbitration_id, bytes(frame.data)), self._frames
+        for index, sent in enumerate(frames):
+            if sent == key:
+                for _ in range(index + 1):
+                    frames.popleft()
+                return True
+            if index >= self.LOOK_AHEAD:
+                break
+        return False
 
 
 class NodeStatusClock:

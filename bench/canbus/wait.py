@@ -7,12 +7,21 @@ bus back and forth twice per 10 ms step, so those wake-ups, not the frames,
 bound the speed.  :func:`recv` first polls the bus (``recv(0)``) for up to
 ``spin_s`` of wall-clock time, then blocks for what is left of ``timeout``.
 Only the I/O wait changes: what is received, and in which order, does not.
+
+:func:`recv_counted` is :func:`recv` for a bus anyone on the machine can write
+to: a datagram python-can cannot turn into a frame is counted and skipped.
 """
 from __future__ import annotations
 
+import collections
+import logging
 import time
 
 import can
+
+log = logging.getLogger(__name__)
+#: ``errors`` key of :func:`recv_counted`: a datagram that is not a python-can frame.
+BAD_DATAGRAM = "bad_datagram"
 
 #: Poll for this long before blocking (s of wall clock).
 DEFAULT_SPIN_S = 0.002
@@ -32,3 +41,30 @@ def recv(bus: can.BusABC, timeout: float | None, spin_s: float = DEFAULT_SPIN_S)
         if msg is not None:
             return msg
     return bus.recv(None if timeout is None else max(0.0, timeout - elapsed))
+
+
+def recv_counted(bus: can.BusABC, timeout: float | None, errors: collections.Counter,
+                 spin_s: float = DEFAULT_SPIN_S) -> can.Message | None:
+    """:func:`recv`, but a datagram the interface cannot turn into a frame (udp_multicast:
+    "could not unpack received message") is counted in ``errors[BAD_DATAGRAM]``, logged
+    once and skipped: the bus goes on.  Other bus errors are raised."""
+    deadline = None if not timeout else time.monotonic() + timeout
+    remaining = timeout
+    while True:
+        try:
+            return recv(bus, remaining, spin_s)
+        except can.CanOperationError as exc:
+            if not _unreadable_datagram(exc):
+                raise
+            errors[BAD_DATAGRAM] += 1
+            if errors[BAD_DATAGRAM] == 1:
+                log.warning("skipped a datagram that is not a CAN frame (%s: %r); counting them as %r",
+                            exc, exc.__cause__, BAD_DATAGRAM)
+        if deadline is not None:
+            remaining = max(0.0, deadline - time.monotonic())
+
+
+def _unreadable_datagram(exc: can.CanOperationError) -> bool:
+    """python-can read a datagram and could not decode it (the cause is the decoder's error,
+    not an OSError of the socket): the datagram is gone, the socket is fine."""
+    return exc.__cause__ is not None and not isinstance(exc.__cause__, OSError)

@@ -21,6 +21,13 @@ announces itself with NodeStatus (uptime 0, MODE_INITIALIZATION) at start and th
 every ``announce_s`` of wall-clock I/O wait, so that a bench can see it is up.  This
 is the only use of the wall clock, and it ends when the simulation starts.
 
+A hostile or overloaded bus does not stop the node: a datagram that is not a CAN
+frame, a frame that does not decode and a frame sent as this node by another node
+(a node-id conflict) are counted by kind and logged once (:class:`Node`); the
+datagrams the kernel dropped because the receive buffer was full are logged as
+overload, looked at every 400 transfers (about a simulated second), while their count grows.  The counts are logged
+when the node stops.
+
 SIGTERM and SIGINT end the loop; the bus is closed and the process exits 0.
 """
 from __future__ import annotations
@@ -37,7 +44,7 @@ from typing import Callable, Sequence
 import can
 
 from bench.canbus import codec, ids
-from bench.canbus.bus import BusSpec, open_bus
+from bench.canbus.bus import BusSpec, kernel_drops, open_bus, receive_buffer_bytes
 from bench.canbus.codec import Transfer
 from bench.canbus.ids import DataTypeId, NodeId
 from bench.canbus.node import Node, NodeStatusClock
@@ -76,6 +83,9 @@ SOURCES: dict[int, frozenset[int]] = {
 class ControllerNode:
     """A :class:`Controller` on a :class:`bench.canbus.node.Node`: transfers in, messages out."""
 
+    #: Received transfers between two looks at the kernel's drop count (about a simulated second).
+    OVERLOAD_CHECK_EVERY = 400
+
     def __init__(self, node: Node, controller: Controller):
         self.node = node
         self.controller = controller
@@ -86,6 +96,7 @@ class ControllerNode:
         self._gripper = OnChange(repeat_s=1.0)
         self._gripper_state: tuple | None = None
         self._answered_s: float | None = None
+        self._drops = 0                                                  # kernel drops already reported
         self.foreign: collections.Counter[int] = collections.Counter()   # transfers ignored, by source
         self.handlers: dict[int, Callable[[Transfer], None]] = {
             DataTypeId.PILOT_SETPOINT: self._on_setpoint,
@@ -116,7 +127,7 @@ class ControllerNode:
     def run(self, stopped: Callable[[], bool], poll_s: float = 0.1, announce_s: float = 0.5) -> None:
         """Receive and handle transfers until ``stopped()`` (checked every ``poll_s`` s of I/O wait),
         announcing the node until the simulation starts (see the module doc)."""
-        next_announce, heard = 0.0, False
+        next_announce, heard, received = 0.0, False, 0
         while not stopped():
             if not heard and time.monotonic() >= next_announce:
                 self.announce()
@@ -125,6 +136,18 @@ class ControllerNode:
             if transfer is not None:
                 heard = True            # someone is there: the simulation (or the robot) has started
                 self.handle(transfer)
+                received += 1
+                if received % self.OVERLOAD_CHECK_EVERY == 0:
+                    self.check_overload()
+        self.check_overload()
+
+    def check_overload(self) -> None:
+        """Log the datagrams the kernel dropped on this node's socket, if more than last time."""
+        drops = kernel_drops(self.node.bus) or 0
+        if drops > self._drops:
+            log.warning("overload: the kernel dropped %d datagrams on this node's socket so far (receive buffer "
+                        "of %s bytes full); samples may be lost", drops, receive_buffer_bytes(self.node.bus))
+            self._drops = drops
 
     def announce(self) -> None:
         """NodeStatus before any other node spoke, as DroneCAN nodes do when they start: uptime 0,
@@ -223,6 +246,16 @@ def configure(args: argparse.Namespace) -> tuple[ControllerConfig, BusSpec]:
     return config, spec
 
 
+def _log_receive_errors(node: Node) -> None:
+    """The node's receive error counts and kernel drops, one line (nothing if all are zero)."""
+    counts = {kind: n for kind, n in sorted(node.errors.items()) if n}
+    drops = kernel_drops(node.bus)
+    if drops:
+        counts["kernel_drops"] = drops
+    if counts:
+        log.warning("receive errors: %s", ", ".join(f"{kind}={n}" for kind, n in counts.items()))
+
+
 def _toml_string(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
@@ -246,12 +279,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"udrobot-controller: error: cannot open bus {spec}: {exc}", file=sys.stderr)
         return 1
     with Node(bus, config.node_id) as node:
-        log.info("node %d on %s; gains %s", config.node_id, spec,
+        log.info("node %d on %s (receive buffer %s bytes); gains %s", config.node_id, spec, receive_buffer_bytes(bus),
                  {axis: {k: round(v, 4) for k, v in vars(g).items()} for axis, g in controller.gains.items()})
         try:
             ControllerNode(node, controller).run(stop.is_set)
         except can.CanError as exc:
             log.error("bus failure: %s", exc)
             return 1
+        finally:
+            _log_receive_errors(node)
     log.info("stopped")
     return 0

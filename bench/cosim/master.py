@@ -130,6 +130,7 @@ class CoSimulation:
                     self._loop(_Rig(plant, restbus, pilot, obj, gripper_b), port, telemetry, faults, controller)
                 finally:
                     port.flush_log()                # the last frames of the run, into the CAN log
+                    rec.counters["socket"] = port.socket_counters()
         except RunAborted as exc:
             rec.error = str(exc)
         except PlantError as exc:
@@ -269,7 +270,7 @@ class CoSimulation:
                                  f"(see controller.log)")
             if time.monotonic() > deadline:
                 raise RunAborted(f"the controller did not answer the sensor sample at t = {t:.2f} s "
-                                 f"within {timeout_s:g} s (lockstep timeout)")
+                                 f"within {timeout_s:g} s (lockstep timeout){port.overload_note()}")
 
     def _drain(self, port, restbus, t: float) -> None:
         while (transfer := port.receive(0.0)) is not None:

@@ -27,7 +27,7 @@ from typing import Callable, Iterable, Sequence
 import can
 
 from ..canbus import ids, wait
-from ..canbus.bus import carries_fd
+from ..canbus.bus import carries_fd, kernel_drops, receive_buffer_bytes
 from ..canbus.codec import Reassembler, Transfer, encode, get_dronecan_data_type
 
 log = logging.getLogger(__name__)
@@ -106,11 +106,11 @@ class BenchPort:
         ``timeout=0`` polls: it returns None as soon as the socket is empty.
         """
         self.flush_log()
-        bus, feed, own = self.bus, self.reassembler.feed, self.own
+        bus, feed, own, errors = self.bus, self.reassembler.feed, self.own, self.errors
         deadline = None if not timeout else time.monotonic() + timeout
         remaining = timeout
         while True:
-            msg = wait.recv(bus, remaining)
+            msg = wait.recv_counted(bus, remaining, errors)
             if msg is None:
                 return None
             if deadline is not None:        # steady traffic that is not a transfer must not outlast the timeout
@@ -128,6 +128,21 @@ class BenchPort:
                 if transfer.source_node_id not in _KNOWN_NODES:
                     self._unknown(transfer)
                 return transfer
+
+    def kernel_drops(self) -> int | None:
+        """Datagrams the kernel dropped on the bench's socket since the run opened its bus (its
+        receive buffer was full: overload); None where the bus cannot say."""
+        return kernel_drops(self.bus)
+
+    def socket_counters(self) -> dict:
+        """For summary.json: the receive buffer the kernel granted (bytes) and :meth:`kernel_drops`."""
+        return {"receive_buffer_bytes": receive_buffer_bytes(self.bus), "kernel_drops": self.kernel_drops()}
+
+    def overload_note(self) -> str:
+        """Why an answer may be missing, if the kernel dropped datagrams ('' if it dropped none)."""
+        drops = self.kernel_drops()
+        return (f"; the kernel dropped {drops} datagrams on the bench's socket since the run started (receive "
+                "buffer full: the bus is overloaded, samples or answers may be lost)") if drops else ""
 
     def _is_echo(self, frame_key: tuple[int, bytes], look_ahead: int = 64) -> bool:
         """``frame_key`` is one of the next frames sent (those before it lost their echo)."""
