@@ -151,5 +151,6 @@ def test_the_package_starts_processes_in_three_places_and_never_through_a_shell_
         "cosim/process.py": {"subprocess.Popen"},            # the controller command line, argv, no shell
         "fmu/build.py": {"subprocess.run"},                  # the C compiler, argv built by the bench
         "benchmarks/bus.py": {"subprocess.Popen"},           # benchmark peers: sys.executable -m ...
+        "benchmarks/reaction.py": {"subprocess.Popen"},      # bench run as a user starts it: sys.executable -m ...
         "canbus/compiled.py": {"exec"},                      # code generated from DSDL definitions, as
     }                                                        # dataclasses do; never from bus data

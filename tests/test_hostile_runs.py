@@ -19,8 +19,8 @@ from bench.canbus.bus import BusSpec, open_bus
 from bench.canbus.ids import DataTypeId
 from bench.canbus.node import Node
 from bench.cosim.process import die_with_parent
-from test_controller_process import collect, publish_as_owner, sample_messages
-from test_process_faults import quiet_scenario
+from support.controller import collect, publish_as_owner, sample_messages
+from support.processes import quiet_scenario
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="Linux sockets")
 
