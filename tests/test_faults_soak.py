@@ -7,7 +7,7 @@ from bench.benchmarks import soak
 
 
 def test_soak_is_registered_but_not_in_the_default_set():
-    assert "soak" in BENCHMARKS and "soak" not in DEFAULT and set(DEFAULT) == set(BENCHMARKS) - {"soak"}
+    assert "soak" in BENCHMARKS and "soak" not in DEFAULT and set(DEFAULT) == set(BENCHMARKS) - {"soak", "reaction"}
 
 
 @pytest.mark.skipif(soak.rss_mb() is None, reason="reads /proc (Linux)")
@@ -21,3 +21,14 @@ def test_a_short_soak_reports_memory_and_descriptors_of_bench_and_controller(cap
     assert abs(f["bench_growth_mb"]) < soak.TARGET_GROWTH_MB
     assert "soak ball: 12 s simulated" in out and out.count("RSS") == 3
     assert "verdict:" not in out                                                    # the bounds table is kept out
+
+
+def test_the_sampler_keeps_a_sample_when_the_file_grows_seconds_later(tmp_path):
+    """On a loaded machine telemetry.csv grows a block at a time, many looks apart: a sample taken
+    after one growth is kept at the next, however many looks in between saw no growth."""
+    progress = tmp_path / "telemetry.csv"
+    sampler = soak.Sampler(progress, period_s=1.0)
+    for size in (10, 20, 20, 20, 20, 30, 30, 30, 40):          # looks: start, then growth every few looks
+        progress.write_bytes(b"x" * size)
+        sampler.sample()
+    assert len(sampler.bench) == 2                               # taken at 20 and 30, kept at 30 and 40

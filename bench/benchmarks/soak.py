@@ -68,6 +68,7 @@ class Sampler(threading.Thread):
         self.period_s = period_s
         self._size = 0
         self._pending: tuple | None = None
+        self._pending_size = 0
         self.bench: list[tuple[float, int]] = []
         self.controller: list[tuple[float, int]] = []
         self._done = threading.Event()
@@ -77,23 +78,25 @@ class Sampler(threading.Thread):
             self.sample()
 
     def sample(self) -> None:
-        """One look: a sample is kept once the file has grown again after it (so it was taken while
-        stepping, not during the start or while the run is being written up)."""
+        """One look.  A sample is taken when the file grew since the last look (the loop is stepping)
+        and kept once the file has grown again after it (the loop went on stepping: not the start,
+        nor the run being written up).  The file grows a block of rows at a time, so on a loaded
+        machine many looks pass between two growths: a pending sample waits for the next one."""
         try:
             size = self.progress.stat().st_size
         except FileNotFoundError:
             return
-        grew, self._size = self._size and size > self._size, size
-        if not grew:
-            self._pending = None
-            return
-        if self._pending is not None:
+        if self._pending is not None and size > self._pending_size:
             self.bench.append(self._pending[0])
             if self._pending[1] is not None:
                 self.controller.append(self._pending[1])
-        kids = child_pids(os.getpid())
-        controller = (rss_mb(kids[0]), open_fds(kids[0])) if kids else None
-        self._pending = ((rss_mb(), open_fds()), controller if controller and controller[0] is not None else None)
+            self._pending = None
+        if self._size and size > self._size and self._pending is None:
+            kids = child_pids(os.getpid())
+            controller = (rss_mb(kids[0]), open_fds(kids[0])) if kids else None
+            self._pending = ((rss_mb(), open_fds()), controller if controller and controller[0] is not None else None)
+            self._pending_size = size
+        self._size = size
 
     def stop(self) -> None:
         self._done.set()
