@@ -8,7 +8,8 @@ import pytest
 from bench import params
 from bench.controller.config import default_config
 from bench.controller.core import Command, Controller, Health, Mode, Setpoint
-from bench.controller.schedule import OnChange, Periodic
+from bench.canbus.clock import RateClock
+from bench.controller.schedule import OnChange
 
 PLANT = params.load().values("plant")
 LEVEL = (0.0, 0.0, 0.0, 1.0)
@@ -175,7 +176,7 @@ def test_nan_timestamp_is_rejected(controller):
 
 
 def test_periodic_and_on_change():
-    p = Periodic(0.1)
+    p = RateClock.every(0.1)
     due = [k for k in range(100) if p.due(k * 0.01)]
     assert due == list(range(0, 100, 10))
     g = OnChange(repeat_s=1.0)

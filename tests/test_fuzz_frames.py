@@ -153,11 +153,11 @@ def test_controller_handlers_survive_random_payloads_of_every_type(caplog):
 
 
 def test_controller_schedule_takes_a_far_future_timestamp_at_once():
-    code = "from bench.controller.schedule import Periodic; p = Periodic(0.1); p.due(0.0); p.due(1e9)"
+    code = "from bench.canbus.clock import RateClock; p = RateClock.every(0.1); p.due(0.0); p.due(1e9)"
     try:
         subprocess.run([sys.executable, "-c", code], timeout=3, check=True)
     except subprocess.TimeoutExpired:
-        pytest.fail("Periodic.due(1e9) after due(0.0) did not return within 3 s")
+        pytest.fail("RateClock.due(1e9) after due(0.0) did not return within 3 s")
 
 
 @settings(max_examples=200, deadline=None)

@@ -25,6 +25,20 @@ class NodeId(enum.IntEnum):
 
 
 ESC_NODES = (NodeId.ESC1, NodeId.ESC2, NodeId.ESC3, NodeId.ESC4)
+#: The sensor nodes (a scenario's ``sensor = "ahrs"`` is ``NodeId.AHRS``).
+SENSOR_NODES = (NodeId.AHRS, NodeId.DEPTH)
+#: Every node the bench can emulate (the restbus), in the order it publishes them.
+BENCH_NODES = (NodeId.PILOT, NodeId.DEPTH, NodeId.AHRS, *ESC_NODES, NodeId.GRIPPER)
+
+
+def node_name(node_id: NodeId) -> str:
+    """A node's name as scenario files write it: ``esc1``, ``gripper``, ``ahrs``..."""
+    return NodeId(node_id).name.lower()
+
+
+def node_by_name(name: str) -> NodeId:
+    """The inverse of :func:`node_name`."""
+    return NodeId[name.upper()]
 
 
 class DataTypeId(enum.IntEnum):

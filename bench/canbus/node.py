@@ -22,6 +22,7 @@ from dronecan.transport import get_dronecan_data_type
 
 from bench.canbus import codec, ids, wait
 from bench.canbus.bus import carries_fd
+from bench.canbus.clock import RateClock
 
 #: DroneCAN: a node is offline when no NodeStatus came for this long (s).
 OFFLINE_TIMEOUT_S = 3.0
@@ -116,23 +117,20 @@ class NodeStatusClock:
             raise ValueError(f"NodeStatusClock: period_s must be > 0 s, got {period_s}")
         self.node = node
         self.period_s = period_s
-        self._next_s: float | None = None
+        self._clock = RateClock.every(period_s)
 
     def due(self, sim_time_s: float) -> bool:
         """Whether :meth:`tick` at ``sim_time_s`` would publish (so the caller can skip working out the health)."""
-        return self._next_s is None or sim_time_s >= self._next_s
+        return self._clock.pending(sim_time_s)
 
     def tick(self, sim_time_s: float, health: int = 0, mode: int = 0, vendor_status: int = 0) -> bool:
-        """Publish if a period has passed since the last NodeStatus; True if it did.
+        """Publish if a period has passed since the last NodeStatus (a long gap: no burst); True if it did.
 
         ``health``/``mode`` are NodeStatus constants (0: HEALTH_OK, MODE_OPERATIONAL);
         ``uptime_sec`` is the simulated time in whole seconds.
         """
-        if self._next_s is not None and sim_time_s < self._next_s:
+        if not self._clock.due(sim_time_s):
             return False
-        self._next_s = (sim_time_s if self._next_s is None else self._next_s) + self.period_s
-        if self._next_s <= sim_time_s:  # a long gap: do not publish a burst
-            self._next_s = sim_time_s + self.period_s
         self.node.publish(
             codec.message(
                 ids.DataTypeId.NODE_STATUS,

@@ -40,10 +40,11 @@ from bench.canbus import codec, ids
 from bench.canbus.bus import BusSpec, open_bus
 from bench.canbus.codec import Transfer
 from bench.canbus.ids import DataTypeId, NodeId
+from bench.canbus.clock import RateClock
 from bench.canbus.node import Node, NodeStatusClock
 from bench.controller.config import ConfigError, ControllerConfig, load_config
 from bench.controller.core import Command, Controller, Setpoint
-from bench.controller.schedule import OnChange, Periodic
+from bench.controller.schedule import OnChange
 
 log = logging.getLogger("bench.controller")
 
@@ -81,7 +82,7 @@ class ControllerNode:
         self.controller = controller
         config = controller.config
         self._gripper_close = _constant(DataTypeId.PILOT_SETPOINT, "GRIPPER_CLOSE")
-        self._status = Periodic(1.0 / config.status_rate_hz)
+        self._status = RateClock(config.status_rate_hz)
         self._node_status = NodeStatusClock(node, period_s=1.0)
         self._gripper = OnChange(repeat_s=1.0)
         self._gripper_state: tuple | None = None

@@ -9,8 +9,9 @@ One communication step of ``h`` seconds (10 ms by default), at t_k = k h:
    [t_k, t_k+1]: the ESC models turn the commands they have into rotor speeds,
    the gripper moves, the object is caught or released, the FMU steps; the
    plant outputs y(t_k+1) are read and the pilot sets its references;
-3. lockstep: wait (wall-clock timeout) for the controller's esc.RawCommand
-   answering the sample; everything else it sent arrives before it;
+3. lockstep (:mod:`bench.cosim.lockstep`): wait (wall-clock timeout) for the
+   controller's esc.RawCommand answering the sample; everything else it sent
+   arrives before it;
 4. one telemetry row (formatted after the next sample went out).
 
 Step 2 before step 3 is exact for the thrust, which acts on a command only
@@ -36,17 +37,22 @@ from .. import __version__, params as robot_params
 from ..canbus import ids
 from ..canbus.bus import BusSpec, open_bus
 from ..canbus.log import SimTimeLogger
+from ..devices.esc import EscModel
 from ..fmu import INDEX, FmuError, Plant, PlantError, ensure_built
 from ..scenario.loader import Scenario
-from .faults import FaultInjector, controller_sensor_timeout_s
+from .injector import FaultInjector
+from .lockstep import Lockstep, RunAborted
 from .pilot import ScriptedPilot, View
 from .port import BenchPort
 from .process import ControllerProcess, ControllerProcessError
 from .progress import Progress
-from .recorder import TelemetryRecorder
-from .restbus import Restbus, planar_effectiveness
+from .recorder import RowBuilder, StepState, TelemetryRecorder
+from .restbus import Restbus, build_nodes, planar_effectiveness
+from .startup import await_controller
 from .verdict import RunRecord
 from .world import GraspObject
+
+__all__ = ["CoSimulation", "RunAborted"]
 
 
 I_X, I_Y, I_Z, I_PHI, I_THETA, I_PSI = (INDEX[n] for n in ("x", "y", "z", "phi", "theta", "psi"))
@@ -61,10 +67,6 @@ class _Rig(NamedTuple):
     pilot: ScriptedPilot
     obj: GraspObject
     gripper_b: tuple[float, float, float]     # the gripper's position in {b} (m)
-
-
-class RunAborted(Exception):
-    """The run cannot go on (controller crash or silence, FMU error, interruption)."""
 
 
 class CoSimulation:
@@ -92,9 +94,10 @@ class CoSimulation:
         st = self.s.start
         return {"x": st.x_m, "y": st.y_m, "z": st.depth_m, "psi": st.yaw_rad}
 
-    def _config_path(self) -> Path:
-        """The scenario's controller configuration file, relative to the scenario file."""
-        return (self.s.path.parent / self.s.run.controller_config).resolve()
+    def _emulated(self) -> frozenset[ids.NodeId]:
+        """The nodes the bench emulates: all of ``ids.BENCH_NODES`` but the real ones."""
+        real = frozenset(ids.ESC_NODES) if self.real_esc else frozenset()
+        return frozenset(ids.BENCH_NODES) - real
 
     def run(self) -> RunRecord:
         rec = self.record
@@ -111,23 +114,24 @@ class CoSimulation:
                     TelemetryRecorder(self.out / "telemetry.csv") as telemetry:
                 md = plant.model_description
                 rec.versions["fmu"] = f"{md.modelName} {md.version or ''} ({md.guid})".replace("  ", " ")
-                port = BenchPort(bus, Restbus.NODE_IDS, clock=lambda: self.t, listeners=[logger])
-                restbus = Restbus(self.s, robot, port, rng, real_esc=self.real_esc)
-                faults = FaultInjector(self.s.faults, port, restbus, rng, events=rec.events, counters=rec.counters,
-                                       failsafe_timeout_s=controller_sensor_timeout_s(self.s))
+                nodes = build_nodes(self.s, robot, rng, self._emulated())
+                port = BenchPort(bus, [n.node_id for n in nodes], clock=lambda: self.t, listeners=[logger])
+                restbus = Restbus(nodes, port, plant_values)
+                lockstep = Lockstep(self.s.run.sensor_timeout_s, self.s.run.lockstep_timeout_s)
+                port.on_sent.append(lockstep.sent)
+                faults = FaultInjector(self.s.faults, port, restbus, rng, events=rec.events, counters=rec.counters)
                 obj = GraspObject(self.s.object, plant_values["floor_depth"], plant_values["rho"], plant_values["g"])
                 gripper_b = (plant_values["gripper_x"], plant_values["gripper_y"], plant_values["gripper_z"])
                 pilot = ScriptedPilot(self.s, gripper_b[2], planar_effectiveness(plant_values, obj),
-                                      rng, restbus.gripper_time_s)
+                                      rng, restbus.gripper.actuation_time_s)
                 if self.controller_argv is not None:
-                    extra = ["--config", str(self._config_path())] if self.s.run.controller_config else []
-                    controller = ControllerProcess(self.controller_argv, str(self.bus_spec), self.out / "controller.log",
-                                                   extra)
+                    controller = ControllerProcess(self.controller_argv, str(self.bus_spec), self.out / "controller.log")
                     controller.start()
                     faults.controller = controller
                 try:
-                    self._await_controller(port, restbus, controller)
-                    self._loop(_Rig(plant, restbus, pilot, obj, gripper_b), port, telemetry, faults, controller)
+                    await_controller(port, restbus.handle, controller, self.s.run.startup_timeout_s)
+                    self._loop(_Rig(plant, restbus, pilot, obj, gripper_b), port, telemetry, faults, lockstep,
+                               controller)
                 finally:
                     port.flush_log()                # the last frames of the run, into the CAN log
         except RunAborted as exc:
@@ -152,11 +156,11 @@ class CoSimulation:
         return rec
 
     # ------------------------------------------------------------------ the loop
-    def _loop(self, rig: _Rig, port, telemetry, faults, controller) -> None:
+    def _loop(self, rig: _Rig, port, telemetry, faults, lockstep: Lockstep, controller) -> None:
         rec, h = self.record, self.h
         restbus, pilot, obj = rig.restbus, rig.pilot, rig.obj
         steps = int(round(self.s.info.duration_s / h))
-        timeout = self.s.run.lockstep_timeout_s
+        row = RowBuilder().build
         ahead = self._steps_ahead(restbus)
         rec.counters["plant_steps_while_controller_answers"] = int(ahead)
         pace0 = loop0 = time.perf_counter()
@@ -173,17 +177,17 @@ class CoSimulation:
             last = k + 1 == steps
             if ahead:                                # the plant over [t_k, t_k+1] while the controller answers y(t_k)
                 following = self._advance(rig, t, y, last)
-            sampled = faults.answers_owed()          # RawCommands the controller owes (its contract)
+            sampled = lockstep.owed()                # RawCommands the controller owes (its contract)
             if sampled and not self.realtime:
                 wait0 = time.perf_counter()
                 for _ in range(sampled):
-                    self._await_command(port, restbus, controller, t, timeout)
+                    lockstep.await_answer(port, restbus.handle, controller, t)
                 waited += time.perf_counter() - wait0
             else:
                 self._drain(port, restbus, t)
             if not ahead:
                 following = self._advance(rig, t, y, last)
-            telemetry.write(restbus.row(t, y, sp, stage, try_number, obj))
+            telemetry.write(row(StepState(t, stage, try_number, sp, y, restbus, obj)))
             self.progress.update(t, stage, try_number)
             if following is not None:
                 y, sp = following
@@ -192,7 +196,6 @@ class CoSimulation:
         rec.counters["lockstep_wait_wall_s"] = round(waited, 3)
         rec.sim_time_s = self.t
         rec.grasp_tries = pilot.tries_at_capture
-        rec.versions["controller"] = restbus.controller_version or rec.versions["controller"]
         rec.counters.update(restbus.counters())
 
     def _steps_ahead(self, restbus) -> bool:
@@ -209,7 +212,7 @@ class CoSimulation:
         """
         if self.realtime or self.real_esc:
             return False
-        return restbus.esc_params["dead_time"] >= self.h - 1e-9
+        return all(isinstance(esc, EscModel) and esc.params["dead_time"] >= self.h - 1e-9 for esc in restbus.rotors)
 
     def _advance(self, rig: _Rig, t: float, y, last: bool):
         """The plant over [t, t + h]; then y(t + h) and the pilot's setpoint (None after the last step)."""
@@ -228,48 +231,20 @@ class CoSimulation:
         plant, restbus, obj, h = rig.plant, rig.restbus, rig.obj, self.h
         eta_2 = (y[I_PHI], y[I_THETA], y[I_PSI])
         plant.set_rotor_speeds(restbus.step(t, h))
+        gripper = restbus.gripper
         held_before = obj.held
-        if restbus.gripper_closed() and not obj.held:
+        if gripper.closed and not obj.held:
             if obj.try_capture((y[I_GX], y[I_GY], y[I_GZ]), rig.gripper_b, eta_2):
                 self.record.events.append({"time_s": t, "kind": "grasp", "detail": f"try {rig.pilot.try_number}"})
-                restbus.hold(obj.net_weight_N)
-        elif obj.held and restbus.gripper_open_enough():
+                gripper.held_weight_N = obj.net_weight_N
+        elif obj.held and gripper.open_enough:
             obj.release()
-            restbus.hold(0.0)
+            gripper.held_weight_N = 0.0
             self.record.events.append({"time_s": t, "kind": "release", "detail": f"at x={y[I_X]:.2f} y={y[I_Y]:.2f}"})
         if obj.held != held_before:
             plant.set_payload(obj.payload())
         obj.update(h, (y[I_X], y[I_Y], y[I_Z]), eta_2)
         plant.do_step(h)
-
-    def _await_controller(self, port, restbus, controller) -> None:
-        """Before t = 0: wait until the controller node speaks (its start-up NodeStatus)."""
-        timeout_s = self.s.run.startup_timeout_s
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            transfer = port.receive(0.1)
-            if transfer is not None and transfer.source_node_id == ids.NodeId.CONTROLLER:
-                restbus.handle(transfer, 0.0)
-                return
-            if controller is not None and controller.exit_code() is not None:
-                raise RunAborted(f"the controller exited with status {controller.exit_code()} before the run "
-                                 f"started (see controller.log)")
-        raise RunAborted(f"no controller (node {int(ids.NodeId.CONTROLLER)}) on the bus within {timeout_s:g} s")
-
-    def _await_command(self, port, restbus, controller, t: float, timeout_s: float) -> None:
-        """Block until the controller's RawCommand for the sample at ``t`` (lockstep barrier)."""
-        deadline = time.monotonic() + timeout_s
-        while True:
-            transfer = port.receive(0.05)
-            if transfer is not None and restbus.handle(transfer, t):
-                return
-            # checked whatever arrived: steady traffic without the answer must not disable the timeout
-            if controller is not None and controller.exit_code() is not None:
-                raise RunAborted(f"the controller exited with status {controller.exit_code()} at t = {t:.2f} s "
-                                 f"(see controller.log)")
-            if time.monotonic() > deadline:
-                raise RunAborted(f"the controller did not answer the sensor sample at t = {t:.2f} s "
-                                 f"within {timeout_s:g} s (lockstep timeout)")
 
     def _drain(self, port, restbus, t: float) -> None:
         while (transfer := port.receive(0.0)) is not None:

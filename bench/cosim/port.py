@@ -15,7 +15,9 @@ logged, counted in ``errors["own_id_conflict"]`` and ignored.  Transfers from
 other nodes come out of :meth:`BenchPort.receive`.
 
 Outgoing frames pass through ``tx_filters`` (bus faults: drop, delay,
-corrupt, silence), each ``f(t, node_id, frames) -> frames``.
+corrupt, silence), each ``f(t, node_id, frames) -> frames``; every transfer that
+goes out (its frames, the simulated time it is stamped with, and whether it is
+as encoded) is reported to the ``on_sent`` callbacks (the lockstep's answer book).
 """
 from __future__ import annotations
 
@@ -34,6 +36,7 @@ log = logging.getLogger(__name__)
 _KNOWN_NODES = frozenset(int(n) for n in ids.NodeId)
 
 TxFilter = Callable[[float, int, list], list]
+OnSent = Callable[[list, float, bool], None]
 
 
 class BenchPort:
@@ -49,6 +52,7 @@ class BenchPort:
         self.clock = clock
         self.listeners = list(listeners)
         self.tx_filters: list[TxFilter] = []
+        self.on_sent: list[OnSent] = []
         self.reassembler = Reassembler()
         self._transfer_ids: dict[tuple[int, int], int] = {}
         self.frames_sent = 0
@@ -75,18 +79,24 @@ class BenchPort:
         sent, t = frames, self.clock()
         for f in self.tx_filters:
             sent = f(t, node_id, sent)
-        self.send_raw(sent)
-        return len(sent) == len(frames) and all(a is b for a, b in zip(sent, frames))
+        intact = len(sent) == len(frames) and all(a is b for a, b in zip(sent, frames))
+        self.send_raw(sent, t, intact)
+        return intact
 
-    def send_raw(self, frames: Iterable[can.Message]) -> None:
-        """Send frames as they are (also those a filter held back: delay fault); logged later."""
+    def send_raw(self, frames: list[can.Message], sent_s: float | None = None, intact: bool = True) -> None:
+        """Send the frames of one transfer as they are (also those a filter held back: delay fault,
+        ``sent_s`` the simulated time they are stamped with, default now); logged later."""
+        if not frames:
+            return
         bus, echoes, unlogged, now = self.bus, self._echoes, self._unlogged, self.clock()
         for frame in frames:
             bus.send(frame)
             echoes.append((frame.arbitration_id, bytes(frame.data)))
             frame.timestamp = now
             unlogged.append(frame)
-            self.frames_sent += 1
+        self.frames_sent += len(frames)
+        for callback in self.on_sent:
+            callback(frames, now if sent_s is None else sent_s, intact)
 
     def flush_log(self) -> None:
         """Hand the frames sent or read since the last call to the listeners, in bus order."""

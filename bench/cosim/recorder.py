@@ -1,31 +1,85 @@
-"""telemetry.csv: one row per communication step, flushed in blocks so a crash loses little."""
+"""telemetry.csv: one row per communication step, flushed in blocks so a crash loses little.
+
+The columns, their formats and sources are the one schema of
+:data:`bench.report.columns.SCHEMA`; :class:`RowBuilder` makes a row from the
+state of a step by column name (FMU outputs by their variable names).
+"""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Callable, NamedTuple, Sequence
 
-#: Column names and printf formats of telemetry.csv (the contract bench/report reads).
-COLUMNS: tuple[tuple[str, str], ...] = (
-    ("time_s", "%.3f"), ("stage", "%d"), ("try", "%d"),
-    ("ref_depth_m", "%.6g"), ("ref_roll_rad", "%.6g"), ("ref_pitch_rad", "%.6g"), ("ref_yaw_rad", "%.6g"),
-    ("gripper_cmd", "%d"),
-    ("x_m", "%.7g"), ("y_m", "%.7g"), ("z_m", "%.7g"),
-    ("roll_rad", "%.7g"), ("pitch_rad", "%.7g"), ("yaw_rad", "%.7g"),
-    ("u_mps", "%.6g"), ("v_mps", "%.6g"), ("w_mps", "%.6g"),
-    ("p_radps", "%.6g"), ("q_radps", "%.6g"), ("r_radps", "%.6g"),
-    ("depth_m", "%.7g"), ("sensor_depth_m", "%.7g"),
-    ("ahrs_roll_rad", "%.6g"), ("ahrs_pitch_rad", "%.6g"), ("ahrs_yaw_rad", "%.6g"),
-    ("gyro_p_radps", "%.6g"), ("gyro_q_radps", "%.6g"), ("gyro_r_radps", "%.6g"),
-    ("acc_x_mps2", "%.6g"), ("acc_y_mps2", "%.6g"), ("acc_z_mps2", "%.6g"),
-    ("cmd1", "%d"), ("cmd2", "%d"), ("cmd3", "%d"), ("cmd4", "%d"),
-    ("rpm1", "%.6g"), ("rpm2", "%.6g"), ("rpm3", "%.6g"), ("rpm4", "%.6g"),
-    ("thrust1_N", "%.6g"), ("thrust2_N", "%.6g"), ("thrust3_N", "%.6g"), ("thrust4_N", "%.6g"),
-    ("gripper_pos", "%.4g"), ("payload_attached", "%d"), ("payload_kg", "%.6g"),
-    ("object_x_m", "%.6g"), ("object_y_m", "%.6g"), ("object_z_m", "%.6g"),
-    ("contact", "%d"), ("saturation", "%d"), ("controller_mode", "%d"),
-)
+from ..fmu.variables import INDEX as FMU_INDEX
+from ..report.columns import SCHEMA, Column
+
+#: Column names and printf formats of telemetry.csv, in order (from the schema).
+COLUMNS: tuple[tuple[str, str], ...] = tuple((c.name, c.fmt) for c in SCHEMA)
 NAMES = tuple(name for name, _ in COLUMNS)
 INDEX = {name: i for i, name in enumerate(NAMES)}
+
+
+class StepState(NamedTuple):
+    """What a telemetry row is made of: the step at ``t`` (s) and y(t), the FMU outputs."""
+
+    t: float
+    stage: int
+    try_number: int
+    sp: Any                 # the pilot's setpoint (bench.cosim.pilot.Setpoint)
+    y: Sequence[float]
+    restbus: Any            # bench.cosim.restbus.Restbus, after the step
+    obj: Any                # bench.cosim.world.GraspObject, after the step
+
+
+def _ahrs(i: int) -> Callable[[StepState], float]:
+    return lambda s: s.restbus.ahrs.readout[i]
+
+
+def _object(i: int) -> Callable[[StepState], float]:
+    return lambda s: s.obj.position[i]
+
+
+#: The getter of every column whose source is not an FMU output, by column name.
+GETTERS: dict[str, Callable[[StepState], float]] = {
+    "time_s": lambda s: s.t,
+    "stage": lambda s: s.stage,
+    "try": lambda s: s.try_number,
+    "ref_depth_m": lambda s: s.sp.depth_m,
+    "ref_roll_rad": lambda s: s.sp.roll_rad,
+    "ref_pitch_rad": lambda s: s.sp.pitch_rad,
+    "ref_yaw_rad": lambda s: s.sp.yaw_rad,
+    "gripper_cmd": lambda s: int(s.sp.gripper_close),
+    "sensor_depth_m": lambda s: s.restbus.sensor_depth_m,
+    **{name: _ahrs(i) for i, name in enumerate(("ahrs_roll_rad", "ahrs_pitch_rad", "ahrs_yaw_rad", "gyro_p_radps",
+                                                "gyro_q_radps", "gyro_r_radps", "acc_x_mps2", "acc_y_mps2",
+                                                "acc_z_mps2"))},
+    **{f"cmd{i + 1}": (lambda s, i=i: s.restbus.controller.raw_command[i]) for i in range(4)},
+    **{f"rpm{i + 1}": (lambda s, i=i: s.restbus.rpm[i]) for i in range(4)},
+    "gripper_pos": lambda s: s.restbus.gripper.position,
+    "payload_attached": lambda s: int(s.obj.held),
+    "payload_kg": lambda s: s.obj.spec.mass_kg if s.obj.held else 0.0,
+    **{name: _object(i) for i, name in enumerate(("object_x_m", "object_y_m", "object_z_m"))},
+    "contact": lambda s: int(s.y[FMU_INDEX["contact"]] > 0.5),
+    "saturation": lambda s: s.restbus.controller.saturation,
+    "controller_mode": lambda s: s.restbus.controller.mode,
+}
+
+
+def getter(column: Column) -> Callable[[StepState], float]:
+    """How the value of ``column`` is read from a :class:`StepState`."""
+    if column.source.startswith("fmu:"):
+        i = FMU_INDEX[column.source[len("fmu:"):]]
+        return lambda s: s.y[i]
+    return GETTERS[column.name]
+
+
+class RowBuilder:
+    """``build(state)``: the telemetry row of a step, in schema order."""
+
+    def __init__(self, schema: Sequence[Column] = SCHEMA):
+        self._getters = [getter(c) for c in schema]
+
+    def build(self, state: StepState) -> list:
+        return [get(state) for get in self._getters]
 
 
 class TelemetryRecorder:

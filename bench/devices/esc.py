@@ -2,9 +2,10 @@
 
 :class:`EscModel` turns ``esc.RawCommand`` into rotor speed: the T200 curve
 (:mod:`bench.t200`), a dead time, a first-order lag and AP_Periph's command
-timeout, and reports ``esc.Status``.  :class:`EscTelemetry` is used instead
-when real ESCs are on the bus: it reads their ``esc.Status`` to get the rotor
-speeds that drive the plant.
+timeout, and reports ``esc.Status``; its fault hooks are :meth:`EscModel.force_rpm`
+and :meth:`EscModel.set_error_rate`.  When a real ESC takes the place of an
+emulated one, :class:`RealEsc` reads its ``esc.Status`` to get the rotor speed
+that drives the plant (:class:`EscTelemetry` does it for all four).
 """
 from __future__ import annotations
 
@@ -14,7 +15,8 @@ from typing import Mapping
 
 from bench import t200
 from bench.canbus import codec, ids
-from bench.devices.base import HEALTH_OK, HEALTH_WARNING, Device, Outgoing, RateClock
+from bench.canbus.clock import RateClock
+from bench.devices.base import HEALTH_OK, HEALTH_WARNING, Device, Outgoing
 
 #: Two instants closer than this (s) are the same: float sums like k h + dead_time miss a step by an ulp.
 _TIME_TOL_S = 1e-9
@@ -32,7 +34,12 @@ class EscModel(Device):
     Rotor speed n (rpm) follows the steady speed n_ss of the command received
     ``dead_time`` s earlier through dn/dt = (n_ss - n)/tau, integrated exactly
     for piecewise-constant n_ss; n_ss = 0 when no command came for ``timeout`` s.
+
+    Fault hooks: :meth:`force_rpm` (a dead or stuck rotor), :meth:`set_error_rate`
+    (a rising ``error_count``).
     """
+
+    accepts = frozenset({ids.DataTypeId.ESC_RAW_COMMAND})
 
     def __init__(self, index: int, params: Mapping[str, float], *, status_rate_hz: float = 20.0) -> None:
         if not 0 <= index < len(ids.ESC_NODES):
@@ -52,6 +59,18 @@ class EscModel(Device):
         self._curve = t200.Curve(self.params)
         self._steady = (math.nan, 0.0)        # (unity, n_ss) of the last command looked up
         self._lag = (math.nan, 0.0)           # (dt, exp(-dt / tau)) of the last interval
+        self._forced_rpm: float | None = None
+        self._error_rate_per_s = 0.0
+        self._errors_due = 0.0                # error_count not yet counted (fraction of one)
+
+    # ------------------------------------------------------------------ fault hooks
+    def force_rpm(self, rpm: float | None) -> None:
+        """Fault: the rotor turns at ``rpm`` whatever it is told (0: dead); None: healthy again."""
+        self._forced_rpm = rpm
+
+    def set_error_rate(self, per_s: float) -> None:
+        """Fault: ``error_count`` rises by ``per_s`` per second of simulated time (0: healthy)."""
+        self._error_rate_per_s = per_s
 
     # ------------------------------------------------------------------ inputs
     def command(self, raw: int, t: float) -> None:
@@ -85,6 +104,13 @@ class EscModel(Device):
             target = 0.0 if s >= stop_at else self._steady_rpm(self._unity)
             self.rpm = target + (self.rpm - target) * self._decay(nxt - s)
             s = nxt
+        if self._forced_rpm is not None:
+            self.rpm = self._forced_rpm
+        if self._error_rate_per_s:
+            self._errors_due += self._error_rate_per_s * h
+            whole = int(self._errors_due)
+            self.error_count += whole
+            self._errors_due -= whole
         return self.rpm
 
     def _steady_rpm(self, unity: float) -> float:
@@ -124,6 +150,28 @@ class EscModel(Device):
 
     def health(self) -> int:
         return HEALTH_WARNING if self.error_count else HEALTH_OK
+
+
+class RealEsc:
+    """A real ESC on the bus in place of an emulated one: its rotor speed, from its esc.Status."""
+
+    accepts = frozenset({ids.DataTypeId.ESC_STATUS})
+
+    def __init__(self, index: int) -> None:
+        self.index = index
+        self.rpm = 0.0                        #: last reported rotor speed (rpm)
+        self.updated_s = -math.inf            #: when it was reported (s)
+
+    def handle(self, transfer: codec.Transfer, t: float) -> bool:
+        if transfer.payload.esc_index != self.index:
+            return False
+        self.rpm = float(transfer.payload.rpm)
+        self.updated_s = t
+        return True
+
+    def step(self, t: float, h: float) -> float:
+        """The rotor speed to apply over [t, t + h] (rpm): the last one reported."""
+        return self.rpm
 
 
 class EscTelemetry:

@@ -11,7 +11,8 @@ from __future__ import annotations
 from typing import Mapping
 
 from bench.canbus import codec, ids
-from bench.devices.base import Device, Outgoing, RateClock
+from bench.canbus.clock import RateClock
+from bench.devices.base import Device, Outgoing
 
 #: Position at or beyond which the gripper counts as closed (1) or open (0).
 _END_TOLERANCE = 1e-9
@@ -20,10 +21,12 @@ _END_TOLERANCE = 1e-9
 class GripperModel(Device):
     """Gripper position 0 (open) .. 1 (closed), moving at 1/actuation_time per second toward its target.
 
-    Seams for fault injection: set :attr:`fail_to_close` to make closing
-    commands do nothing; call :meth:`open_spontaneously` to make it let go.
-    The bench sets :attr:`held_weight_N` while a payload is in the gripper.
+    Fault hooks: set :attr:`fail_to_close` to make closing commands do nothing;
+    call :meth:`open_spontaneously` to make it let go.  The bench sets
+    :attr:`held_weight_N` while a payload is in the gripper.
     """
+
+    accepts = frozenset({ids.DataTypeId.HARDPOINT_COMMAND, ids.DataTypeId.ACTUATOR_ARRAY_COMMAND})
 
     def __init__(self, params: Mapping[str, float], *, status_rate_hz: float = 10.0) -> None:
         if "actuation_time" not in params or not params["actuation_time"] > 0:
@@ -84,6 +87,11 @@ class GripperModel(Device):
     @property
     def open(self) -> bool:
         return self.position <= _END_TOLERANCE
+
+    @property
+    def open_enough(self) -> bool:
+        """The fingers have let go (a third of the way open)."""
+        return self.position < 0.66
 
     # ------------------------------------------------------------------ outputs
     def status(self) -> codec.Record:

@@ -5,17 +5,77 @@ order, so a run with the same seed repeats exactly.  White noise of density
 D (unit/sqrt(Hz)) sampled at ``rate_hz`` has the standard deviation
 D * sqrt(rate_hz) per sample.  Parameters: the ``[sensors]`` values of
 ``bench/udrobot.toml``.
+
+Both are :class:`Sensor` nodes, with the fault hooks :attr:`Sensor.mode`
+(:class:`SensorMode`: ok, dropout, freeze) and :attr:`Sensor.bias` (added to
+the truth: rad/s on every gyro axis, Pa on the pressure).  They publish in the
+first pass of a step (:meth:`Sensor.samples`): the controller answers them.
 """
 from __future__ import annotations
 
+import enum
 import math
 from typing import Mapping, NamedTuple, Sequence
 
 import numpy as np
 
 from bench.canbus import codec, ids
-from bench.canbus.attitude import body_to_ned_matrix, quaternion_xyzw_from_euler
-from bench.devices.base import Device, Outgoing, RateClock
+from bench.canbus.attitude import body_to_ned_matrix, euler_from_quaternion_xyzw, quaternion_xyzw_from_euler
+from bench.canbus.clock import RateClock
+from bench.devices.base import Device, Outgoing
+from bench.fmu.variables import INDEX
+
+I_PHI, I_THETA, I_PSI, I_P, I_Q, I_R = (INDEX[n] for n in ("phi", "theta", "psi", "p", "q", "r"))
+I_FX, I_FY, I_FZ, I_PRESSURE = (INDEX[n] for n in ("f_x", "f_y", "f_z", "pressure"))
+
+
+class SensorMode(enum.Enum):
+    """What a sensor publishes: its readings, nothing (NodeStatus neither), or its last reading again."""
+
+    OK = "ok"
+    DROPOUT = "dropout"
+    FREEZE = "freeze"
+
+
+class Sensor(Device):
+    """A sensor node: its readings and NodeStatus go out in the first pass of a step, the data message last.
+
+    Fault hooks: :attr:`mode` and :attr:`bias`.  Frozen, it repeats its last data
+    message with a new timestamp (where the message has one); in dropout it sends
+    nothing.  Its readings are drawn whatever the mode, so that a fault never shifts
+    the noise of the run.  :meth:`sent` sees every data message it publishes.
+    """
+
+    def __init__(self, node_id) -> None:
+        super().__init__(node_id)
+        self.mode = SensorMode.OK
+        self.bias = 0.0
+        self._frozen: Outgoing | None = None
+
+    def samples(self, t: float) -> list[Outgoing]:
+        data = self.outputs(t)
+        status = [Outgoing(self.node_status(t), ids.PRIORITY_LOW)] if self._node_status.due(t) else []
+        if self.mode is SensorMode.DROPOUT:
+            return []
+        if self.mode is SensorMode.FREEZE and self._frozen is not None:
+            frozen = self._frozen
+            if hasattr(frozen.payload, "timestamp"):
+                frozen.payload.timestamp.usec = int(round(t * 1e6))
+            data = [frozen] * len(data)
+            out = data + status
+        else:
+            if data:
+                self._frozen = data[-1]
+            out = status + data
+        for o in data:
+            self.sent(o.payload)
+        return out
+
+    def messages(self, t: float) -> list[Outgoing]:
+        return []
+
+    def sent(self, payload) -> None:
+        """A data message of this sensor went out (whatever the bus then did to it)."""
 
 
 def specific_force_body(accel_ned_m_s2: Sequence[float], euler_rad: Sequence[float], g_m_s2: float) -> np.ndarray:
@@ -35,15 +95,18 @@ class AhrsSample(NamedTuple):
     specific_force_m_s2: tuple[float, float, float]
 
 
-class ImuAhrsModel(Device):
+class ImuAhrsModel(Sensor):
     """IMU + attitude filter of the autopilot board, publishing ahrs.Solution at ``rate_hz``.
 
     Gyro: truth + bias + white noise; accelerometer: specific force + white
     noise; attitude: Euler angles + white noise ``attitude_noise`` (rad) each.
+    :attr:`readout` is what the last ahrs.Solution sent says, as the controller
+    decodes it: Euler angles (rad), body rates (rad/s), specific force (m/s^2).
     """
 
     def __init__(self, params: Mapping[str, float], rng: np.random.Generator, rate_hz: float) -> None:
         super().__init__(ids.NodeId.AHRS)
+        self.readout: tuple[float, ...] = (math.nan,) * 9
         self.rng = rng
         self.rate = RateClock(rate_hz)
         self.gyro_sigma = params["gyro_noise_density"] * math.sqrt(rate_hz)     # rad/s
@@ -57,6 +120,14 @@ class ImuAhrsModel(Device):
                   specific_force_m_s2: Sequence[float]) -> None:
         """The true attitude eta_2 (rad), body rates nu_2 (rad/s) and specific force (m/s^2, body)."""
         self._truth = AhrsSample(_vector3(euler_rad), _vector3(omega_rad_s), _vector3(specific_force_m_s2))
+
+    def sense(self, y) -> None:
+        b = self.bias
+        self.set_truth((y[I_PHI], y[I_THETA], y[I_PSI]), (y[I_P] + b, y[I_Q] + b, y[I_R] + b), (y[I_FX], y[I_FY], y[I_FZ]))
+
+    def sent(self, payload) -> None:
+        self.readout = (*euler_from_quaternion_xyzw(codec.values(payload.orientation_xyzw)),
+                        *codec.values(payload.angular_velocity), *codec.values(payload.linear_acceleration))
 
     def due(self, t: float) -> bool:
         return self.rate.due(t)
@@ -92,11 +163,12 @@ def _vector3(values: Sequence[float]) -> tuple[float, float, float]:
     return float(x), float(y), float(z)
 
 
-class DepthSensorModel(Device):
+class DepthSensorModel(Sensor):
     """Pressure sensor (MS5837 class) publishing air_data.StaticPressure (absolute Pa) at ``rate_hz``.
 
     Reading = round((p + noise) / depth_resolution) * depth_resolution; the
     message's variance is depth_noise^2 + depth_resolution^2 / 12 (Pa^2).
+    :attr:`reading_Pa` is the pressure of the last message sent.
     """
 
     def __init__(self, params: Mapping[str, float], rng: np.random.Generator, rate_hz: float) -> None:
@@ -109,6 +181,13 @@ class DepthSensorModel(Device):
             raise ValueError(f"DepthSensorModel: depth_resolution must be > 0 Pa, got {self.resolution_Pa}")
         self.variance_Pa2 = self.noise_Pa**2 + self.resolution_Pa**2 / 12
         self.pressure_Pa = 0.0
+        self.reading_Pa = math.nan
+
+    def sense(self, y) -> None:
+        self.set_truth(y[I_PRESSURE] + self.bias)
+
+    def sent(self, payload) -> None:
+        self.reading_Pa = payload.static_pressure
 
     def set_truth(self, pressure_Pa: float) -> None:
         """True absolute pressure at the sensor port (Pa)."""

@@ -18,23 +18,11 @@ from typing import Iterator, Mapping
 
 import numpy as np
 
-#: Column names of ``telemetry.csv``, in the order the master writes them.
-#: Units are in the names (SI); ``stage`` 0..4 (0 = pre-roll), ``try`` the grasp
-#: try number, ``cmd*`` esc.RawCommand values, ``rpm*`` rotor speeds (rpm),
-#: ``gripper_pos`` 0 open .. 1 closed, flags 0/1, ``saturation`` and
-#: ``controller_mode`` the codes of udrobot.ControllerStatus.
-COLUMNS: tuple[str, ...] = (
-    "time_s", "stage", "try",
-    "ref_depth_m", "ref_roll_rad", "ref_pitch_rad", "ref_yaw_rad", "gripper_cmd",
-    "x_m", "y_m", "z_m", "roll_rad", "pitch_rad", "yaw_rad",
-    "u_mps", "v_mps", "w_mps", "p_radps", "q_radps", "r_radps", "depth_m",
-    "sensor_depth_m", "ahrs_roll_rad", "ahrs_pitch_rad", "ahrs_yaw_rad",
-    "gyro_p_radps", "gyro_q_radps", "gyro_r_radps", "acc_x_mps2", "acc_y_mps2", "acc_z_mps2",
-    "cmd1", "cmd2", "cmd3", "cmd4", "rpm1", "rpm2", "rpm3", "rpm4",
-    "thrust1_N", "thrust2_N", "thrust3_N", "thrust4_N",
-    "gripper_pos", "payload_attached", "payload_kg", "object_x_m", "object_y_m", "object_z_m",
-    "contact", "saturation", "controller_mode",
-)
+from .columns import NAMES
+
+#: Column names of ``telemetry.csv``, in the order the master writes them: the names of the
+#: one schema (:data:`bench.report.columns.SCHEMA`, with units, formats and sources).
+COLUMNS: tuple[str, ...] = NAMES
 
 #: The stages of the procedure (Section 5.1): 1 descend, 2 grasp, 3 take off, 4 carry and release.
 PROCEDURE: tuple[int, ...] = (1, 2, 3, 4)

@@ -2,7 +2,8 @@
 
 Each kind is a small frozen dataclass registered by name in :data:`FAULT_KINDS`;
 ``[[faults]]`` tables are validated against it when the scenario loads.  The
-co-simulation master applies them (bench/cosim/faults.py).
+co-simulation master applies them (bench/cosim/injector.py); a fault of a device
+names its node (``node_id``, a :class:`bench.canbus.ids.NodeId`).
 """
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
+from ..canbus import ids
 from .schema import ScenarioError, parse, rule
 
 FAULT_KINDS: dict[str, type["Fault"]] = {}
@@ -36,8 +38,31 @@ class Fault:
         return self.start_s <= t < self.start_s + self.duration_s
 
 
-NODES = ("esc1", "esc2", "esc3", "esc4", "gripper", "ahrs", "depth", "pilot")
-SENSORS = ("ahrs", "depth")
+#: The node names a fault may name (bench/canbus/ids.py: NodeId), in the order the old tuple had.
+NODES = tuple(ids.node_name(n) for n in (*ids.ESC_NODES, ids.NodeId.GRIPPER, *ids.SENSOR_NODES, ids.NodeId.PILOT))
+SENSORS = tuple(ids.node_name(n) for n in ids.SENSOR_NODES)
+
+
+class OnEsc:
+    """A fault of the ESC of thruster ``index`` (1-4)."""
+
+    @property
+    def node_id(self) -> ids.NodeId:
+        return ids.ESC_NODES[self.index - 1]
+
+
+class OnSensor:
+    """A fault of the sensor node named ``sensor``."""
+
+    @property
+    def node_id(self) -> ids.NodeId:
+        return ids.node_by_name(self.sensor)
+
+
+class OnGripper:
+    """A fault of the gripper board."""
+
+    node_id = ids.NodeId.GRIPPER
 
 
 @fault_kind("bus_drop")
@@ -69,17 +94,21 @@ class NodeSilent(Fault):
     """A bench node stops sending anything (NodeStatus included): offline for DroneCAN after 3 s."""
     node: str = field(default="esc1", metadata=rule(str, choices=NODES))
 
+    @property
+    def node_id(self) -> ids.NodeId:
+        return ids.node_by_name(self.node)
+
 
 @fault_kind("esc_dead")
 @dataclass(frozen=True)
-class EscDead(Fault):
+class EscDead(OnEsc, Fault):
     """Thruster ``index`` (1-4) stops turning; its ESC keeps reporting."""
     index: int = field(default=1, metadata=rule(int, minimum=1, maximum=4))
 
 
 @fault_kind("esc_stuck")
 @dataclass(frozen=True)
-class EscStuck(Fault):
+class EscStuck(OnEsc, Fault):
     """Thruster ``index`` stays at ``rpm`` whatever it is told."""
     index: int = field(default=1, metadata=rule(int, minimum=1, maximum=4))
     rpm: float = field(default=1000.0, metadata=rule(float, "rpm", minimum=-4000.0, maximum=4000.0))
@@ -87,7 +116,7 @@ class EscStuck(Fault):
 
 @fault_kind("esc_errors")
 @dataclass(frozen=True)
-class EscErrors(Fault):
+class EscErrors(OnEsc, Fault):
     """ESC ``index`` reports a rising error_count, ``rate_per_s`` per second."""
     index: int = field(default=1, metadata=rule(int, minimum=1, maximum=4))
     rate_per_s: float = field(default=10.0, metadata=rule(float, "1/s", minimum=0.0, exclusive_minimum=True))
@@ -95,21 +124,21 @@ class EscErrors(Fault):
 
 @fault_kind("sensor_dropout")
 @dataclass(frozen=True)
-class SensorDropout(Fault):
+class SensorDropout(OnSensor, Fault):
     """The sensor publishes nothing."""
     sensor: str = field(default="ahrs", metadata=rule(str, choices=SENSORS))
 
 
 @fault_kind("sensor_freeze")
 @dataclass(frozen=True)
-class SensorFreeze(Fault):
+class SensorFreeze(OnSensor, Fault):
     """The sensor keeps publishing its last value."""
     sensor: str = field(default="ahrs", metadata=rule(str, choices=SENSORS))
 
 
 @fault_kind("sensor_bias")
 @dataclass(frozen=True)
-class SensorBias(Fault):
+class SensorBias(OnSensor, Fault):
     """A bias step: ``bias`` rad/s on every gyro axis (ahrs) or Pa (depth)."""
     sensor: str = field(default="depth", metadata=rule(str, choices=SENSORS))
     bias: float = field(default=500.0, metadata=rule(float, "rad/s or Pa"))
@@ -117,13 +146,13 @@ class SensorBias(Fault):
 
 @fault_kind("gripper_fail_close")
 @dataclass(frozen=True)
-class GripperFailClose(Fault):
+class GripperFailClose(OnGripper, Fault):
     """The gripper ignores close commands."""
 
 
 @fault_kind("gripper_open")
 @dataclass(frozen=True)
-class GripperOpen(Fault):
+class GripperOpen(OnGripper, Fault):
     """The gripper opens by itself at ``start_s`` (dropping what it carries) and stays open while active."""
 
 

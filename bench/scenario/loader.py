@@ -33,11 +33,18 @@ class Info:
 
 @dataclass(frozen=True)
 class Run:
-    """How the run is wired: bus, controller process, lockstep timeout."""
+    """How the run is wired: bus, controller process, and the timing of the controller contract.
+
+    ``controller`` is the whole command line (the bench appends exactly ``--bus SPEC``):
+    the shipped controller with another configuration is e.g.
+    ``"udrobot-controller --config gains.toml"``.  ``sensor_timeout_s`` is the failsafe
+    timeout the contract (docs/controller.md) requires of any controller; the default is
+    the shipped controller's.
+    """
 
     bus: str = field(default="udp_multicast", metadata=rule(str))   # hop_limit=0 enforced by BusSpec
     controller: str = field(default="default", metadata=rule(str, doc="'default', 'none' or a command line"))
-    controller_config: str = field(default="", metadata=rule(str))
+    sensor_timeout_s: float = field(default=0.5, metadata=rule(float, "s", minimum=0.01, maximum=60.0))
     lockstep_timeout_s: float = field(default=5.0, metadata=rule(float, "s", minimum=0.05, maximum=600.0))
     startup_timeout_s: float = field(default=30.0, metadata=rule(float, "s", minimum=0.1, maximum=600.0))
     real_esc: bool = field(default=False, metadata=rule(bool))

@@ -5,9 +5,11 @@ registered by kind in :data:`EFFECTS`:
 
 * bus faults act on the frames the bench sends, as a faulty harness would,
   through :attr:`BenchPort.tx_filters` (:meth:`Effect.frames`);
-* device faults set the restbus seams (:meth:`Effect.seams`): while several
-  faults hold the same seam, the one started last wins, and the seam goes back
-  to its healthy value when none holds it;
+* device faults target a node (``fault.node_id``) and call its typed fault
+  hooks (:meth:`Effect.hold` while active, :meth:`Effect.heal` after): while
+  several faults hold the same hook, the one started last wins, and the hook goes
+  back to healthy when none holds it; a fault of a node the bench does not
+  emulate (real hardware in its place) is skipped, with a ``fault_skipped`` event;
 * one-off faults act once at their start (:meth:`Effect.start`): the gripper
   lets go, the controller process is killed or frozen.
 
@@ -25,30 +27,17 @@ from __future__ import annotations
 
 import signal
 from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Callable, Sequence
 
 import can
 import numpy as np
 
 from ..canbus import codec, ids
+from ..devices.sensors import SensorMode
 from ..scenario import faults as kinds
 from ..scenario.faults import Fault
 
 D = ids.DataTypeId
-NODE_BY_NAME = {name: ids.NodeId[name.upper()] for name in kinds.NODES}    # "esc1" -> NodeId.ESC1
-
-Seam = tuple[str, Any]     # (restbus attribute, key): ("rpm_override", 0) is thruster 1; key None: the attribute
-#: The restbus fault seams and their healthy values.
-HEALTHY: dict[str, Any] = {"rpm_override": None, "esc_error_rate": 0.0, "sensor_mode": "ok", "sensor_bias": 0.0,
-                           "gripper_fail_close": False}
-
-
-def _write_seam(restbus, seam: Seam, value: Any) -> None:
-    attribute, key = seam
-    if key is None:
-        setattr(restbus, attribute, value)
-    else:
-        getattr(restbus, attribute)[key] = value
 
 
 # ---------------------------------------------------------------------- effects
@@ -60,9 +49,11 @@ class Effect:
         self.injector = injector
         self.rng = rng
 
-    def seams(self) -> dict[Seam, Any]:
-        """Restbus seams held while active: {(seam, key): value}."""
-        return {}
+    def hold(self) -> None:
+        """While active (again after any other fault started or ended): set the node's fault hooks."""
+
+    def heal(self) -> None:
+        """Set the hooks :meth:`hold` sets back to healthy."""
 
     def start(self, t: float) -> None:
         """Once, when the fault starts at simulated time ``t`` (s)."""
@@ -117,7 +108,7 @@ class CorruptFrames(Effect):
 @effect_of(kinds.NodeSilent)
 class SilenceNode(Effect):
     def frames(self, t, node_id, frames):
-        if node_id != NODE_BY_NAME[self.fault.node]:
+        if node_id != self.fault.node_id:
             return frames
         self.injector.count("frames_silenced", len(frames))
         return []
@@ -158,36 +149,76 @@ class DelayFrames(Effect):
         self.injector.release(self.due(t, everything=True))
 
 
-#: Device faults: the restbus seams each one holds while active, {(seam, key): value}.
-DEVICE_FAULTS: dict[type[Fault], Callable[[Any], dict[Seam, Any]]] = {
-    kinds.EscDead: lambda f: {("rpm_override", f.index - 1): 0.0},
-    kinds.EscStuck: lambda f: {("rpm_override", f.index - 1): f.rpm},
-    kinds.EscErrors: lambda f: {("esc_error_rate", f.index - 1): f.rate_per_s},
-    kinds.SensorDropout: lambda f: {("sensor_mode", f.sensor): "dropout"},
-    kinds.SensorFreeze: lambda f: {("sensor_mode", f.sensor): "freeze"},
-    kinds.SensorBias: lambda f: {("sensor_bias", f.sensor): f.bias},
-    kinds.GripperFailClose: lambda f: {("gripper_fail_close", None): True},
-}
+class DeviceEffect(Effect):
+    """A fault of one emulated node (``fault.node_id``): ``node`` is None when the bench does not
+    emulate it (real hardware on the bus), and then the fault does nothing."""
+
+    def __init__(self, fault, injector, rng):
+        super().__init__(fault, injector, rng)
+        self.node = injector.restbus.node(fault.node_id)
+
+    def start(self, t):
+        if self.node is None:
+            self.injector.events.append({"time_s": round(t, 6), "kind": "fault_skipped",
+                                         "detail": f"node {ids.node_name(self.fault.node_id)} is not emulated"})
+
+    def hold(self):
+        if self.node is not None:
+            self.set(self.node, True)
+
+    def heal(self):
+        if self.node is not None:
+            self.set(self.node, False)
+
+    def set(self, node, faulty: bool) -> None:
+        """Set the node's hook to the fault's value (``faulty``) or to healthy."""
 
 
-class HoldSeams(Effect):
-    def seams(self):
-        return DEVICE_FAULTS[type(self.fault)](self.fault)
+@effect_of(kinds.EscDead)
+@effect_of(kinds.EscStuck)
+class ForceRotor(DeviceEffect):
+    def set(self, esc, faulty):
+        esc.force_rpm((0.0 if isinstance(self.fault, kinds.EscDead) else self.fault.rpm) if faulty else None)
 
 
-for _kind in DEVICE_FAULTS:
-    effect_of(_kind)(HoldSeams)
+@effect_of(kinds.EscErrors)
+class RaiseEscErrors(DeviceEffect):
+    def set(self, esc, faulty):
+        esc.set_error_rate(self.fault.rate_per_s if faulty else 0.0)
+
+
+@effect_of(kinds.SensorDropout)
+class SilenceSensor(DeviceEffect):
+    def set(self, sensor, faulty):
+        sensor.mode = SensorMode.DROPOUT if faulty else SensorMode.OK
+
+
+@effect_of(kinds.SensorFreeze)
+class FreezeSensor(DeviceEffect):
+    def set(self, sensor, faulty):
+        sensor.mode = SensorMode.FREEZE if faulty else SensorMode.OK
+
+
+@effect_of(kinds.SensorBias)
+class BiasSensor(DeviceEffect):
+    def set(self, sensor, faulty):
+        sensor.bias = self.fault.bias if faulty else 0.0
+
+
+@effect_of(kinds.GripperFailClose)
+class GripperStaysOpen(DeviceEffect):
+    def set(self, gripper, faulty):
+        gripper.fail_to_close = faulty
 
 
 @effect_of(kinds.GripperOpen)
-class GripperLetsGo(Effect):
+class GripperLetsGo(GripperStaysOpen):
     """Opens at the start and stays open while active (close commands are ignored)."""
 
-    def seams(self):
-        return {("gripper_fail_close", None): True}
-
     def start(self, t):
-        self.injector.restbus.force_gripper_open()
+        super().start(t)
+        if self.node is not None:
+            self.node.open_spontaneously()
 
 
 @effect_of(kinds.ControllerKill)
@@ -205,83 +236,19 @@ class FreezeController(Effect):
         self.injector.signal_controller(signal.SIGCONT, t)
 
 
-# ---------------------------------------------------------------------- lockstep
-class ControllerAnswers:
-    """How many esc.RawCommand answers the controller owes, by its contract (bench/controller/app.py):
-
-    * one for every ahrs.Solution that reaches it, stamped with the sample's time (a
-      message a fault changed counts as it decodes: see ``FaultInjector._arrive``);
-    * while the AHRS is timed out (no sample for more than ``timeout_s`` of simulated
-      time, "now" being the latest timestamp of any PilotSetpoint or ahrs.Solution),
-      one for every PilotSetpoint, stamped "now";
-    * at most one per simulated instant.
-
-    The master waits for exactly that many (the lockstep barrier), so that a failsafe
-    reply is applied at the step it answers, whatever the machine load.  Fed with
-    every transfer that reaches the bus, in bus order, with the simulated time
-    ``sent_s`` it is stamped with (the restbus stamps int(round(t * 1e6)) us).
-    """
-
-    def __init__(self, timeout_s: float):
-        self.timeout_s = timeout_s
-        self.owed = 0
-        self._now_s: float | None = None
-        self._start_s: float | None = None
-        self._ahrs_s: float | None = None
-        self._answered_s: float | None = None
-
-    def arrived(self, data_type_id: int, sent_s: float) -> None:
-        usec = int(round(sent_s * 1e6))
-        if data_type_id == D.AHRS_SOLUTION:
-            self._advance(usec * 1e-6)                    # 0 us is read as t = 0 s here
-            self._ahrs_s = usec * 1e-6
-            self._answer(self._ahrs_s)
-        elif data_type_id == D.PILOT_SETPOINT:
-            if usec:                                      # 0 us is Timestamp.UNKNOWN for a setpoint
-                self._advance(usec * 1e-6)
-            seen = self._ahrs_s if self._ahrs_s is not None else self._start_s
-            if self._now_s is not None and self._now_s - seen > self.timeout_s:
-                self._answer(self._now_s)
-
-    def _advance(self, stamp: float) -> None:
-        self._now_s = stamp if self._now_s is None else max(self._now_s, stamp)
-        if self._start_s is None:
-            self._start_s = stamp
-
-    def _answer(self, stamp: float) -> None:
-        if stamp != self._answered_s:
-            self._answered_s = stamp
-            self.owed += 1
-
-    def take(self) -> int:
-        """Answers owed for what arrived since the last call."""
-        owed, self.owed = self.owed, 0
-        return owed
-
-
-def controller_sensor_timeout_s(scenario=None) -> float:
-    """The controller's AHRS timeout (s): ``sensor_timeout_s`` of the scenario's
-    ``[run] controller_config`` (relative to the scenario file), or of its defaults."""
-    from ..controller.config import load_config
-    config = scenario.path.parent / scenario.run.controller_config \
-        if scenario is not None and scenario.run.controller_config else None
-    return load_config(config).sensor_timeout_s
-
-
 # ---------------------------------------------------------------------- injector
 class FaultInjector:
-    """``apply(t)`` once per step before the restbus publishes, ``answers_owed()`` after.
+    """``apply(t)`` once per step before the restbus publishes.
 
-    Every transfer the bench sends passes through :meth:`_filter` (the bus faults act
-    there), so that the injector can tell the master how many answers the controller
-    owes (:class:`ControllerAnswers`).  Fault and reaction events are appended to
-    ``events`` and the fault counters are kept in ``counters["faults"]`` (pass the run
-    record's, so that they reach summary.json even when the run aborts).
+    The bus faults act on every transfer the bench sends (:meth:`_filter`, a tx filter
+    of the port, installed only when the scenario has bus faults).  Fault and reaction
+    events are appended to ``events`` and the fault counters are kept in
+    ``counters["faults"]`` (pass the run record's, so that they reach summary.json even
+    when the run aborts).
     """
 
     def __init__(self, faults: Sequence[Fault], port, restbus, rng: np.random.Generator, *,
-                 events: list[dict] | None = None, counters: dict | None = None,
-                 failsafe_timeout_s: float | None = None):
+                 events: list[dict] | None = None, counters: dict | None = None):
         self.faults = tuple(faults)
         self.port = port
         self.restbus = restbus
@@ -292,16 +259,14 @@ class FaultInjector:
         self.controller = None          # set by the master when it starts one
         streams = rng.spawn(len(self.faults)) if self.faults else []
         self.effects = [EFFECTS[type(f)](f, self, s) for f, s in zip(self.faults, streams)]
-        self.answers = ControllerAnswers(controller_sensor_timeout_s() if failsafe_timeout_s is None
-                                         else failsafe_timeout_s)
         self._active: list[Effect] = []  # in the order they started
         self._released: list[Held] = []
         self._t = 0.0
         self._original: list[can.Message] | None = None   # the transfer being filtered, as encoded
-        self._decoder = codec.Reassembler(warn=False)       # what the controller makes of changed frames
         self.watch = ControllerWatch(self.events, clock=lambda: self._t)
         port.listeners.append(self.watch)
-        port.tx_filters.append(self._filter)
+        if any(type(e).frames is not Effect.frames for e in self.effects):
+            port.tx_filters.append(self._filter)
 
     # ------------------------------------------------------------------ per step
     def apply(self, t: float) -> None:
@@ -321,17 +286,12 @@ class FaultInjector:
                 effect.stop(t)
                 changed = True
         if changed:
-            self._write_seams()
+            self._hold()
         for effect in self._active:
             self.release(effect.due(t))
         released, self._released = self._released, []
         for held in released:
-            self.port.send_raw(held.frames)
-            self._arrive(held.frames, held.sent_s, held.intact)
-
-    def answers_owed(self) -> int:
-        """How many RawCommands the controller owes for what went out since the last call."""
-        return self.answers.take()
+            self.port.send_raw(held.frames, held.sent_s, held.intact)
 
     def release(self, transfers: list[Held]) -> None:
         """Queue held transfers to go out in this step's :meth:`apply`."""
@@ -341,14 +301,12 @@ class FaultInjector:
         if n:
             self.counters[name] = self.counters.get(name, 0) + n
 
-    def _write_seams(self) -> None:
-        """Every seam a fault may hold back to healthy, then the active faults' values, oldest first."""
+    def _hold(self) -> None:
+        """Every hook a fault may hold back to healthy, then the active faults' values, oldest first."""
         for effect in self.effects:
-            for seam in effect.seams():
-                _write_seam(self.restbus, seam, HEALTHY[seam[0]])
+            effect.heal()
         for effect in self._active:
-            for seam, value in effect.seams().items():
-                _write_seam(self.restbus, seam, value)
+            effect.hold()
 
     def signal_controller(self, sig: int, t: float) -> None:
         if self.controller is None:
@@ -367,32 +325,11 @@ class FaultInjector:
         return original is not None and len(frames) == len(original) and all(a is b for a, b in zip(frames, original))
 
     def _filter(self, t: float, node_id: int, frames: list[can.Message]) -> list[can.Message]:
-        self._original = original = frames
+        self._original = frames
         for effect in self._active:
             frames = effect.frames(t, node_id, frames)
-        if frames:
-            self._arrive(frames, t, self.intact(frames))
         self._original = None
         return frames
-
-    def _arrive(self, frames: list[can.Message], sent_s: float, intact: bool) -> None:
-        """Tell the answer book what the controller will get from ``frames``: the transfer as sent
-        (stamped ``sent_s``), or, for frames a fault changed, what they decode to: nothing when a
-        transfer CRC catches the change, the changed message (its own timestamp) when none can
-        (a single-frame transfer: every message on CAN FD)."""
-        if intact:
-            self.answers.arrived(_data_type_id(frames), sent_s)
-            return
-        transfer = None
-        for frame in frames:
-            transfer = self._decoder.feed(frame) or transfer
-        stamp = getattr(transfer.payload, "timestamp", None) if transfer is not None else None
-        if stamp is not None:
-            self.answers.arrived(transfer.data_type_id, stamp.usec * 1e-6)
-
-
-def _data_type_id(frames: list[can.Message]) -> int:
-    return (frames[0].arbitration_id >> 8) & 0xFFFF
 
 
 def describe(fault: Fault) -> str:
