@@ -8,6 +8,8 @@ from pathlib import Path
 import pytest
 
 from bench.canbus.bus import BusSpec
+from bench import params
+from bench.devices.esc import EscModel
 from bench.cosim.master import CoSimulation
 from bench.cosim.runner import RunOptions, run_scenario
 from bench.scenario.loader import load
@@ -24,7 +26,8 @@ def master(tmp_path, *, step_s: float = 0.01, realtime: bool = False) -> CoSimul
 
 class _Restbus:
     def __init__(self, dead_time_s: float):
-        self.esc_params = {"dead_time": dead_time_s}
+        esc = {**params.load().values("esc"), "dead_time": dead_time_s}
+        self.rotors = [EscModel(i, esc) for i in range(4)]
 
 
 @pytest.mark.parametrize("step_s, dead_time_s, ahead", [

@@ -98,7 +98,7 @@ def test_ahrs_repeats_exactly_with_the_same_seed():
         model = ahrs(seed)
         out = []
         for k in range(50):
-            out += [codec.payload_bytes(m.payload) for m in model.messages(k * 0.01)]
+            out += [codec.payload_bytes(m.payload) for m in model.samples(k * 0.01)]
         return out
     assert run(42) == run(42)
     assert run(42) != run(43)
@@ -145,5 +145,5 @@ def test_depth_rate_on_simulated_time():
     sensor = depth_sensor(0, rate_hz=20.0)
     kinds = []
     for k in range(100):
-        kinds += [codec.get_dronecan_data_type(m.payload).default_dtid for m in sensor.messages(k * 0.01)]
+        kinds += [codec.get_dronecan_data_type(m.payload).default_dtid for m in sensor.samples(k * 0.01)]
     assert kinds.count(DataTypeId.STATIC_PRESSURE) == 20 and kinds.count(DataTypeId.NODE_STATUS) == 1

@@ -1,7 +1,8 @@
-"""The fault injector in-process: seams, bus faults on real frames, delays, the lockstep answer count, events.
+"""The fault injector in-process: node fault hooks, bus faults on real frames, delays, the lockstep answer
+count, events.
 
 No co-simulation here: a BenchPort on python-can's in-process ``virtual`` bus (no
-socket) and a stand-in restbus that has the fault seams of the real one.
+socket) and a restbus of real device nodes that publishes nothing.
 """
 import itertools
 import signal
@@ -18,27 +19,38 @@ from bench.canbus.ids import DataTypeId as D
 from bench.controller.app import ControllerNode
 from bench.controller.config import default_config
 from bench.controller.core import Controller
-from bench.cosim.faults import EFFECTS, ControllerAnswers, ControllerWatch, FaultInjector, describe
+from bench import params
+from bench.cosim.injector import EFFECTS, ControllerWatch, FaultInjector, describe
+from bench.cosim.lockstep import ControllerAnswers, Lockstep
 from bench.cosim.port import BenchPort
-from bench.cosim.restbus import Restbus
+from bench.cosim.restbus import Restbus, build_nodes
+from bench.devices.sensors import SensorMode
 from bench.scenario.faults import FAULT_KINDS
+from bench.scenario.loader import load
+from pathlib import Path
+
+SCENARIO = Path(__file__).resolve().parent.parent / "scenarios" / "ball.toml"
 
 _channels = itertools.count()
 
 
-class FakeRestbus:
-    """The fault seams of bench.cosim.restbus.Restbus, healthy."""
+def restbus() -> Restbus:
+    """The real restbus nodes, healthy; ``opened`` counts the gripper's spontaneous openings."""
+    robot = params.load()
+    rb = Restbus(build_nodes(load(SCENARIO), robot, np.random.default_rng(0)), None, robot.values("plant"))
+    rb.opened = 0
+    let_go = rb.gripper.open_spontaneously
 
-    def __init__(self):
-        self.rpm_override = [None] * 4
-        self.esc_error_rate = [0.0] * 4
-        self.sensor_mode = {"ahrs": "ok", "depth": "ok"}
-        self.sensor_bias = {"ahrs": 0.0, "depth": 0.0}
-        self.gripper_fail_close = False
-        self.opened = 0
+    def opened():
+        rb.opened += 1
+        let_go()
 
-    def force_gripper_open(self):
-        self.opened += 1
+    rb.gripper.open_spontaneously = opened
+    return rb
+
+
+def esc(rb, number):
+    return rb.node(ids.ESC_NODES[number - 1])
 
 
 class FakeController:
@@ -56,8 +68,9 @@ def wire():
     bench_bus = can.Bus(interface="virtual", channel=channel, receive_own_messages=False)
     other = can.Bus(interface="virtual", channel=channel)
     clock = SimpleNamespace(t=0.0)
-    port = BenchPort(bench_bus, Restbus.NODE_IDS, clock=lambda: clock.t)
+    port = BenchPort(bench_bus, ids.BENCH_NODES, clock=lambda: clock.t)
     port.clock_box = clock
+    port.lockstep = attach_lockstep(port)
     yield port, other
     bench_bus.shutdown()
     other.shutdown()
@@ -67,9 +80,15 @@ def fault(kind, start_s, duration_s=float("inf"), **params):
     return FAULT_KINDS[kind](start_s=start_s, duration_s=duration_s, **params)
 
 
-def injector(faults, port=None, seed=1, timeout_s=0.5, **kw):
-    port = port or SimpleNamespace(tx_filters=[], listeners=[], send_raw=lambda frames: None)
-    return FaultInjector(faults, port, FakeRestbus(), np.random.default_rng(seed), failsafe_timeout_s=timeout_s, **kw)
+def attach_lockstep(port, sensor_timeout_s=0.5):
+    lockstep = Lockstep(sensor_timeout_s, timeout_s=5.0)
+    port.on_sent.append(lockstep.sent)
+    return lockstep
+
+
+def injector(faults, port=None, seed=1, **kw):
+    port = port or SimpleNamespace(tx_filters=[], listeners=[], send_raw=lambda *frames: None)
+    return FaultInjector(faults, port, restbus(), np.random.default_rng(seed), **kw)
 
 
 def received(bus):
@@ -98,7 +117,7 @@ def publish_step(port, inj, t, ahrs=True, setpoint=True):
     port.publish(ids.NodeId.DEPTH, codec.message(D.STATIC_PRESSURE, static_pressure=110000.0), ids.PRIORITY_MEDIUM)
     if ahrs:
         port.publish(ids.NodeId.AHRS, ahrs_payload(t), ids.PRIORITY_HIGH)
-    return inj.answers_owed()
+    return port.lockstep.owed()
 
 
 # ---------------------------------------------------------------------- registry and seams
@@ -112,9 +131,9 @@ def test_a_device_fault_holds_its_seam_only_while_active_and_logs_start_and_end(
     seen = []
     for k in range(40):
         inj.apply(k * 0.1)
-        seen.append(rb.rpm_override[1])
+        seen.append(esc(rb, 2).forced_rpm)
     assert seen[:10] == [None] * 10 and seen[10:30] == [0.0] * 20 and seen[30:] == [None] * 10
-    assert rb.rpm_override[0] is None and rb.rpm_override[2:] == [None, None]
+    assert esc(rb, 1).forced_rpm is None and [esc(rb, i).forced_rpm for i in (3, 4)] == [None, None]
     kinds = [(round(e["time_s"], 3), e["kind"]) for e in inj.events]
     assert kinds == [(1.0, "fault_start"), (3.0, "fault_end")]
     assert inj.events[0]["detail"] == "esc_dead (index=2) from 1 s for 2 s"
@@ -125,37 +144,40 @@ def test_overlapping_faults_on_one_seam_the_latest_wins_and_the_older_comes_back
     values = {}
     for k in range(60):
         inj.apply(k * 0.1)
-        values[round(k * 0.1, 1)] = inj.restbus.rpm_override[0]
+        values[round(k * 0.1, 1)] = esc(inj.restbus, 1).forced_rpm
     assert values[0.5] is None and values[1.5] == 500.0 and values[2.5] == 0.0
     assert values[3.5] == 500.0 and values[5.5] is None
 
 
-@pytest.mark.parametrize("kind, params, seam, key, value", [
-    ("esc_errors", {"index": 3, "rate_per_s": 7.0}, "esc_error_rate", 2, 7.0),
-    ("sensor_dropout", {"sensor": "ahrs"}, "sensor_mode", "ahrs", "dropout"),
-    ("sensor_freeze", {"sensor": "depth"}, "sensor_mode", "depth", "freeze"),
-    ("sensor_bias", {"sensor": "depth", "bias": 900.0}, "sensor_bias", "depth", 900.0),
+@pytest.mark.parametrize("kind, fields, node, hook, value", [
+    ("esc_errors", {"index": 3, "rate_per_s": 7.0}, ids.NodeId.ESC3, "error_rate_per_s", 7.0),
+    ("sensor_dropout", {"sensor": "ahrs"}, ids.NodeId.AHRS, "mode", SensorMode.DROPOUT),
+    ("sensor_freeze", {"sensor": "depth"}, ids.NodeId.DEPTH, "mode", SensorMode.FREEZE),
+    ("sensor_bias", {"sensor": "depth", "bias": 900.0}, ids.NodeId.DEPTH, "bias", 900.0),
 ])
-def test_device_fault_seams(kind, params, seam, key, value):
-    inj = injector([fault(kind, 1.0, 1.0, **params)])
-    healthy = getattr(inj.restbus, seam)[key]
+def test_device_fault_hooks(kind, fields, node, hook, value):
+    inj = injector([fault(kind, 1.0, 1.0, **fields)])
+    target = inj.restbus.node(node)
+    healthy = getattr(target, hook)
     inj.apply(0.5)
-    assert getattr(inj.restbus, seam)[key] == healthy
+    assert getattr(target, hook) == healthy
     inj.apply(1.0)
-    assert getattr(inj.restbus, seam)[key] == value
+    assert getattr(target, hook) == value
+    others = [n for n in inj.restbus.nodes if n is not target and hasattr(n, hook)]
+    assert all(getattr(n, hook) == healthy for n in others)          # only the node the fault names
     inj.apply(2.0)
-    assert getattr(inj.restbus, seam)[key] == healthy
+    assert getattr(target, hook) == healthy
 
 
 def test_gripper_faults():
     inj = injector([fault("gripper_fail_close", 1.0, 1.0), fault("gripper_open", 3.0)])
     rb = inj.restbus
     inj.apply(1.0)
-    assert rb.gripper_fail_close and rb.opened == 0
+    assert rb.gripper.fail_to_close and rb.opened == 0
     inj.apply(2.0)
-    assert not rb.gripper_fail_close
+    assert not rb.gripper.fail_to_close
     inj.apply(3.0)
-    assert rb.opened == 1 and rb.gripper_fail_close        # lets go, and stays open while active
+    assert rb.opened == 1 and rb.gripper.fail_to_close     # lets go, and stays open while active
     inj.apply(4.0)
     assert rb.opened == 1
 
@@ -192,7 +214,7 @@ def test_bus_drop_follows_its_rate_repeats_with_the_seed_and_leaves_the_run_stre
 
     def pattern(seed):
         rng = np.random.default_rng(seed)
-        inj = FaultInjector([fault("bus_drop", 0.0, rate=0.3)], port, FakeRestbus(), rng, failsafe_timeout_s=0.5)
+        inj = FaultInjector([fault("bus_drop", 0.0, rate=0.3)], port, restbus(), rng)
         kept = []
         for k in range(200):
             publish_step(port, inj, k * 0.01)
@@ -227,7 +249,7 @@ def test_bus_corrupt_flips_one_payload_bit_and_the_transfer_crc_catches_it(wire)
     reassembler = Reassembler()
     assert [reassembler.feed(f) for f in frames] == [None] * len(frames)
     assert reassembler.errors["crc"] == 1
-    assert inj.answers_owed() == 0
+    assert port.lockstep.owed() == 0
 
 
 def test_node_silent_mutes_one_node_only(wire):
@@ -335,7 +357,8 @@ def test_a_corrupted_sample_is_owed_an_answer_exactly_when_it_still_reaches_the_
     protocol = can.CanProtocol.CAN_FD if fd else can.CanProtocol.CAN_20
     with can.Bus(interface="virtual", channel=channel, protocol=protocol) as bench_bus, \
             can.Bus(interface="virtual", channel=channel, protocol=protocol) as ctrl_bus:
-        port = BenchPort(bench_bus, Restbus.NODE_IDS, clock=lambda: 1.0)
+        port = BenchPort(bench_bus, ids.BENCH_NODES, clock=lambda: 1.0)
+        lockstep = attach_lockstep(port)
         inj = injector([fault("bus_corrupt", 0.0, rate=1.0)], port)
         inj.apply(1.0)
         sample = codec.message(D.AHRS_SOLUTION, timestamp={"usec": 1_000_000}, orientation_xyzw=[0, 0, 0, 1])
@@ -343,4 +366,4 @@ def test_a_corrupted_sample_is_owed_an_answer_exactly_when_it_still_reaches_the_
         reassembler = codec.Reassembler()
         got = [t for t in (reassembler.feed(f) for f in received(ctrl_bus)) if t is not None]
         assert len(got) == (1 if fd else 0)                                 # what the controller gets
-        assert inj.answers_owed() == len(got)
+        assert lockstep.owed() == len(got)

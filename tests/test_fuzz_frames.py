@@ -33,7 +33,7 @@ from bench.controller.config import default_config
 from bench.controller.core import Controller
 from bench.cosim.pilot import Setpoint
 from bench.cosim.port import BenchPort
-from bench.cosim.restbus import Restbus
+from bench.cosim.restbus import Restbus, build_nodes
 from bench.scenario.loader import load
 from bench.cosim.process import die_with_parent
 
@@ -236,8 +236,9 @@ def restbus_on_virtual_bus():
     channel = f"fuzz-{next(_channels)}"
     bench_bus = can.Bus(interface="virtual", channel=channel, receive_own_messages=False)
     rogue = can.Bus(interface="virtual", channel=channel)
-    port = BenchPort(bench_bus, Restbus.NODE_IDS, clock=lambda: 0.5)
-    restbus = Restbus(scenario, params.load(), port, np.random.default_rng(1), real_esc=False)
+    nodes = build_nodes(scenario, params.load(), np.random.default_rng(1))
+    port = BenchPort(bench_bus, [n.node_id for n in nodes], clock=lambda: 0.5)
+    restbus = Restbus(nodes, port, {**params.load().values("plant"), **scenario.plant})
     yield port, restbus, rogue
     bench_bus.shutdown()
     rogue.shutdown()

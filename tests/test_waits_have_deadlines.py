@@ -9,7 +9,7 @@ import can
 import pytest
 
 from bench.canbus import codec, ids
-from bench.cosim.master import CoSimulation, RunAborted
+from bench.cosim.lockstep import Lockstep, RunAborted
 from bench.cosim.port import BenchPort
 
 D = ids.DataTypeId
@@ -57,17 +57,12 @@ def test_port_receive_returns_on_time_under_steady_frames_it_skips():
         assert port.errors["own_id_conflict"] > 0        # it did see the stream
 
 
-class _NeverAnswers:
-    """A restbus for which no transfer is the awaited answer."""
-
-    def handle(self, transfer, t):
-        return False
-
-
 def test_lockstep_wait_times_out_under_steady_traffic_that_is_not_the_answer():
     with can.Bus(interface="virtual", channel="deadline-lockstep") as bus, \
             Chatter("deadline-lockstep", int(ids.NodeId.CONTROLLER)):
         port = BenchPort(bus, [ids.NodeId.AHRS], clock=lambda: 0.0)
-        sim = CoSimulation.__new__(CoSimulation)
+        lockstep = Lockstep(sensor_timeout_s=0.5, timeout_s=0.5)
+        delivered = []
         with pytest.raises(RunAborted, match="lockstep timeout"):
-            sim._await_command(port, _NeverAnswers(), None, 0.0, 0.5)
+            lockstep.await_answer(port, lambda transfer, t: delivered.append(transfer), None, 0.0)
+        assert delivered                                   # the traffic went to the restbus all along

@@ -68,6 +68,15 @@ class EscModel(Device):
         """Fault: the rotor turns at ``rpm`` whatever it is told (0: dead); None: healthy again."""
         self._forced_rpm = rpm
 
+    @property
+    def forced_rpm(self) -> float | None:
+        """The rotor speed a fault forces (rpm), None when healthy."""
+        return self._forced_rpm
+
+    @property
+    def error_rate_per_s(self) -> float:
+        return self._error_rate_per_s
+
     def set_error_rate(self, per_s: float) -> None:
         """Fault: ``error_count`` rises by ``per_s`` per second of simulated time (0: healthy)."""
         self._error_rate_per_s = per_s
