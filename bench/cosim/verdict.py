@@ -5,6 +5,7 @@ Every value here is computed from telemetry.csv as it is on disk, so that
 """
 from __future__ import annotations
 
+import enum
 import json
 import math
 from dataclasses import dataclass, field
@@ -18,6 +19,18 @@ from ..scenario.loader import POOL_LENGTH_M, POOL_WIDTH_M, Scenario
 
 #: Exit statuses of ``bench run`` (also in the README).
 EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT, EXIT_ABORTED = 0, 1, 2, 3
+
+
+class Verdict(str, enum.Enum):
+    """The verdict of a run, as summary.json writes it, with the exit status of ``bench run``."""
+
+    PASS = "pass"            # every bound passed
+    FAIL = "fail"            # a bound failed
+    ERROR = "error"          # the run aborted
+
+    @property
+    def exit_status(self) -> int:
+        return {Verdict.PASS: EXIT_PASS, Verdict.FAIL: EXIT_FAIL, Verdict.ERROR: EXIT_ABORTED}[self]
 
 
 @dataclass
@@ -75,17 +88,18 @@ def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
         record.error = record.error or f"telemetry unreadable: {exc}"
     bounds = evaluate_bounds(record.scenario, telemetry) if telemetry is not None and len(telemetry) else []
     if record.error:
-        verdict, status = "error", EXIT_ABORTED
+        verdict = Verdict.ERROR
     elif all(b.passed for b in bounds):
-        verdict, status = "pass", EXIT_PASS
+        verdict = Verdict.PASS
     else:
-        verdict, status = "fail", EXIT_FAIL
+        verdict = Verdict.FAIL
+    status = verdict.exit_status
     metrics = summary_metrics(telemetry, context(record.scenario)) if telemetry is not None and len(telemetry) else {}
     pilot = record.scenario.pilot
     summary = {
         "scenario": record.scenario.name,
         "scenario_file": str(record.scenario.path),
-        "verdict": verdict,
+        "verdict": verdict.value,
         "error": record.error,
         "bounds": [b.as_dict() for b in bounds],
         "metrics": metrics,
