@@ -59,6 +59,12 @@ class DataTypeId(enum.IntEnum):
     CONTROLLER_STATUS = 20981         # udrobot.ControllerStatus (vendor)
 
 
+class ServiceTypeId(enum.IntEnum):
+    """Service data type ids (UAVCAN v0 services)."""
+
+    GET_NODE_INFO = 1                 # uavcan.protocol.GetNodeInfo: the bench asks the controller before t = 0
+
+
 #: Full DSDL name of every data type id.
 TYPE_NAMES: dict[DataTypeId, str] = {
     DataTypeId.NODE_STATUS: "uavcan.protocol.NodeStatus",

@@ -18,6 +18,7 @@ import time
 from typing import Any, Iterable, Sequence
 
 import can
+import dronecan
 from dronecan.transport import get_dronecan_data_type
 
 from bench.canbus import codec, ids, wait
@@ -27,6 +28,17 @@ from bench.canbus.clock import RateClock
 #: DroneCAN: a node is offline when no NodeStatus came for this long (s).
 OFFLINE_TIMEOUT_S = 3.0
 _KNOWN_NODES = frozenset(int(n) for n in ids.NodeId)
+
+
+def service_frames(payload: Any, *, source_node_id: int, dest_node_id: int, transfer_id: int, priority: int,
+                   request: bool, fd: bool = False) -> list[can.Message]:
+    """The frames of a service transfer (a dronecan request or response value), as dronecan makes them.
+    Services are rare on this bus (uavcan.protocol.GetNodeInfo before t = 0), so stock dronecan does it."""
+    transfer = dronecan.transport.Transfer(payload=payload, source_node_id=source_node_id, dest_node_id=dest_node_id,
+                                           transfer_id=transfer_id & 0x1F, transfer_priority=priority,
+                                           request_not_response=request, service_not_message=True, canfd=fd)
+    return [can.Message(arbitration_id=f.message_id, data=f.bytes, is_extended_id=True, is_fd=fd, bitrate_switch=fd)
+            for f in transfer.to_frames()]
 
 
 class Node:
@@ -56,6 +68,13 @@ class Node:
             self._transfer_ids[dtid] = (transfer_id + 1) & 0x1F
         for frame in codec.encode(payload, source_node_id=self.node_id, transfer_id=transfer_id, priority=priority,
                                   fd=self.fd):
+            self.bus.send(frame)
+
+    def respond(self, request: codec.Transfer, payload: Any) -> None:
+        """Answer a service request addressed to this node (same transfer id and priority)."""
+        for frame in service_frames(payload, source_node_id=self.node_id, dest_node_id=request.source_node_id,
+                                    transfer_id=request.transfer_id, priority=request.priority, request=False,
+                                    fd=self.fd):
             self.bus.send(frame)
 
     # ------------------------------------------------------------------ receiving

@@ -35,6 +35,9 @@ import time
 from typing import Callable, Sequence
 
 import can
+import dronecan
+
+from bench import __version__
 
 from bench.canbus import codec, ids
 from bench.canbus.bus import BusSpec, open_bus
@@ -74,6 +77,21 @@ SOURCES: dict[int, frozenset[int]] = {
 }
 
 
+#: What the controller says it is (uavcan.protocol.GetNodeInfo.name).
+NODE_NAME = "udrobot-controller"
+
+
+def node_info(health: int):
+    """The GetNodeInfo response: name, software version (the bench package's major.minor), status."""
+    response = dronecan.uavcan.protocol.GetNodeInfo.Response()
+    response.name = NODE_NAME
+    major, minor = (int(part) for part in (__version__.split(".") + ["0"])[:2])
+    response.software_version.major, response.software_version.minor = major, minor
+    response.status.health = health
+    response.status.mode = MODE_OPERATIONAL
+    return response
+
+
 class ControllerNode:
     """A :class:`Controller` on a :class:`bench.canbus.node.Node`: transfers in, messages out."""
 
@@ -98,10 +116,16 @@ class ControllerNode:
         }
 
     def handle(self, transfer: Transfer) -> None:
-        """Dispatch one received transfer by data type id (others are ignored).
+        """Dispatch one received transfer by data type id (others are ignored); answer
+        uavcan.protocol.GetNodeInfo requests addressed to this node.
 
         Sensor data and setpoints count only from the node that owns them (``SOURCES``):
         a stray or rogue node cannot steer the robot; it is counted and logged once."""
+        if transfer.request is not None:
+            if transfer.request and transfer.data_type_id == ids.ServiceTypeId.GET_NODE_INFO \
+                    and transfer.dest_node_id == self.node.node_id:
+                self.node.respond(transfer, node_info(int(self.controller.health)))
+            return
         handler = self.handlers.get(transfer.data_type_id)
         if handler is None:
             return

@@ -48,7 +48,7 @@ from .process import ControllerProcess, ControllerProcessError
 from .progress import Progress
 from .recorder import RowBuilder, StepState, TelemetryRecorder
 from .restbus import Restbus, build_nodes, planar_effectiveness
-from .startup import await_controller
+from .startup import ask_node_info, await_controller
 from .verdict import RunRecord
 from .world import GraspObject
 
@@ -115,7 +115,8 @@ class CoSimulation:
                 md = plant.model_description
                 rec.versions["fmu"] = f"{md.modelName} {md.version or ''} ({md.guid})".replace("  ", " ")
                 nodes = build_nodes(self.s, robot, rng, self._emulated())
-                port = BenchPort(bus, [n.node_id for n in nodes], clock=lambda: self.t, listeners=[logger])
+                port = BenchPort(bus, [*(n.node_id for n in nodes), ids.NodeId.BENCH], clock=lambda: self.t,
+                                 listeners=[logger])
                 restbus = Restbus(nodes, port, plant_values)
                 lockstep = Lockstep(self.s.run.sensor_timeout_s, self.s.run.lockstep_timeout_s)
                 port.on_sent.append(lockstep.sent)
@@ -130,6 +131,7 @@ class CoSimulation:
                     faults.controller = controller
                 try:
                     await_controller(port, restbus.handle, controller, self.s.run.startup_timeout_s)
+                    rec.versions["controller"] = ask_node_info(port, restbus.handle) or "unknown"
                     self._loop(_Rig(plant, restbus, pilot, obj, gripper_b), port, telemetry, faults, lockstep,
                                controller)
                 finally:
