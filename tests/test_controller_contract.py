@@ -70,3 +70,17 @@ def test_a_controller_command_gets_exactly_the_bus_option(tmp_path):
     argv = json.loads(record.read_text())
     assert argv[0] == "--bus" and len(argv) == 2 and argv[1] == outcome.summary["bus"]
     assert outcome.summary["error"] is None and outcome.summary["sim_time_s"] == 1.0
+    assert outcome.summary["versions"]["controller"] == "udrobot-controller 0.1"     # its GetNodeInfo answer
+
+
+def test_versions_controller_comes_from_get_node_info_and_stays_unknown_without_an_answer():
+    import can
+
+    from bench.canbus import ids
+    from bench.cosim.port import BenchPort
+    from bench.cosim.startup import ask_node_info
+
+    with can.Bus(interface="virtual", channel="node-info-silent", receive_own_messages=False) as bus:
+        port = BenchPort(bus, [ids.NodeId.BENCH], clock=lambda: 0.0)
+        assert ask_node_info(port, lambda transfer, t: None, wait_s=0.2) is None
+        assert port.frames_sent == 1                        # the request went out
