@@ -31,3 +31,28 @@ def test_a_row_is_copied_when_written(tmp_path: Path):
         rec.write(row)
         row[0] = 99.0                                  # the caller reuses its list: the file keeps what was written
     assert path.read_text().splitlines()[1].startswith("0.010,")
+
+
+def test_one_schema_every_column_has_a_source_the_recorder_reads():
+    from bench.cosim.recorder import GETTERS, getter
+    from bench.fmu.variables import OUTPUTS
+    from bench.report.columns import SCHEMA
+    from bench.report.telemetry import COLUMNS as REPORT_COLUMNS
+
+    assert REPORT_COLUMNS == NAMES == tuple(c.name for c in SCHEMA)
+    fmu = [c for c in SCHEMA if c.source.startswith("fmu:")]
+    assert len(fmu) == 17 and all(c.source[4:] in OUTPUTS for c in fmu)
+    assert set(GETTERS) == {c.name for c in SCHEMA} - {c.name for c in fmu}      # no getter without a column
+    assert all(callable(getter(c)) for c in SCHEMA)
+
+
+def test_the_metrics_read_only_columns_of_the_schema():
+    import re
+
+    from bench.report.columns import BY_NAME
+    metrics = Path(__file__).resolve().parent.parent / "bench" / "report" / "metrics"
+    used = {m for f in metrics.glob("*.py") for m in re.findall(r"telemetry\.([a-z_0-9]+)\b(?!\()", f.read_text())}
+    used |= {m for f in metrics.glob("*.py") for m in re.findall(r"telemetry\[\"([a-z_0-9]+)\"\]", f.read_text())}
+    methods = {"stages", "events", "source", "truncated", "columns", "time_s"}
+    assert used - methods, "the scan found no column"
+    assert sorted(used - methods - set(BY_NAME)) == []
