@@ -1,6 +1,11 @@
 """Emulated restbus nodes of the bench: pure models on simulated time (see :mod:`bench.devices.base`).
 
-- :mod:`bench.devices.esc`      ``EscModel`` (T200 thruster ESC), ``EscTelemetry`` (real-ESC mode)
-- :mod:`bench.devices.gripper`  ``GripperModel``
-- :mod:`bench.devices.sensors`  ``ImuAhrsModel``, ``DepthSensorModel``
+- :mod:`bench.devices.esc`            ``EscModel`` (T200 thruster ESC), ``RealEsc`` / ``EscTelemetry`` (real ESCs)
+- :mod:`bench.devices.gripper`        ``GripperModel``
+- :mod:`bench.devices.sensors`        ``ImuAhrsModel``, ``DepthSensorModel`` (``Sensor``: mode and bias)
+- :mod:`bench.devices.pilot_station`  ``PilotStation`` (udrobot.PilotSetpoint)
+
+A new device: one module here (a :class:`~bench.devices.base.Device` with its ``accepts``
+and fault hooks), its ``NodeId`` in :mod:`bench.canbus.ids` (and ``BENCH_NODES``), and its
+builder in :data:`bench.cosim.restbus.BUILDERS`.
 """
