@@ -34,7 +34,7 @@ def test_a_row_is_copied_when_written(tmp_path: Path):
 
 
 def test_one_schema_every_column_has_a_source_the_recorder_reads():
-    from bench.cosim.recorder import GETTERS, getter
+    from bench.cosim.recorder import GETTERS, RowBuilder, column_names
     from bench.fmu.variables import OUTPUTS
     from bench.report.columns import SCHEMA
     from bench.report.telemetry import COLUMNS as REPORT_COLUMNS
@@ -42,8 +42,9 @@ def test_one_schema_every_column_has_a_source_the_recorder_reads():
     assert REPORT_COLUMNS == NAMES == tuple(c.name for c in SCHEMA)
     fmu = [c for c in SCHEMA if c.source.startswith("fmu:")]
     assert len(fmu) == 17 and all(c.source[4:] in OUTPUTS for c in fmu)
-    assert set(GETTERS) == {c.name for c in SCHEMA} - {c.name for c in fmu}      # no getter without a column
-    assert all(callable(getter(c)) for c in SCHEMA)
+    got = [name for key in GETTERS for name in column_names(key)]
+    assert sorted(got) == sorted({c.name for c in SCHEMA} - {c.name for c in fmu})   # each column read once
+    RowBuilder()                                  # the runs of columns a getter reads follow each other
 
 
 def test_the_metrics_read_only_columns_of_the_schema():

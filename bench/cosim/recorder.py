@@ -6,6 +6,7 @@ state of a step by column name (FMU outputs by their variable names).
 """
 from __future__ import annotations
 
+import operator
 from pathlib import Path
 from typing import Any, Callable, NamedTuple, Sequence
 
@@ -30,56 +31,74 @@ class StepState(NamedTuple):
     obj: Any                # bench.cosim.world.GraspObject, after the step
 
 
-def _ahrs(i: int) -> Callable[[StepState], float]:
-    return lambda s: s.restbus.ahrs.readout[i]
+AHRS_COLUMNS = ("ahrs_roll_rad", "ahrs_pitch_rad", "ahrs_yaw_rad", "gyro_p_radps", "gyro_q_radps", "gyro_r_radps",
+                "acc_x_mps2", "acc_y_mps2", "acc_z_mps2")
 
-
-def _object(i: int) -> Callable[[StepState], float]:
-    return lambda s: s.obj.position[i]
-
-
-#: The getter of every column whose source is not an FMU output, by column name.
-GETTERS: dict[str, Callable[[StepState], float]] = {
+#: The getters of the columns whose source is not an FMU output: by column name, or by a run of
+#: consecutive column names that one getter reads at once (a sequence of values in that order).
+GETTERS: dict[str | tuple[str, ...], Callable[[StepState], Any]] = {
     "time_s": lambda s: s.t,
     "stage": lambda s: s.stage,
     "try": lambda s: s.try_number,
-    "ref_depth_m": lambda s: s.sp.depth_m,
-    "ref_roll_rad": lambda s: s.sp.roll_rad,
-    "ref_pitch_rad": lambda s: s.sp.pitch_rad,
-    "ref_yaw_rad": lambda s: s.sp.yaw_rad,
+    ("ref_depth_m", "ref_roll_rad", "ref_pitch_rad", "ref_yaw_rad"):
+        lambda s: (s.sp.depth_m, s.sp.roll_rad, s.sp.pitch_rad, s.sp.yaw_rad),
     "gripper_cmd": lambda s: int(s.sp.gripper_close),
     "sensor_depth_m": lambda s: s.restbus.sensor_depth_m,
-    **{name: _ahrs(i) for i, name in enumerate(("ahrs_roll_rad", "ahrs_pitch_rad", "ahrs_yaw_rad", "gyro_p_radps",
-                                                "gyro_q_radps", "gyro_r_radps", "acc_x_mps2", "acc_y_mps2",
-                                                "acc_z_mps2"))},
-    **{f"cmd{i + 1}": (lambda s, i=i: s.restbus.controller.raw_command[i]) for i in range(4)},
-    **{f"rpm{i + 1}": (lambda s, i=i: s.restbus.rpm[i]) for i in range(4)},
+    AHRS_COLUMNS: lambda s: s.restbus.ahrs.readout,
+    ("cmd1", "cmd2", "cmd3", "cmd4"): lambda s: s.restbus.controller.raw_command,
+    ("rpm1", "rpm2", "rpm3", "rpm4"): lambda s: s.restbus.rpm,
     "gripper_pos": lambda s: s.restbus.gripper.position,
     "payload_attached": lambda s: int(s.obj.held),
     "payload_kg": lambda s: s.obj.spec.mass_kg if s.obj.held else 0.0,
-    **{name: _object(i) for i, name in enumerate(("object_x_m", "object_y_m", "object_z_m"))},
+    ("object_x_m", "object_y_m", "object_z_m"): lambda s: s.obj.position,
     "contact": lambda s: int(s.y[FMU_INDEX["contact"]] > 0.5),
     "saturation": lambda s: s.restbus.controller.saturation,
     "controller_mode": lambda s: s.restbus.controller.mode,
 }
 
 
-def getter(column: Column) -> Callable[[StepState], float]:
-    """How the value of ``column`` is read from a :class:`StepState`."""
-    if column.source.startswith("fmu:"):
-        i = FMU_INDEX[column.source[len("fmu:"):]]
-        return lambda s: s.y[i]
-    return GETTERS[column.name]
+def column_names(key: str | tuple[str, ...]) -> tuple[str, ...]:
+    return (key,) if isinstance(key, str) else key
 
 
 class RowBuilder:
-    """``build(state)``: the telemetry row of a step, in schema order."""
+    """``build(state)``: the telemetry row of a step, in schema order, each column read by name.
+
+    The schema is compiled once into segments: a run of FMU columns is one ``itemgetter``
+    over y by the FMU variable names, a getter of :data:`GETTERS` gives one value or a run
+    of values (checked to be consecutive columns of the schema here).
+    """
 
     def __init__(self, schema: Sequence[Column] = SCHEMA):
-        self._getters = [getter(c) for c in schema]
+        by_first = {column_names(key)[0]: key for key in GETTERS}
+        self._segments: list[tuple[Callable[[StepState], Any], bool]] = []
+        names = [c.name for c in schema]
+        i = 0
+        while i < len(schema):
+            if schema[i].source.startswith("fmu:"):
+                j = i
+                while j < len(schema) and schema[j].source.startswith("fmu:"):
+                    j += 1
+                pick = operator.itemgetter(*(FMU_INDEX[c.source[len("fmu:"):]] for c in schema[i:j]))
+                self._segments.append(((lambda s, pick=pick: pick(s.y)), True) if j - i > 1
+                                      else ((lambda s, pick=pick: pick(s.y)), False))
+                i = j
+                continue
+            key = by_first[names[i]]
+            run = column_names(key)
+            if tuple(names[i:i + len(run)]) != run:
+                raise ValueError(f"telemetry schema: columns {run} must follow each other")
+            self._segments.append((GETTERS[key], not isinstance(key, str)))
+            i += len(run)
 
     def build(self, state: StepState) -> list:
-        return [get(state) for get in self._getters]
+        row: list = []
+        for get, many in self._segments:
+            if many:
+                row.extend(get(state))
+            else:
+                row.append(get(state))
+        return row
 
 
 class TelemetryRecorder:
