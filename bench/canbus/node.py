@@ -24,16 +24,29 @@ import time
 from typing import Any, Iterable, Sequence
 
 import can
+import dronecan
 from dronecan.transport import get_dronecan_data_type
 
 from bench.canbus import codec, ids, wait
 from bench.canbus.bus import carries_fd
+from bench.canbus.clock import RateClock
 
 log = logging.getLogger(__name__)
 
 #: DroneCAN: a node is offline when no NodeStatus came for this long (s).
 OFFLINE_TIMEOUT_S = 3.0
 _KNOWN_NODES = frozenset(int(n) for n in ids.NodeId)
+
+
+def service_frames(payload: Any, *, source_node_id: int, dest_node_id: int, transfer_id: int, priority: int,
+                   request: bool, fd: bool = False) -> list[can.Message]:
+    """The frames of a service transfer (a dronecan request or response value), as dronecan makes them.
+    Services are rare on this bus (uavcan.protocol.GetNodeInfo before t = 0), so stock dronecan does it."""
+    transfer = dronecan.transport.Transfer(payload=payload, source_node_id=source_node_id, dest_node_id=dest_node_id,
+                                           transfer_id=transfer_id & 0x1F, transfer_priority=priority,
+                                           request_not_response=request, service_not_message=True, canfd=fd)
+    return [can.Message(arbitration_id=f.message_id, data=f.bytes, is_extended_id=True, is_fd=fd, bitrate_switch=fd)
+            for f in transfer.to_frames()]
 
 
 class Node:
@@ -67,6 +80,13 @@ class Node:
                                   fd=self.fd):
             self.bus.send(frame)
             self._sent.add(frame)
+
+    def respond(self, request: codec.Transfer, payload: Any) -> None:
+        """Answer a service request addressed to this node (same transfer id and priority)."""
+        for frame in service_frames(payload, source_node_id=self.node_id, dest_node_id=request.source_node_id,
+                                    transfer_id=request.transfer_id, priority=request.priority, request=False,
+                                    fd=self.fd):
+            self.bus.send(frame)
 
     # ------------------------------------------------------------------ receiving
     def receive(self, timeout: float | None = None) -> codec.Transfer | None:
@@ -162,23 +182,20 @@ class NodeStatusClock:
             raise ValueError(f"NodeStatusClock: period_s must be > 0 s, got {period_s}")
         self.node = node
         self.period_s = period_s
-        self._next_s: float | None = None
+        self._clock = RateClock.every(period_s)
 
     def due(self, sim_time_s: float) -> bool:
         """Whether :meth:`tick` at ``sim_time_s`` would publish (so the caller can skip working out the health)."""
-        return self._next_s is None or sim_time_s >= self._next_s
+        return self._clock.pending(sim_time_s)
 
     def tick(self, sim_time_s: float, health: int = 0, mode: int = 0, vendor_status: int = 0) -> bool:
-        """Publish if a period has passed since the last NodeStatus; True if it did.
+        """Publish if a period has passed since the last NodeStatus (a long gap: no burst); True if it did.
 
         ``health``/``mode`` are NodeStatus constants (0: HEALTH_OK, MODE_OPERATIONAL);
         ``uptime_sec`` is the simulated time in whole seconds.
         """
-        if self._next_s is not None and sim_time_s < self._next_s:
+        if not self._clock.due(sim_time_s):
             return False
-        self._next_s = (sim_time_s if self._next_s is None else self._next_s) + self.period_s
-        if self._next_s <= sim_time_s:  # a long gap: do not publish a burst
-            self._next_s = sim_time_s + self.period_s
         self.node.publish(
             codec.message(
                 ids.DataTypeId.NODE_STATUS,

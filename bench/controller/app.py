@@ -42,15 +42,19 @@ import time
 from typing import Callable, Sequence
 
 import can
+import dronecan
+
+from bench import __version__
 
 from bench.canbus import codec, ids
 from bench.canbus.bus import BusSpec, kernel_drops, open_bus, receive_buffer_bytes
 from bench.canbus.codec import Transfer
 from bench.canbus.ids import DataTypeId, NodeId
+from bench.canbus.clock import RateClock
 from bench.canbus.node import Node, NodeStatusClock
 from bench.controller.config import ConfigError, ControllerConfig, load_config
 from bench.controller.core import Command, Controller, Setpoint
-from bench.controller.schedule import OnChange, Periodic
+from bench.controller.schedule import OnChange
 
 log = logging.getLogger("bench.controller")
 
@@ -80,6 +84,21 @@ SOURCES: dict[int, frozenset[int]] = {
 }
 
 
+#: What the controller says it is (uavcan.protocol.GetNodeInfo.name).
+NODE_NAME = "udrobot-controller"
+
+
+def node_info(health: int):
+    """The GetNodeInfo response: name, software version (the bench package's major.minor), status."""
+    response = dronecan.uavcan.protocol.GetNodeInfo.Response()
+    response.name = NODE_NAME
+    major, minor = (int(part) for part in (__version__.split(".") + ["0"])[:2])
+    response.software_version.major, response.software_version.minor = major, minor
+    response.status.health = health
+    response.status.mode = MODE_OPERATIONAL
+    return response
+
+
 class ControllerNode:
     """A :class:`Controller` on a :class:`bench.canbus.node.Node`: transfers in, messages out."""
 
@@ -91,7 +110,7 @@ class ControllerNode:
         self.controller = controller
         config = controller.config
         self._gripper_close = _constant(DataTypeId.PILOT_SETPOINT, "GRIPPER_CLOSE")
-        self._status = Periodic(1.0 / config.status_rate_hz)
+        self._status = RateClock(config.status_rate_hz)
         self._node_status = NodeStatusClock(node, period_s=1.0)
         self._gripper = OnChange(repeat_s=1.0)
         self._gripper_state: tuple | None = None
@@ -108,10 +127,16 @@ class ControllerNode:
         }
 
     def handle(self, transfer: Transfer) -> None:
-        """Dispatch one received transfer by data type id (others are ignored).
+        """Dispatch one received transfer by data type id (others are ignored); answer
+        uavcan.protocol.GetNodeInfo requests addressed to this node.
 
         Sensor data and setpoints count only from the node that owns them (``SOURCES``):
         a stray or rogue node cannot steer the robot; it is counted and logged once."""
+        if transfer.request is not None:
+            if transfer.request and transfer.data_type_id == ids.ServiceTypeId.GET_NODE_INFO \
+                    and transfer.dest_node_id == self.node.node_id:
+                self.node.respond(transfer, node_info(int(self.controller.health)))
+            return
         handler = self.handlers.get(transfer.data_type_id)
         if handler is None:
             return

@@ -1,31 +1,104 @@
-"""telemetry.csv: one row per communication step, flushed in blocks so a crash loses little."""
+"""telemetry.csv: one row per communication step, flushed in blocks so a crash loses little.
+
+The columns, their formats and sources are the one schema of
+:data:`bench.report.columns.SCHEMA`; :class:`RowBuilder` makes a row from the
+state of a step by column name (FMU outputs by their variable names).
+"""
 from __future__ import annotations
 
+import operator
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Callable, NamedTuple, Sequence
 
-#: Column names and printf formats of telemetry.csv (the contract bench/report reads).
-COLUMNS: tuple[tuple[str, str], ...] = (
-    ("time_s", "%.3f"), ("stage", "%d"), ("try", "%d"),
-    ("ref_depth_m", "%.6g"), ("ref_roll_rad", "%.6g"), ("ref_pitch_rad", "%.6g"), ("ref_yaw_rad", "%.6g"),
-    ("gripper_cmd", "%d"),
-    ("x_m", "%.7g"), ("y_m", "%.7g"), ("z_m", "%.7g"),
-    ("roll_rad", "%.7g"), ("pitch_rad", "%.7g"), ("yaw_rad", "%.7g"),
-    ("u_mps", "%.6g"), ("v_mps", "%.6g"), ("w_mps", "%.6g"),
-    ("p_radps", "%.6g"), ("q_radps", "%.6g"), ("r_radps", "%.6g"),
-    ("depth_m", "%.7g"), ("sensor_depth_m", "%.7g"),
-    ("ahrs_roll_rad", "%.6g"), ("ahrs_pitch_rad", "%.6g"), ("ahrs_yaw_rad", "%.6g"),
-    ("gyro_p_radps", "%.6g"), ("gyro_q_radps", "%.6g"), ("gyro_r_radps", "%.6g"),
-    ("acc_x_mps2", "%.6g"), ("acc_y_mps2", "%.6g"), ("acc_z_mps2", "%.6g"),
-    ("cmd1", "%d"), ("cmd2", "%d"), ("cmd3", "%d"), ("cmd4", "%d"),
-    ("rpm1", "%.6g"), ("rpm2", "%.6g"), ("rpm3", "%.6g"), ("rpm4", "%.6g"),
-    ("thrust1_N", "%.6g"), ("thrust2_N", "%.6g"), ("thrust3_N", "%.6g"), ("thrust4_N", "%.6g"),
-    ("gripper_pos", "%.4g"), ("payload_attached", "%d"), ("payload_kg", "%.6g"),
-    ("object_x_m", "%.6g"), ("object_y_m", "%.6g"), ("object_z_m", "%.6g"),
-    ("contact", "%d"), ("saturation", "%d"), ("controller_mode", "%d"),
-)
+from ..fmu.variables import INDEX as FMU_INDEX
+from ..report.columns import SCHEMA, Column
+
+#: Column names and printf formats of telemetry.csv, in order (from the schema).
+COLUMNS: tuple[tuple[str, str], ...] = tuple((c.name, c.fmt) for c in SCHEMA)
 NAMES = tuple(name for name, _ in COLUMNS)
 INDEX = {name: i for i, name in enumerate(NAMES)}
+
+
+class StepState(NamedTuple):
+    """What a telemetry row is made of: the step at ``t`` (s) and y(t), the FMU outputs."""
+
+    t: float
+    stage: int
+    try_number: int
+    sp: Any                 # the pilot's setpoint (bench.cosim.pilot.Setpoint)
+    y: Sequence[float]
+    restbus: Any            # bench.cosim.restbus.Restbus, after the step
+    obj: Any                # bench.cosim.world.GraspObject, after the step
+
+
+AHRS_COLUMNS = ("ahrs_roll_rad", "ahrs_pitch_rad", "ahrs_yaw_rad", "gyro_p_radps", "gyro_q_radps", "gyro_r_radps",
+                "acc_x_mps2", "acc_y_mps2", "acc_z_mps2")
+
+#: The getters of the columns whose source is not an FMU output: by column name, or by a run of
+#: consecutive column names that one getter reads at once (a sequence of values in that order).
+GETTERS: dict[str | tuple[str, ...], Callable[[StepState], Any]] = {
+    "time_s": lambda s: s.t,
+    "stage": lambda s: s.stage,
+    "try": lambda s: s.try_number,
+    ("ref_depth_m", "ref_roll_rad", "ref_pitch_rad", "ref_yaw_rad"):
+        lambda s: (s.sp.depth_m, s.sp.roll_rad, s.sp.pitch_rad, s.sp.yaw_rad),
+    "gripper_cmd": lambda s: int(s.sp.gripper_close),
+    "sensor_depth_m": lambda s: s.restbus.sensor_depth_m,
+    AHRS_COLUMNS: lambda s: s.restbus.ahrs.readout,
+    ("cmd1", "cmd2", "cmd3", "cmd4"): lambda s: s.restbus.controller.raw_command,
+    ("rpm1", "rpm2", "rpm3", "rpm4"): lambda s: s.restbus.rpm,
+    "gripper_pos": lambda s: s.restbus.gripper.position,
+    "payload_attached": lambda s: int(s.obj.held),
+    "payload_kg": lambda s: s.obj.spec.mass_kg if s.obj.held else 0.0,
+    ("object_x_m", "object_y_m", "object_z_m"): lambda s: s.obj.position,
+    "contact": lambda s: int(s.y[FMU_INDEX["contact"]] > 0.5),
+    "saturation": lambda s: s.restbus.controller.saturation,
+    "controller_mode": lambda s: s.restbus.controller.mode,
+}
+
+
+def column_names(key: str | tuple[str, ...]) -> tuple[str, ...]:
+    return (key,) if isinstance(key, str) else key
+
+
+class RowBuilder:
+    """``build(state)``: the telemetry row of a step, in schema order, each column read by name.
+
+    The schema is compiled once into segments: a run of FMU columns is one ``itemgetter``
+    over y by the FMU variable names, a getter of :data:`GETTERS` gives one value or a run
+    of values (checked to be consecutive columns of the schema here).
+    """
+
+    def __init__(self, schema: Sequence[Column] = SCHEMA):
+        by_first = {column_names(key)[0]: key for key in GETTERS}
+        self._segments: list[tuple[Callable[[StepState], Any], bool]] = []
+        names = [c.name for c in schema]
+        i = 0
+        while i < len(schema):
+            if schema[i].source.startswith("fmu:"):
+                j = i
+                while j < len(schema) and schema[j].source.startswith("fmu:"):
+                    j += 1
+                pick = operator.itemgetter(*(FMU_INDEX[c.source[len("fmu:"):]] for c in schema[i:j]))
+                self._segments.append(((lambda s, pick=pick: pick(s.y)), True) if j - i > 1
+                                      else ((lambda s, pick=pick: pick(s.y)), False))
+                i = j
+                continue
+            key = by_first[names[i]]
+            run = column_names(key)
+            if tuple(names[i:i + len(run)]) != run:
+                raise ValueError(f"telemetry schema: columns {run} must follow each other")
+            self._segments.append((GETTERS[key], not isinstance(key, str)))
+            i += len(run)
+
+    def build(self, state: StepState) -> list:
+        row: list = []
+        for get, many in self._segments:
+            if many:
+                row.extend(get(state))
+            else:
+                row.append(get(state))
+        return row
 
 
 class TelemetryRecorder:
