@@ -2,7 +2,9 @@
 
 Exit statuses of ``bench run``: 0 every bound passed, 1 a bound failed,
 2 bad input (scenario, FMU, bus spec, options), 3 the run aborted
-(controller crash or timeout, FMU error, interruption).
+(controller crash or timeout, FMU error, interruption).  ``bench sweep``:
+0 every requirement holds, 1 one fails, 2 bad input, 3 the sweep could not
+run (or was interrupted).
 """
 from __future__ import annotations
 
@@ -45,11 +47,43 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .cosim.runner import RunOptions, run_scenario
     from .scenario.loader import load
 
-    scenario = load(resolve_scenario(args.scenario))
+    if len(args.scenario) > 1 or Path(args.scenario[0]).is_dir():
+        return run_suite(args)
+    scenario = load(resolve_scenario(args.scenario[0]))
     options = RunOptions(out_dir=Path(args.out) if args.out else None, controller=args.controller, bus=args.bus,
                          seed=args.seed, realtime=args.realtime, real_esc=args.real_esc,
                          progress=not args.quiet, fmu=Path(args.fmu) if args.fmu else None)
     return run_scenario(scenario, options).exit_status
+
+
+def run_suite(args: argparse.Namespace) -> int:
+    """``bench run A.toml B.toml`` or ``bench run FOLDER``: a sweep with no variation."""
+    from .sweep.runner import SweepOptions, run_sweep
+    from .sweep.spec import suite
+
+    if args.realtime or args.real_esc:
+        raise BadInput("--realtime and --real-esc take one scenario, not a suite")
+    paths = []
+    for name in args.scenario:
+        path = resolve_scenario(name)
+        paths += sorted(path.glob("*.toml")) if path.is_dir() else [path]
+    if not paths:
+        raise BadInput(f"{' '.join(args.scenario)}: expected scenario files (a folder with *.toml files)")
+    fixed = {key: value for key, value in (("run.controller", args.controller), ("run.bus", args.bus),
+                                           ("scenario.seed", args.seed)) if value is not None}
+    options = SweepOptions(out_dir=Path(args.out) if args.out else None, workers=args.workers,
+                           fmu=Path(args.fmu) if args.fmu else None, progress=not args.quiet)
+    return run_sweep(suite(paths, fixed=fixed), options).exit_status
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from .sweep.runner import SweepOptions, run_sweep
+    from .sweep.spec import load as load_sweep
+
+    sweep = load_sweep(args.sweep)
+    options = SweepOptions(out_dir=Path(args.out) if args.out else None, workers=args.workers, cluster=args.cluster,
+                           resume=args.resume, fmu=Path(args.fmu) if args.fmu else None, progress=not args.quiet)
+    return run_sweep(sweep, options).exit_status
 
 
 def cmd_list(args: argparse.Namespace) -> int:
@@ -103,7 +137,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     run = sub.add_parser("run", help="run a scenario (lockstep co-simulation) and check its bounds")
-    run.add_argument("scenario", help="scenario file, or the name of a shipped one (ball, bottle, plant)")
+    run.add_argument("scenario", nargs="+", help="scenario file, or the name of a shipped one (ball, bottle, plant); "
+                     "several, or a folder: a suite")
     run.add_argument("--out", help="run directory (default runs/<scenario>-<time>)")
     run.add_argument("--controller", help="controller command line, 'default' or 'none' (overrides the scenario)")
     run.add_argument("--bus", help="bus spec, e.g. udp_multicast (a fresh local group, hop_limit=0), socketcan:vcan0, config (overrides the scenario)")
@@ -112,7 +147,18 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--real-esc", action="store_true", help="take rotor speeds from real ESCs' esc.Status")
     run.add_argument("--fmu", help="plant FMU to use (default: build fmus/UDrobot for this machine)")
     run.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--workers", type=int, help="a suite: runs at once (default: one per core)")
     run.set_defaults(func=cmd_run)
+
+    sweep = sub.add_parser("sweep", help="run a sweep file (suites, grids, Monte Carlo) and judge its requirements")
+    sweep.add_argument("sweep", help="sweep file (TOML), e.g. sweeps/smoke.toml")
+    sweep.add_argument("--workers", type=int, help="runs at once (default: one per core)")
+    sweep.add_argument("--cluster", help="'local' (a Dask LocalCluster on 127.0.0.1) or tcp://HOST:PORT of a Dask scheduler")
+    sweep.add_argument("--out", help="sweep directory (default runs/sweep-<name>-<time>)")
+    sweep.add_argument("--resume", action="store_true", help="finish the sweep in --out: skip its complete runs")
+    sweep.add_argument("--fmu", help="plant FMU to use (default: build fmus/UDrobot for this machine)")
+    sweep.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    sweep.set_defaults(func=cmd_sweep)
 
     sub.add_parser("list", help="list the shipped scenarios").set_defaults(func=cmd_list)
 

@@ -139,18 +139,28 @@ def _plant_overrides(table: Any, path: Path, known: Mapping[str, Any]) -> Mappin
     return MappingProxyType(out)
 
 
-def load(path: str | Path, metric_units: Mapping[str, str] | None = None) -> Scenario:
-    """Read, validate and return the scenario at ``path``."""
+def read_document(path: str | Path) -> dict[str, Any]:
+    """The parsed TOML of the file at ``path``, not validated (ScenarioError if unreadable)."""
     path = Path(path)
     try:
         with open(path, "rb") as f:
-            doc = tomllib.load(f)
+            return tomllib.load(f)
     except FileNotFoundError:
         raise ScenarioError(path, "(file)", "an existing scenario file") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ScenarioError(path, "(file)", f"valid TOML ({exc})") from None
     except OSError as exc:
         raise ScenarioError(path, "(file)", f"a readable file ({exc.strerror})") from None
+
+
+def load(path: str | Path, metric_units: Mapping[str, str] | None = None) -> Scenario:
+    """Read, validate and return the scenario at ``path``."""
+    return from_document(read_document(path), path, metric_units)
+
+
+def from_document(doc: Mapping[str, Any], path: str | Path, metric_units: Mapping[str, str] | None = None) -> Scenario:
+    """Validate a parsed scenario document; ``path`` names it in errors (and locates its relative files)."""
+    path = Path(path)
     unknown = sorted(set(doc) - set(SECTIONS))
     if unknown:
         raise ScenarioError(path, f"[{unknown[0]}]", "one of the sections " + ", ".join(SECTIONS) + " (unknown section)")

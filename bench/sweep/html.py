@@ -1,0 +1,165 @@
+"""The sweep's self-contained ``report.html``: pass rates with confidence intervals, the
+distribution of each metric against its limit (ECDF), each metric against each varied
+value (sensitivity), and the worst runs linked to their own reports.
+
+No network, no JavaScript: the figures are PNG ``data:`` URIs (matplotlib's
+object API, no pyplot state); every text is escaped.
+"""
+from __future__ import annotations
+
+import base64
+import html
+import io
+import math
+from pathlib import Path
+from typing import Mapping, Sequence
+from urllib.parse import quote
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..report.html import _table, fmt
+from .results import requirement_text
+from .stats import wilson_interval
+
+STYLE = """body{font-family:sans-serif;margin:2em;max-width:1200px}table{border-collapse:collapse;margin:1em 0}
+td,th{border:1px solid #ccc;padding:3px 8px;font-size:90%}td.num{text-align:right}tr.fail td{background:#fdd}
+tr.error td{background:#fec}tr.pass td{background:#efe}img{max-width:100%}"""
+
+
+def _png(fig: Figure) -> str:
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=80)
+    return f'<img alt="" src="data:image/png;base64,{base64.b64encode(buffer.getvalue()).decode()}">'
+
+
+def _limits(metric: str, runs: Sequence[dict], requirements: Sequence[dict]) -> list[tuple[str, float]]:
+    """The bound limits and requirement limits on ``metric`` (label, value)."""
+    out = set()
+    for r in runs:
+        for b in r["bounds"]:
+            if b["metric"] == metric:
+                limit = b["limit"]
+                out.update((f"{b['name']} limit", float(v)) for v in (limit if isinstance(limit, list) else [limit]))
+    out.update((q["name"], float(q["limit"])) for q in requirements if q.get("metric") == metric)
+    return sorted(out)
+
+
+def watched_metrics(runs: Sequence[dict], requirements: Sequence[dict]) -> list[str]:
+    """The metrics a bound or a requirement limits."""
+    names = {b["metric"] for r in runs for b in r["bounds"]} | {q["metric"] for q in requirements if q.get("metric")}
+    return sorted(names)
+
+
+def _values(runs: Sequence[dict], metric: str) -> np.ndarray:
+    return np.array([v if isinstance(v := r["metrics"].get(metric), (int, float)) and v is not None else np.nan
+                     for r in runs], dtype=float)
+
+
+def ecdf_figure(runs: Sequence[dict], metrics: Sequence[str], requirements: Sequence[dict]) -> str:
+    if not metrics or not runs:
+        return ""
+    cols = min(3, len(metrics))
+    rows = math.ceil(len(metrics) / cols)
+    fig = Figure(figsize=(4.2 * cols, 3.0 * rows), layout="constrained")
+    for i, metric in enumerate(metrics):
+        ax = fig.add_subplot(rows, cols, i + 1)
+        values = np.sort(_values(runs, metric)[np.isfinite(_values(runs, metric))])
+        if values.size:
+            ax.step(values, np.arange(1, values.size + 1) / len(runs), where="post")
+        for label, limit in _limits(metric, runs, requirements):
+            ax.axvline(limit, color="red", linestyle="--", linewidth=1, label=label)
+        ax.set_title(f"{metric} ({values.size} of {len(runs)} runs)", fontsize=9)
+        ax.set_ylabel("fraction of runs <= x", fontsize=8)
+        ax.set_ylim(0, 1.02)
+        ax.grid(alpha=0.3)
+    return _png(fig)
+
+
+def sensitivity_figures(runs: Sequence[dict], metrics: Sequence[str]) -> str:
+    keys = sorted({k for r in runs for k, v in r["varied"].items() if isinstance(v, (int, float))})
+    parts = []
+    colours = {"pass": "tab:green", "fail": "tab:red", "error": "tab:orange"}
+    for key in keys:
+        x = np.array([float(r["varied"].get(key, np.nan)) for r in runs])
+        cols = min(4, max(len(metrics), 1))
+        rows = math.ceil(len(metrics) / cols)
+        fig = Figure(figsize=(3.4 * cols, 2.6 * rows), layout="constrained")
+        fig.suptitle(f"each metric against {key}", fontsize=10)
+        for i, metric in enumerate(metrics):
+            ax = fig.add_subplot(rows, cols, i + 1)
+            y = _values(runs, metric)
+            ax.scatter(x, y, s=12, c=[colours[r["verdict"]] for r in runs])
+            ax.set_xlabel(key, fontsize=8)
+            ax.set_title(metric, fontsize=9)
+            ax.grid(alpha=0.3)
+        parts.append(_png(fig))
+    return "".join(parts)
+
+
+def _margin(run: dict) -> float:
+    """How far the run's worst bound is beyond (> 0) or inside (< 0) its limit, relative to the limit."""
+    worst = -math.inf
+    for b in run["bounds"]:
+        value, limit = b["value"], b["limit"]
+        if value is None:
+            return math.inf
+        for side, lim in (("le", limit[1]), ("ge", limit[0])) if isinstance(limit, list) else ((b["comparator"], limit),):
+            excess = value - lim if side == "le" else lim - value
+            worst = max(worst, excess / max(abs(lim), 1e-12))
+    return worst
+
+
+def worst_runs(runs: Sequence[dict], count: int) -> list[dict]:
+    """Errors first, then failures, then by the margin of their worst bound."""
+    rank = {"error": 2, "fail": 1, "pass": 0}
+    return sorted(runs, key=lambda r: (-rank[r["verdict"]], -_margin(r), r["id"]))[:count]
+
+
+def _pass_rates(runs: Sequence[dict]) -> str:
+    rows = []
+    for scenario in sorted({r["scenario"] for r in runs}):
+        mine = [r for r in runs if r["scenario"] == scenario]
+        names = ["verdict"] + sorted({b["name"] for r in mine for b in r["bounds"]})
+        for name in names:
+            k = sum((r["verdict"] == "pass") if name == "verdict" else
+                    any(b["name"] == name and b["passed"] for b in r["bounds"]) for r in mine)
+            low, high = wilson_interval(k, len(mine), 0.95)
+            rows.append([fmt(scenario), fmt(name), f"{k}/{len(mine)}", f"{100 * k / len(mine):.1f} %",
+                         f"{100 * low:.1f}-{100 * high:.1f} %"])
+    return _table(["scenario", "bound", "passed", "rate", "95 % CI (Wilson)"], rows, numeric=(2, 3, 4))
+
+
+def _worst_table(runs: Sequence[dict]) -> str:
+    rows, classes = [], []
+    for r in runs:
+        why = r["error"] or "; ".join(f"{b['name']} = {fmt(b['value'])} (limit {fmt(b['limit'])})"
+                                      for b in r["bounds"] if not b["passed"]) or "all bounds passed"
+        link = f'<a href="{quote(r["report"])}">{html.escape(r["id"])}</a>'
+        varied = ", ".join(f"{html.escape(k)} = {fmt(v)}" for k, v in r["varied"].items())
+        rows.append([link, fmt(r["verdict"]), fmt(r["seed"]), varied, html.escape(why)])
+        classes.append(r["verdict"])
+    return _table(["run", "verdict", "seed", "varied", "why"], rows, classes)
+
+
+def write_html(out: Path, header: Mapping, runs: Sequence[dict], requirements: Sequence[dict], sweep) -> Path:
+    """report.html of the sweep in ``out``."""
+    metrics = watched_metrics(runs, requirements)
+    req_rows = [[fmt(q["name"]), "PASS" if q["passed"] else "FAIL", html.escape(requirement_text(q))] for q in requirements]
+    body = [
+        f"<h1>Sweep {html.escape(str(header['sweep']))}</h1>",
+        f"<p>{html.escape(str(header['file']))}: {len(runs)} of {header['planned']} runs, {html.escape(header['status'])}, "
+        f"on {html.escape(str(header['engine']))}; {header['wall_time_s']:.1f} s of wall time, "
+        f"{header['runs_wall_time_s']:.1f} s in the runs.</p>",
+        "<h2>Requirements</h2>",
+        _table(["requirement", "verdict", "value"], req_rows, ["pass" if q["passed"] else "fail" for q in requirements]),
+        "<h2>Pass rates</h2>", _pass_rates(runs) if runs else "<p>no runs</p>",
+        f"<h2>Worst runs</h2>", _worst_table(worst_runs(runs, sweep.header.worst)),
+        "<h2>Distributions (ECDF) against the limits</h2>", ecdf_figure(runs, metrics, requirements),
+        "<h2>Sensitivity</h2>", sensitivity_figures(runs, metrics) or "<p>nothing varied</p>",
+    ]
+    page = (f"<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>sweep {html.escape(str(header['sweep']))}"
+            f"</title><style>{STYLE}</style></head><body>{''.join(body)}</body></html>\n")
+    path = out / "report.html"
+    path.write_text(page, encoding="utf-8")
+    return path
