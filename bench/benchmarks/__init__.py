@@ -22,12 +22,17 @@ def _run() -> None:
     run.run()
 
 
+def _sweep() -> None:
+    from . import sweep
+    sweep.run()
+
+
 def _soak() -> None:
     from . import soak
     soak.run()
 
 
 #: name -> callable printing its figures (modules are imported only when run).
-BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run, "soak": _soak}
+BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run, "sweep": _sweep, "soak": _soak}
 #: what ``bench benchmark`` runs when no name is given: all but the soak (an hour of simulated time).
 DEFAULT: tuple[str, ...] = tuple(name for name in BENCHMARKS if name != "soak")

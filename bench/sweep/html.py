@@ -154,7 +154,7 @@ def write_html(out: Path, header: Mapping, runs: Sequence[dict], requirements: S
         "<h2>Requirements</h2>",
         _table(["requirement", "verdict", "value"], req_rows, ["pass" if q["passed"] else "fail" for q in requirements]),
         "<h2>Pass rates</h2>", _pass_rates(runs) if runs else "<p>no runs</p>",
-        f"<h2>Worst runs</h2>", _worst_table(worst_runs(runs, sweep.header.worst)),
+        "<h2>Worst runs</h2>", _worst_table(worst_runs(runs, sweep.header.worst)),
         "<h2>Distributions (ECDF) against the limits</h2>", ecdf_figure(runs, metrics, requirements),
         "<h2>Sensitivity</h2>", sensitivity_figures(runs, metrics) or "<p>nothing varied</p>",
     ]

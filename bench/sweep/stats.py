@@ -3,7 +3,8 @@
 A pass-rate requirement holds when the lower end of the Wilson score interval
 of the observed pass rate, at the requirement's confidence (two-sided), is at
 least ``pass_rate_min``: with 48 passes of 50 runs the rate is 96 % and the 95 %
-interval 86.5-98.9 %, so ``pass_rate_min = 0.9`` fails: 50 runs do not show it.
+interval 86.5-98.9 %, so ``pass_rate_min = 0.9`` fails: 50 runs do not show it
+(192 of 200, 92.3-98.0 %, do).
 A statistic requirement (``p95_max = 0.05``) compares a statistic of one metric
 over the runs with its limit; a run without the metric (it aborted, or the
 metric was undefined) counts as the worst value (+inf under a ``_max``, -inf
