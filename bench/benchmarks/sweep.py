@@ -3,10 +3,10 @@
 ``bench benchmark sweep`` (or ``python -m bench.benchmarks.sweep [DURATION_S]``)
 prints, for each worker count, the aggregate throughput (simulated seconds per
 wall second, summed over the runs, start-up included) and the median per-run
-real-time factor, once with the lockstep spin always on (the single-run
-setting: what collapses when runs outnumber cores) and once with the sweep's
-policy (:func:`bench.sweep.runner.spin_for`: the spin only while every
-lockstep process has a core).  Reports are off: the runs only.
+real-time factor, once with the lockstep spin always on (what collapses when
+runs outnumber cores), once with it off, and once adaptive (the default: see
+:mod:`bench.canbus.wait`).  Run reports are off; the wall time ends with the
+runs (the sweep's report.html is timed apart by the overhead figure).
 """
 from __future__ import annotations
 
@@ -36,16 +36,39 @@ def measure(workers: int, spin_s: float | None, duration_s: float) -> dict:
 
     with tempfile.TemporaryDirectory(prefix="bench-sweep-") as tmp:
         sweep = load(_sweep_file(Path(tmp), duration_s))
-        t0 = time.perf_counter()
         with contextlib.redirect_stdout(io.StringIO()):
             outcome = run_sweep(sweep, SweepOptions(out_dir=Path(tmp) / "out", workers=workers, progress=False,
                                                     spin_s=spin_s))
-        wall = time.perf_counter() - t0
+        wall = outcome.doc["wall_time_s"]        # until the last run is in (not the sweep's report.html)
     runs = outcome.doc["runs"]
     sim = sum(r["sim_time_s"] or 0.0 for r in runs)
     return {"workers": workers, "wall_s": wall, "aggregate": sim / wall, "errors": outcome.doc["counts"]["error"],
             "per_run_rtf": statistics.median(r["real_time_factor"] or 0.0 for r in runs),
             "run_wall_s": sum(r["wall_time_s"] for r in runs)}
+
+
+def overhead(runs: int = 20, duration_s: float = 10.0) -> dict:
+    """The sweep's own share of a sweep's wall time (1 worker: everything outside the runs is the sweep's)."""
+    from ..sweep.runner import SweepOptions, run_sweep
+    from ..sweep.spec import load
+
+    with tempfile.TemporaryDirectory(prefix="bench-sweep-") as tmp:
+        path = _sweep_file(Path(tmp), duration_s)
+        path.write_text(path.read_text().replace(f"seeds = {RUNS}", f"seeds = {runs}"))
+        t0 = time.perf_counter()
+        with contextlib.redirect_stdout(io.StringIO()):
+            outcome = run_sweep(load(path), SweepOptions(out_dir=Path(tmp) / "out", workers=1, progress=False))
+        wall = time.perf_counter() - t0
+    records = outcome.doc["runs"]
+    in_runs = sum(r["wall_time_s"] for r in records)
+    report_s = wall - outcome.doc["wall_time_s"]
+    start_up = statistics.median(r["wall_time_s"] - (r["loop_wall_s"] or 0.0) for r in records)
+    print(f"sweep  overhead: {runs} runs of {duration_s:g} s, 1 worker, run reports off: {wall:.1f} s of wall time, "
+          f"{in_runs:.1f} s in the runs -> {100 * (1 - in_runs / wall):.1f} % outside them, of which the sweep's "
+          f"report.html {report_s:.1f} s; a run's start-up and wrap-up (FMU, controller process, bus, summary) "
+          f"{start_up:.2f} s (median)", flush=True)
+    return {"wall_s": wall, "in_runs_s": in_runs, "outside_fraction": 1 - in_runs / wall, "report_s": report_s,
+            "start_up_s": start_up}
 
 
 def run(duration_s: float = 30.0) -> dict:
@@ -55,16 +78,18 @@ def run(duration_s: float = 30.0) -> dict:
 
     ensure_built()
     figures = {}
-    for label, spin in (("spin always on", DEFAULT_SPIN_S), ("sweep policy", None)):
+    for label, spin in (("spin always on", DEFAULT_SPIN_S), ("spin off", 0.0), ("adaptive spin", None)):
         rows = [measure(w, spin, duration_s) for w in WORKERS]
         best = max(r["aggregate"] for r in rows)
         for r in rows:
+            errors = f", {r['errors']} errors" if r["errors"] else ""
             print(f"sweep  {label:14s} {r['workers']} workers: {RUNS} x {duration_s:g} s in {r['wall_s']:5.1f} s -> "
                   f"aggregate {r['aggregate']:5.1f} sim s/wall s ({r['aggregate'] / rows[0]['aggregate']:.2f}x of 1 "
                   f"worker, {100 * r['aggregate'] / best:3.0f} % of the best), per run {r['per_run_rtf']:5.1f}x real "
-                  f"time" + (f", {r['errors']} errors" if r["errors"] else ""))
+                  f"time{errors}", flush=True)
         figures[label] = rows
     print(f"sweep  default workers on this machine: {default_workers()}")
+    figures["overhead"] = overhead()
     return figures
 
 

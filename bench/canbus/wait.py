@@ -1,4 +1,4 @@
-"""Waiting for a frame: poll briefly before sleeping in the kernel.
+"""Waiting for a frame: poll briefly before sleeping in the kernel, while polling pays.
 
 A process blocked in ``select`` needs tens of microseconds to wake up when a
 datagram arrives (about 60 us per hand-over on a 2-core VM: a one-frame
@@ -9,54 +9,105 @@ bound the speed.  :func:`recv` first polls the bus (``recv(0)``) for up to
 Only the I/O wait changes: what is received, and in which order, does not.
 
 The spin pays only while the peer has a core of its own.  With more runnable
-processes than cores (a sweep of several runs on a small machine) the spinning
-side takes the CPU its peer needs to answer, and every run slows down to a
-fraction of real time.  Whoever starts more runs than the machine has cores
-for sets :data:`SPIN_ENV` (seconds, ``0`` turns the spin off) in the
-environment of the run: the bench and its controller process (which inherits
-the environment) both read it.  Unset, the spin is :data:`DEFAULT_SPIN_S`.
+processes than cores (several runs on a small machine, or other work) the
+spinning side takes the CPU its peer needs to answer, and every run slows down
+to a fraction of real time.  So each bus keeps a :class:`SpinBudget`: a spin
+during which the process was descheduled (two polls more than
+:data:`PREEMPTED_GAP_S` apart: a poll takes microseconds) means that the
+machine has no core to spare, and the next waits on that bus block at once, for
+twice as many waits each time it happens again (up to :data:`MAX_BACKOFF`);
+a spin that ran undisturbed halves the pause.  :data:`SPIN_ENV` in the
+environment (seconds; ``0``: never spin) fixes the spin instead, for this
+process and the controller process it starts.
 """
 from __future__ import annotations
 
 import os
 import time
+import weakref
+from dataclasses import dataclass
 
 import can
 
 #: Poll for this long before blocking (s of wall clock).
 DEFAULT_SPIN_S = 0.002
-#: Environment variable that overrides :data:`DEFAULT_SPIN_S` (s; 0 disables the spin).
+#: Environment variable that fixes the spin (s; 0 disables it); unset, the spin adapts.
 SPIN_ENV = "UDROBOT_BENCH_SPIN_S"
+#: Two polls of one spin this far apart (s of wall clock): the process was descheduled meanwhile.
+PREEMPTED_GAP_S = 0.0005
+#: Waits without a spin after a preempted spin: at first, and at most.
+MIN_BACKOFF, MAX_BACKOFF = 8, 2048
 
 
-def spin_policy_s() -> float:
-    """The spin of this process: :data:`SPIN_ENV` if set (a number >= 0), else :data:`DEFAULT_SPIN_S`."""
+@dataclass
+class SpinBudget:
+    """Whether the next wait on a bus spins, from how the last spins went."""
+
+    spin_s: float = DEFAULT_SPIN_S
+    skip: int = 0                     # waits left that block at once
+    backoff: int = MIN_BACKOFF        # the next pause, in waits
+
+    def next_spin_s(self) -> float:
+        if self.skip:
+            self.skip -= 1
+            return 0.0
+        return self.spin_s
+
+    def observe(self, preempted: bool) -> None:
+        if preempted:
+            self.skip, self.backoff = self.backoff, min(2 * self.backoff, MAX_BACKOFF)
+        else:
+            self.backoff = max(MIN_BACKOFF, self.backoff // 2)
+
+
+_budgets: "weakref.WeakKeyDictionary[can.BusABC, SpinBudget]" = weakref.WeakKeyDictionary()
+
+
+def fixed_spin_s() -> float | None:
+    """The spin that :data:`SPIN_ENV` fixes (a number >= 0), or None: adapt."""
     text = os.environ.get(SPIN_ENV)
-    if not text:
-        return DEFAULT_SPIN_S
     try:
-        value = float(text)
+        value = float(text) if text else -1.0
     except ValueError:
-        return DEFAULT_SPIN_S
-    return value if value >= 0.0 else DEFAULT_SPIN_S
+        value = -1.0
+    return value if value >= 0.0 else None
+
+
+def budget(bus: can.BusABC) -> SpinBudget:
+    """The spin budget of ``bus`` (made on first use; it goes with the bus)."""
+    b = _budgets.get(bus)
+    if b is None:
+        b = _budgets[bus] = SpinBudget()
+    return b
 
 
 def recv(bus: can.BusABC, timeout: float | None, spin_s: float | None = None) -> can.Message | None:
     """``bus.recv(timeout)``, busy-polling for up to ``spin_s`` first (``timeout=0`` just polls).
 
-    ``spin_s=None``: the process's policy, :func:`spin_policy_s`.
+    ``spin_s=None``: :data:`SPIN_ENV` if set, else the bus's :class:`SpinBudget`.
     """
     msg = bus.recv(0.0)
     if msg is not None or timeout == 0.0:
         return msg
+    adaptive = None
     if spin_s is None:
-        spin_s = spin_policy_s()
+        spin_s = fixed_spin_s()
+        if spin_s is None:
+            adaptive = budget(bus)
+            spin_s = adaptive.next_spin_s()
     if spin_s <= 0.0:
         return bus.recv(timeout)
-    start = time.perf_counter()
+    start = last = time.perf_counter()
     spin_s = spin_s if timeout is None else min(spin_s, timeout)
-    while (elapsed := time.perf_counter() - start) < spin_s:
+    gap = 0.0
+    msg = None
+    while (now := time.perf_counter()) - start < spin_s:
+        gap, last = max(gap, now - last), now
         msg = bus.recv(0.0)
         if msg is not None:
-            return msg
-    return bus.recv(None if timeout is None else max(0.0, timeout - elapsed))
+            break
+    if adaptive is not None:
+        adaptive.observe(max(gap, time.perf_counter() - last) > PREEMPTED_GAP_S)
+    if msg is not None:
+        return msg
+    return bus.recv(None if timeout is None else max(0.0, timeout - (time.perf_counter() - start)))

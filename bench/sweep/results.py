@@ -50,6 +50,7 @@ def run_record(plan: RunPlan, result: Mapping, run_dir: str, attempts: int) -> d
                    for b in summary.get("bounds") or ()],
         "metrics": flat_metrics(summary),
         "sim_time_s": summary.get("sim_time_s"), "wall_time_s": round(float(result.get("wall_time_s") or 0.0), 3),
+        "loop_wall_s": (summary.get("counters") or {}).get("loop_wall_s"),
         "real_time_factor": summary.get("real_time_factor"), "worker": result.get("worker"), "attempts": attempts,
         "dir": run_dir, "report": f"{run_dir}/report.html",
     }
@@ -155,6 +156,8 @@ def requirement_text(q: Mapping) -> str:
     if q["kind"] == "pass_rate":
         if not q["n"]:
             return f"{q['name']}: no runs"
+        if q["ci"] is None:
+            return f"{q['name']}: {q['passed_runs']}/{q['n']} passed"
         low, high = q["ci"]
         return (f"{q['name']}: {q['passed_runs']}/{q['n']} = {100 * q['value']:.1f} % "
                 f"({100 * q['confidence']:g} % CI {100 * low:.1f}-{100 * high:.1f} %), "

@@ -17,7 +17,6 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..canbus.wait import DEFAULT_SPIN_S
 from ..errors import BadInput
 from .engines import engine
 from .plan import RunPlan, expand
@@ -29,8 +28,6 @@ from .tomlwrite import dumps
 from .worker import Task
 
 EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT, EXIT_ABORTED = 0, 1, 2, 3
-#: Lockstep processes per run: the bench and its controller.
-PROCESSES_PER_RUN = 2
 #: Each run, once more if its worker was lost.
 MAX_ATTEMPTS = 2
 
@@ -38,12 +35,6 @@ MAX_ATTEMPTS = 2
 def default_workers(cores: int | None = None) -> int:
     """Runs at once on this machine by default: one per core (see ``bench benchmark sweep``)."""
     return max(1, cores or os.cpu_count() or 1)
-
-
-def spin_for(workers: int, cores: int | None = None) -> float:
-    """The lockstep busy-poll of each run: on while every process of every run has a core, else off."""
-    cores = cores or os.cpu_count() or 1
-    return DEFAULT_SPIN_S if workers * PROCESSES_PER_RUN <= cores else 0.0
 
 
 @dataclass(frozen=True)
@@ -54,7 +45,7 @@ class SweepOptions:
     resume: bool = False
     fmu: Path | None = None
     progress: bool = True
-    spin_s: float | None = None         # None: spin_for(workers) on the local pool, off on a cluster
+    spin_s: float | None = None         # fix the lockstep spin of every run (bench.canbus.wait); None: it adapts
 
 
 @dataclass(frozen=True)
@@ -116,7 +107,8 @@ class _Sweep:
         for q in requirements:
             result = q.evaluate(runs)
             if not self.sweep.requirements:        # a plain suite: every run passes, no statistics
-                result.update(passed=result["passed_runs"] == result["n"] and result["n"] > 0, judged_on="all runs")
+                result.update(passed=result["passed_runs"] == result["n"] and result["n"] > 0, judged_on="all runs",
+                              ci=None, confidence=None)
             results.append(result)
         return results
 
@@ -161,7 +153,6 @@ def run_sweep(sweep: Sweep, options: SweepOptions = SweepOptions()) -> SweepOutc
     if fmu_path is None and todo:
         from ..fmu import ensure_built
         fmu_path = ensure_built()                  # once, before the workers (they would race to build it)
-    spin = options.spin_s if options.spin_s is not None else (spin_for(workers) if options.cluster is None else 0.0)
     progress = SweepProgress(len(plans), enabled=options.progress)
     progress.update(state.records.values(), skipped=len(plans) - len(todo))
     status = "complete"
@@ -172,7 +163,7 @@ def run_sweep(sweep: Sweep, options: SweepOptions = SweepOptions()) -> SweepOutc
 
             def task(plan: RunPlan) -> Task:
                 return Task(plan.id, _scenario_text(sweep, plan), None if pool.ships_files else str(out / "runs" / plan.id),
-                            reports=sweep.header.reports, spin_s=spin,
+                            reports=sweep.header.reports, spin_s=options.spin_s,
                             fmu_path=None if fmu_bytes is not None else (str(fmu_path) if fmu_path else None),
                             fmu_bytes=fmu_bytes)
             try:
