@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import io
 import os
+import shutil
 import socket
 import tempfile
 import time
@@ -56,7 +57,9 @@ def _run(task: Task, out: Path, t0: float, ship: bool) -> dict:
 
     result = {"run_id": task.run_id, "summary": None, "error": None, "interrupted": False, "files": None,
               "worker": f"{socket.gethostname()}:{os.getpid()}"}
-    out.mkdir(parents=True, exist_ok=True)
+    if out.exists():                         # what an earlier attempt left (its worker was lost)
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
     scenario_file = out / "scenario.toml"
     scenario_file.write_text(task.scenario_toml)
     fmu = task.fmu_path
