@@ -65,10 +65,12 @@ def ecdf_figure(runs: Sequence[dict], metrics: Sequence[str], requirements: Sequ
     for i, metric in enumerate(metrics):
         ax = fig.add_subplot(rows, cols, i + 1)
         values = np.sort(_values(runs, metric)[np.isfinite(_values(runs, metric))])
-        if values.size:
-            ax.step(values, np.arange(1, values.size + 1) / len(runs), where="post")
+        if values.size:                    # from 0 at the smallest value; runs without the value never reach 1
+            ax.step(np.r_[values[0], values], np.r_[0.0, np.arange(1, values.size + 1) / len(runs)], where="post",
+                    marker=".", label="runs")
         for label, limit in _limits(metric, runs, requirements):
             ax.axvline(limit, color="red", linestyle="--", linewidth=1, label=label)
+        ax.legend(fontsize=7, loc="lower right")
         ax.set_title(f"{metric} ({values.size} of {len(runs)} runs)", fontsize=9)
         ax.set_ylabel("fraction of runs <= x", fontsize=8)
         ax.set_ylim(0, 1.02)
