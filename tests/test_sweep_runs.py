@@ -133,3 +133,40 @@ def test_bench_run_with_several_scenarios_is_a_suite(tmp_path):
     assert sorted(r["id"] for r in doc["runs"]) == ["descent-0000", "descent_b-0000"]
     assert main(["run", str(tmp_path), "--out", str(tmp_path / "folder"), "-q", "--seed", "4"]) == 1
     assert {r["seed"] for r in json.loads((tmp_path / "folder" / "sweep.json").read_text())["runs"]} == {4}
+
+
+def _ppid(pid: int) -> int | None:
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return None
+    return int(next(line.split()[1] for line in status.splitlines() if line.startswith("PPid:")))
+
+
+def test_a_lost_worker_s_run_is_run_again(tmp_path):
+    path = short_sweep(tmp_path, 8.0, seeds=2)
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "bench.cli", "sweep", str(path), "--out", str(out), "--workers", "1",
+                             "-q"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=die_with_parent())
+    try:
+        deadline, worker = time.monotonic() + 240, None
+        while worker is None and proc.poll() is None and time.monotonic() < deadline:
+            for pid in _children_of(proc.pid):               # a controller's parent is the pool's worker
+                try:
+                    if b"bench.controller" in Path(f"/proc/{pid}/cmdline").read_bytes():
+                        worker = _ppid(pid)
+                except OSError:
+                    pass
+            time.sleep(0.05)
+        assert worker is not None
+        signal_sent = subprocess.run(["kill", "-KILL", str(worker)]).returncode
+        _, err = proc.communicate(timeout=240)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert signal_sent == 0 and proc.returncode in (0, 1), err.decode()
+    doc = json.loads((out / "sweep.json").read_text())
+    assert doc["status"] == "complete" and doc["finished"] == 2 and doc["counts"]["error"] == 0
+    # the killed run, and the one queued behind it in the broken pool, were submitted again
+    assert max(r["attempts"] for r in doc["runs"]) == 2
