@@ -27,6 +27,11 @@ def _reaction() -> None:
     reaction.run()
 
 
+def _sweep() -> None:
+    from . import sweep
+    sweep.run()
+
+
 def _soak() -> None:
     from . import soak
     soak.run()
@@ -34,7 +39,7 @@ def _soak() -> None:
 
 #: name -> callable printing its figures (modules are imported only when run).
 BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run, "reaction": _reaction,
-                                             "soak": _soak}
-#: what ``bench benchmark`` runs when no name is given: all but the soak (an hour of simulated time)
-#: and the reaction times (a minute of starting and ending runs).
-DEFAULT: tuple[str, ...] = tuple(name for name in BENCHMARKS if name not in ("soak", "reaction"))
+                                             "sweep": _sweep, "soak": _soak}
+#: what ``bench benchmark`` runs when no name is given: the quick ones (not the soak, an hour of simulated
+#: time; not the reaction times, a minute of starting and ending runs; not the sweep, minutes of runs).
+DEFAULT: tuple[str, ...] = tuple(name for name in BENCHMARKS if name not in ("soak", "reaction", "sweep"))
