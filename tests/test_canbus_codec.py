@@ -14,7 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from support.codec import MESSAGE_TYPES, SERVICE_TYPES, feed_all, random_compound, tree
 
-from bench.canbus import codec, compiled, ids, messages
+from bench.canbus import codec, compiled, ids, plain
 from bench.canbus.ids import DataTypeId
 
 codec.register_vendor_types()
@@ -221,10 +221,10 @@ def test_float16_conversion_equals_stock(value):
 @settings(max_examples=200, deadline=None)
 @given(st.binary(max_size=300))
 def test_bytes_and_bits_helpers_equal_stock(data):
-    assert messages.bits_from_bytes(data) == dronecan.transport.bits_from_bytes(data)
+    assert plain.bits_from_bytes(data) == dronecan.transport.bits_from_bytes(data)
     bits = dronecan.transport.bits_from_bytes(data)
-    assert messages.bytes_from_bits(bits) == bytes(dronecan.transport.bytes_from_bits(bits))
-    assert messages.bytes_from_bits(bits[:-3] if bits else bits) == bytes(dronecan.transport.bytes_from_bits(bits[:-3] if bits else bits))
+    assert plain.bytes_from_bits(bits) == bytes(dronecan.transport.bytes_from_bits(bits))
+    assert plain.bytes_from_bits(bits[:-3] if bits else bits) == bytes(dronecan.transport.bytes_from_bits(bits[:-3] if bits else bits))
     assert codec.transfer_crc(data, 0x1234) == dsdl.crc16_from_bytes(data, initial=0x1234)
 
 

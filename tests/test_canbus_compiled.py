@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from support.codec import MESSAGE_TYPES, SERVICE_TYPES, feed_all, random_compound, random_field, tree
 
-from bench.canbus import codec, compiled, messages
+from bench.canbus import codec, compiled, messages, plain
 from bench.canbus.ids import DataTypeId
 
 SUPPORTED = [t for t in MESSAGE_TYPES if compiled.supports(t)]
@@ -359,23 +359,23 @@ def test_to_and_from_dronecan_round_trip():
 def test_float16_words_read_like_stock_all_at_once():
     stock = dronecan.transport.PrimitiveValue(dsdl.PrimitiveType(dsdl.PrimitiveType.KIND_FLOAT, 16, 0))
     data = struct.pack("<65536H", *range(1 << 16))
-    got = messages.f16_values(data)
+    got = plain.f16_values(data)
     want = []
     for word in range(1 << 16):
         stock._bits = format(word, "016b")
         want.append(stock.value)
     assert [struct.pack("<d", x) for x in got] == [struct.pack("<d", x) for x in want]
-    assert [struct.pack("<d", messages.f16_value(w)) for w in range(0, 1 << 16, 37)] == \
+    assert [struct.pack("<d", plain.f16_value(w)) for w in range(0, 1 << 16, 37)] == \
         [struct.pack("<d", want[w]) for w in range(0, 1 << 16, 37)]
 
 
 def test_float16_vector_rounding_equals_libuavcan_for_every_float32_class():
     """The rounding reads the float32 bits above bit 12: one value per class (with random low bits) covers them."""
     ptype = dsdl.PrimitiveType(dsdl.PrimitiveType.KIND_FLOAT, 16, dsdl.PrimitiveType.CAST_MODE_SATURATED)
-    plain = messages.Plain(ptype)
+    caster = plain.Plain(ptype)
     rnd = random.Random(5)
     count = 4096
-    encode = messages.f16_encoder(plain, count)
+    encode = plain.f16_encoder(caster, count)
     classes = list(range(0, 0x7F800000, 0x1000))
     for start in range(0, len(classes), count):
         chunk = classes[start:start + count]
@@ -387,4 +387,4 @@ def test_float16_vector_rounding_equals_libuavcan_for_every_float32_class():
     for value in WILD_FLOATS + [1e300, -1e300]:                          # through the stock implementation
         item = dronecan.transport.PrimitiveValue(ptype)
         item.value = value
-        assert struct.unpack("<H", messages.f16_bytes([value, 0.5], plain)[:2])[0] == int(item._bits, 2), value
+        assert struct.unpack("<H", plain.f16_bytes([value, 0.5], caster)[:2])[0] == int(item._bits, 2), value

@@ -4,7 +4,7 @@ import math
 import pytest
 
 from bench import params
-from bench.controller.gains import AxisModel, algorithm1, axis_models, closed_loop, natural_frequency, step_overshoot
+from bench.controller.gains import AxisModel, algorithm1, axis_models, closed_loop, natural_frequency
 from bench.controller.law import AxisLaw, Reference, ReferenceModel, wrap_angle
 
 

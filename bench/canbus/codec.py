@@ -44,7 +44,6 @@ from bench.canbus.messages import (  # noqa: F401  (re-exported: the codec's pub
     KIND_MESSAGE,
     KIND_SERVICE,
     assign,
-    bits_from_bytes,
     data_type,
     dronecan_message,
     f16_from_f32,
@@ -55,6 +54,7 @@ from bench.canbus.messages import (  # noqa: F401  (re-exported: the codec's pub
     vendor_dsdl_dir,
 )
 from bench.canbus.payload import payload_bytes, unpack_payload  # noqa: F401  (re-exported)
+from bench.canbus.plain import bits_from_bytes  # noqa: F401  (re-exported)
 
 log = logging.getLogger(__name__)
 

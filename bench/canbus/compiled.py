@@ -31,16 +31,18 @@ from dronecan.transport import CompoundValue, get_dronecan_data_type
 
 from bench.canbus.messages import (
     KIND_SERVICE,
-    Plain,
     data_type,
     dronecan_message,
+    new_payload,
+    values,
+)
+from bench.canbus.plain import (
+    Plain,
     f16_bytes,
     f16_decoder,
     f16_encoder,
     f16_values,
     float_bytes,
-    new_payload,
-    values,
     vector,
 )
 from bench.canbus.payload import add_serialisers, cast_expr, int_range, pack, zero

@@ -29,13 +29,15 @@ from dronecan import dsdl
 from dronecan.transport import CompoundValue, array_len_bits_from_max_size
 
 from bench.canbus.messages import (
+    f16_from_f32,
+)
+from bench.canbus.plain import (
     Plain,
     bits_from_bytes,
     bytes_from_bits,
     f16_bytes,
     f16_decoder,
     f16_encoder,
-    f16_from_f32,
     f16_value,
     f16_values,
     float_bytes,
@@ -109,7 +111,7 @@ def cast_expr(src: Any, ptype: dsdl.PrimitiveType, v: str) -> str:
 
     Ints in range and bools pass as they are, floats in range take their fast
     conversion (the same in both cast modes); anything else goes through
-    :class:`~bench.canbus.messages.Plain`.
+    :class:`~bench.canbus.plain.Plain`.
     """
     slow = src.ref(Plain(ptype).cast)
     if ptype.kind == _BOOL:
