@@ -87,6 +87,7 @@ class Twin:
                 raise ValueError(f"Twin start: {key!r} is not one of {', '.join(ETA)}")
             self.state[ETA.index(key)] = float(value)
         self.n_rpm = np.zeros(4)
+        self.F_ext_n, self.M_ext_b = np.zeros(3), np.zeros(3)
         self.time_s = 0.0
         self.set_payload(None)
 
@@ -94,6 +95,11 @@ class Twin:
 
     def set_rotor_speeds(self, n_rpm: Sequence[float]) -> None:
         self.n_rpm = np.array(n_rpm, dtype=float)
+
+    def set_disturbance(self, F_ext_n_N: Sequence[float], M_ext_b_Nm: Sequence[float]) -> None:
+        """External disturbance held until the next call: a force in {n} at the body origin (N)
+        and a moment in {b} (N m), as the FMU inputs F_ext_x..z and M_ext_x..z."""
+        self.F_ext_n, self.M_ext_b = np.array(F_ext_n_N, dtype=float), np.array(M_ext_b_Nm, dtype=float)
 
     def set_payload(self, payload: Payload | None) -> None:
         """Attach or release; recomputes what depends on the payload (M, M^-1, restoring terms)."""
@@ -137,6 +143,8 @@ class Twin:
         # restoring -g(R_I^B) of (12)-(14)
         tau[:3] += (self.W - s * self.B_hull - self.B_pay) * e
         tau[3:] += cross(self.W_rcom - s * self.B_hull_rcob - self.B_pay_r, e)
+        tau[:3] += R @ self.F_ext_n                          # external disturbances (FMU inputs)
+        tau[3:] += self.M_ext_b
         # tether (20): generalized force on psi, T(eta_2)^-T (0, 0, tau_cable) in {b}
         cable = -p["tether_k"] * (psi - p["tether_psi0"]) + p["tether_bias"]
         tau[4] += cable * math.sin(phi) / math.cos(theta)

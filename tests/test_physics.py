@@ -222,3 +222,27 @@ def test_without_damping_the_energy_is_conserved(fmu_path):
     assert kinetic > 0.5                                          # it does move (and breaches the surface)
     assert col(rows, "z").min() < 0.1
     np.testing.assert_allclose(energy, e0, atol=1e-6 * kinetic)
+
+
+def test_a_constant_external_moment_moves_the_yaw_equilibrium_by_M_over_K(fmu_path):
+    """The tether (20) holds yaw with stiffness tether_k; a constant yaw moment M_ext_z moves the
+    equilibrium by M / tether_k (level robot, so the moment in {b} is the moment on psi)."""
+    k, m_z = 0.4, 0.06                                           # N m/rad, N m
+    with Plant(fmu_path, neutral(tether_k=k, tether_bias=0.0), {"z": 1.0}) as plant:
+        plant.set_disturbance((0.0, 0.0, 0.0), (0.0, 0.0, m_z))
+        rows = run(plant, 120.0)
+    psi = col(rows, "psi")
+    assert psi[-1] == pytest.approx(m_z / k, rel=1e-3)
+    assert np.ptp(psi[-500:]) < 1e-4                             # settled
+
+
+def test_a_constant_external_force_pushes_to_the_speed_where_damping_balances_it(fmu_path):
+    """A horizontal force F in {n} on a level robot: steady surge speed where K_l u + K_q u|u| = F."""
+    force = 2.0                                                   # N, north
+    with Plant(fmu_path, neutral(), {"z": 1.0}) as plant:
+        plant.set_disturbance((force, 0.0, 0.0), (0.0, 0.0, 0.0))
+        rows = run(plant, 60.0)
+    K_l, K_q = PLANT["K_lu"], PLANT["K_qu"]
+    u_expected = (-K_l + np.sqrt(K_l ** 2 + 4 * K_q * force)) / (2 * K_q)
+    assert col(rows, "u")[-1] == pytest.approx(u_expected, rel=2e-3)
+    assert col(rows, "x")[-1] > 0.5 * u_expected * 60.0           # it travelled north

@@ -57,3 +57,16 @@ def test_fmu_matches_the_twin_through_the_surface(fmu_path):
     with Plant(fmu_path, start=start) as plant:
         lockstep(plant, Twin(start=start), lambda t: ([-1500.0] * 4, None) if t == 0 else None, 2.0)
         assert plant.outputs.z < 0.1   # the hull is breaching
+
+
+def test_fmu_matches_the_twin_under_external_force_and_moment(fmu_path):
+    """The disturbance inputs (a force in {n}, a moment in {b}) mean the same in both."""
+    rng = np.random.default_rng(7)
+    start = {"z": 1.0, "phi": 0.2, "theta": -0.1, "psi": 0.7}
+    with Plant(fmu_path, start=start) as plant:
+        twin = Twin(start=start)
+        for k in range(4):
+            F, M = rng.uniform(-3.0, 3.0, 3), rng.uniform(-0.3, 0.3, 3)
+            plant.set_disturbance(F, M), twin.set_disturbance(F, M)
+            lockstep(plant, twin, lambda t: None, 1.0)
+        assert abs(plant.outputs.u) + abs(plant.outputs.v) > 0.01      # it was pushed

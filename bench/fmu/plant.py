@@ -15,7 +15,8 @@ import numpy as np
 from .binding import BINDINGS
 from .build import ensure_built
 from .errors import FmuError, PlantError
-from .variables import INDEX, NO_PAYLOAD, OUTPUTS, PAYLOAD, REQUIRED, ROTORS, START, Payload, fmu_parameter_name
+from .variables import (DISTURBANCE, INDEX, NO_PAYLOAD, OUTPUTS, PAYLOAD, REQUIRED, ROTORS, START, Payload,
+                        fmu_parameter_name)
 
 
 class PlantOutputs:
@@ -92,6 +93,7 @@ class Plant:
         self._rotor_vr = self._vrs(ROTORS)
         self._rotor_buf = (ctypes.c_double * len(ROTORS))()
         self._payload_vr = self._vrs(PAYLOAD)
+        self._disturbance_vr = None            # looked up on first use: an FMU may lack these inputs
         self._out_vr = self._vrs(OUTPUTS)
         self._out_buf = (ctypes.c_double * len(OUTPUTS))()
         self._out = np.frombuffer(self._out_buf, dtype=np.float64)
@@ -163,6 +165,20 @@ class Plant:
             self._check(self._fmi.SET, self._fmi.set_reals(self._payload_vr, ctypes.c_size_t(len(PAYLOAD)),
                                                            (ctypes.c_double * len(PAYLOAD))(*values)))
             self._payload = values
+
+    def set_disturbance(self, F_ext_n_N: Sequence[float], M_ext_b_Nm: Sequence[float]) -> None:
+        """External disturbance held until the next call: a force in {n} at the body origin (N)
+        and a moment in {b} (N m) (inputs F_ext_x..z, M_ext_x..z).  An FMU without these inputs
+        raises ValueError."""
+        if self._disturbance_vr is None:
+            self._disturbance_vr = self._vrs(DISTURBANCE)
+            self._disturbance_buf = (ctypes.c_double * len(DISTURBANCE))()
+            self._six = ctypes.c_size_t(len(DISTURBANCE))
+        buf = self._disturbance_buf
+        buf[0], buf[1], buf[2] = F_ext_n_N
+        buf[3], buf[4], buf[5] = M_ext_b_Nm
+        if (status := self._fmi.set_reals(self._disturbance_vr, self._six, buf)) > 1:
+            self._check(self._fmi.SET, status)
 
     def do_step(self, h_s: float) -> None:
         """Advance by h_s seconds (RK4 inside, internal steps <= h_int)."""

@@ -23,6 +23,9 @@ INDEX: dict[str, int] = {name: i for i, name in enumerate(OUTPUTS)}
 ROTORS: tuple[str, ...] = ("n1", "n2", "n3", "n4")   # signed rotor speeds, rpm
 PAYLOAD: tuple[str, ...] = ("payload_m", "payload_V", "payload_x", "payload_y", "payload_z",
                             "payload_ma", "payload_Kq")
+#: External disturbance inputs: a force in {n} at the body origin (N), a moment in {b} (N m).
+#: Optional: a plant FMU without them runs, and a disturbance it is asked for is an error.
+DISTURBANCE: tuple[str, ...] = ("F_ext_x", "F_ext_y", "F_ext_z", "M_ext_x", "M_ext_y", "M_ext_z")
 INPUTS: tuple[str, ...] = ROTORS + PAYLOAD
 
 #: The FMU parameter that sets each component of the initial eta.

@@ -73,50 +73,58 @@
     X(53, phi0)        \
     X(54, theta0)      \
     X(55, psi0)        \
-    /* inputs: rotor speeds (rpm) of thrusters 1..4 and the payload at the gripper */ \
+    /* inputs: rotor speeds (rpm) of thrusters 1..4 */ \
     X(56, n1)          \
     X(57, n2)          \
     X(58, n3)          \
     X(59, n4)          \
-    X(60, payload_m)   \
-    X(61, payload_V)   \
-    X(62, payload_x)   \
-    X(63, payload_y)   \
-    X(64, payload_z)   \
-    X(65, payload_ma)  \
-    X(66, payload_Kq)  \
+    /* inputs: external disturbances set by the importer: a force in {n} at the body origin (N), a moment in {b} (N m) */ \
+    X(60, F_ext_x)    \
+    X(61, F_ext_y)    \
+    X(62, F_ext_z)    \
+    X(63, M_ext_x)    \
+    X(64, M_ext_y)    \
+    X(65, M_ext_z)    \
+    /* inputs: the payload at the gripper */ \
+    X(66, payload_m)  \
+    X(67, payload_V)  \
+    X(68, payload_x)  \
+    X(69, payload_y)  \
+    X(70, payload_z)  \
+    X(71, payload_ma) \
+    X(72, payload_Kq) \
     /* outputs */ \
-    X(67, x)           \
-    X(68, y)           \
-    X(69, z)           \
-    X(70, phi)         \
-    X(71, theta)       \
-    X(72, psi)         \
-    X(73, u)           \
-    X(74, v)           \
-    X(75, w)           \
-    X(76, p)           \
-    X(77, q)           \
-    X(78, r)           \
-    X(79, du)          \
-    X(80, dv)          \
-    X(81, dw)          \
-    X(82, dp)          \
-    X(83, dq)          \
-    X(84, dr)          \
-    X(85, f_x)         \
-    X(86, f_y)         \
-    X(87, f_z)         \
-    X(88, depth)       \
-    X(89, pressure)    \
-    X(90, thrust1)     \
-    X(91, thrust2)     \
-    X(92, thrust3)     \
-    X(93, thrust4)     \
-    X(94, gripper_x)   \
-    X(95, gripper_y)   \
-    X(96, gripper_z)   \
-    X(97, contact)    
+    X(73, x)          \
+    X(74, y)          \
+    X(75, z)          \
+    X(76, phi)        \
+    X(77, theta)      \
+    X(78, psi)        \
+    X(79, u)          \
+    X(80, v)          \
+    X(81, w)          \
+    X(82, p)          \
+    X(83, q)          \
+    X(84, r)          \
+    X(85, du)         \
+    X(86, dv)         \
+    X(87, dw)         \
+    X(88, dp)         \
+    X(89, dq)         \
+    X(90, dr)         \
+    X(91, f_x)        \
+    X(92, f_y)        \
+    X(93, f_z)        \
+    X(94, depth)      \
+    X(95, pressure)   \
+    X(96, thrust1)    \
+    X(97, thrust2)    \
+    X(98, thrust3)    \
+    X(99, thrust4)    \
+    X(100, gripper_x)  \
+    X(101, gripper_y)  \
+    X(102, gripper_z)  \
+    X(103, contact)
 
 
 typedef enum {
@@ -129,6 +137,7 @@ typedef enum {
 /* Value-reference ranges by causality. */
 #define FIRST_PARAMETER vr_m
 #define FIRST_INPUT     vr_n1
+#define FIRST_DISTURBANCE vr_F_ext_x
 #define FIRST_PAYLOAD   vr_payload_m
 #define FIRST_OUTPUT    vr_x
 

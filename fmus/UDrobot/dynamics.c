@@ -196,6 +196,13 @@ void dynamics_derivatives(const ModelData *md, const double x[NX], double dx[NX]
     cross(lever, e, c);
     for (int i = 0; i < 3; i++) tau[3 + i] += c[i];
 
+    /* external disturbances (inputs): a force F_ext in {n} at the body origin, (R_I^B) F_ext in {b},
+       and a moment M_ext in {b}; zero unless the importer drives them (pool, tether, waves) */
+    for (int i = 0; i < 3; i++) {
+        tau[i] += R[i][0] * r[vr_F_ext_x] + R[i][1] * r[vr_F_ext_y] + R[i][2] * r[vr_F_ext_z];
+        tau[3 + i] += r[vr_M_ext_x + i];
+    }
+
     /* tether (20): tau_cable(psi), a generalized force on psi, i.e. T(eta_2)^-T (0, 0, tau_cable) in {b} */
     double cable = -r[vr_tether_k] * (x[5] - r[vr_tether_psi0]) + r[vr_tether_bias];
     tau[4] += cable * a.sphi / a.cth;

@@ -282,167 +282,185 @@
       <Real unit="rpm" start="0.0"/>
     </ScalarVariable>
     <!-- 61 -->
-    <ScalarVariable name="payload_m" valueReference="60" causality="input" variability="continuous" description="mass of the payload held at the gripper (0: no payload)">
-      <Real unit="kg" min="0" start="0.0"/>
+    <ScalarVariable name="F_ext_x" valueReference="60" causality="input" variability="continuous" description="external force on the body origin, x of {n} (north)">
+      <Real unit="N" start="0.0"/>
     </ScalarVariable>
     <!-- 62 -->
-    <ScalarVariable name="payload_V" valueReference="61" causality="input" variability="continuous" description="volume of the payload (its buoyancy is rho*payload_V*g)">
-      <Real unit="m3" min="0" start="0.0"/>
+    <ScalarVariable name="F_ext_y" valueReference="61" causality="input" variability="continuous" description="external force on the body origin, y of {n} (east)">
+      <Real unit="N" start="0.0"/>
     </ScalarVariable>
     <!-- 63 -->
-    <ScalarVariable name="payload_x" valueReference="62" causality="input" variability="continuous" description="payload position in {b}, x">
-      <Real unit="m" start="0.0"/>
+    <ScalarVariable name="F_ext_z" valueReference="62" causality="input" variability="continuous" description="external force on the body origin, z of {n} (down)">
+      <Real unit="N" start="0.0"/>
     </ScalarVariable>
     <!-- 64 -->
-    <ScalarVariable name="payload_y" valueReference="63" causality="input" variability="continuous" description="payload position in {b}, y">
-      <Real unit="m" start="0.0"/>
+    <ScalarVariable name="M_ext_x" valueReference="63" causality="input" variability="continuous" description="external moment about the body origin, x of {b}">
+      <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
     <!-- 65 -->
-    <ScalarVariable name="payload_z" valueReference="64" causality="input" variability="continuous" description="payload position in {b}, z">
-      <Real unit="m" start="0.0"/>
+    <ScalarVariable name="M_ext_y" valueReference="64" causality="input" variability="continuous" description="external moment about the body origin, y of {b}">
+      <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
     <!-- 66 -->
-    <ScalarVariable name="payload_ma" valueReference="65" causality="input" variability="continuous" description="isotropic translational added mass of the payload">
-      <Real unit="kg" min="0" start="0.0"/>
+    <ScalarVariable name="M_ext_z" valueReference="65" causality="input" variability="continuous" description="external moment about the body origin, z of {b}">
+      <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
     <!-- 67 -->
-    <ScalarVariable name="payload_Kq" valueReference="66" causality="input" variability="continuous" description="isotropic quadratic drag of the payload, acting at its position">
-      <Real unit="N.s2/m2" min="0" start="0.0"/>
+    <ScalarVariable name="payload_m" valueReference="66" causality="input" variability="continuous" description="mass of the payload held at the gripper (0: no payload)">
+      <Real unit="kg" min="0" start="0.0"/>
     </ScalarVariable>
     <!-- 68 -->
-    <ScalarVariable name="x" valueReference="67" causality="output" variability="continuous" description="NED position x of the body origin (eta_1)">
-      <Real unit="m"/>
+    <ScalarVariable name="payload_V" valueReference="67" causality="input" variability="continuous" description="volume of the payload (its buoyancy is rho*payload_V*g)">
+      <Real unit="m3" min="0" start="0.0"/>
     </ScalarVariable>
     <!-- 69 -->
-    <ScalarVariable name="y" valueReference="68" causality="output" variability="continuous" description="NED position y (eta_1)">
-      <Real unit="m"/>
+    <ScalarVariable name="payload_x" valueReference="68" causality="input" variability="continuous" description="payload position in {b}, x">
+      <Real unit="m" start="0.0"/>
     </ScalarVariable>
     <!-- 70 -->
-    <ScalarVariable name="z" valueReference="69" causality="output" variability="continuous" description="NED position z = depth of the body origin (eta_1)">
-      <Real unit="m"/>
+    <ScalarVariable name="payload_y" valueReference="69" causality="input" variability="continuous" description="payload position in {b}, y">
+      <Real unit="m" start="0.0"/>
     </ScalarVariable>
     <!-- 71 -->
-    <ScalarVariable name="phi" valueReference="70" causality="output" variability="continuous" description="roll (eta_2)">
-      <Real unit="rad"/>
+    <ScalarVariable name="payload_z" valueReference="70" causality="input" variability="continuous" description="payload position in {b}, z">
+      <Real unit="m" start="0.0"/>
     </ScalarVariable>
     <!-- 72 -->
-    <ScalarVariable name="theta" valueReference="71" causality="output" variability="continuous" description="pitch (eta_2)">
-      <Real unit="rad"/>
+    <ScalarVariable name="payload_ma" valueReference="71" causality="input" variability="continuous" description="isotropic translational added mass of the payload">
+      <Real unit="kg" min="0" start="0.0"/>
     </ScalarVariable>
     <!-- 73 -->
-    <ScalarVariable name="psi" valueReference="72" causality="output" variability="continuous" description="yaw (eta_2), not wrapped">
-      <Real unit="rad"/>
+    <ScalarVariable name="payload_Kq" valueReference="72" causality="input" variability="continuous" description="isotropic quadratic drag of the payload, acting at its position">
+      <Real unit="N.s2/m2" min="0" start="0.0"/>
     </ScalarVariable>
     <!-- 74 -->
-    <ScalarVariable name="u" valueReference="73" causality="output" variability="continuous" description="surge velocity (nu_1)">
-      <Real unit="m/s"/>
+    <ScalarVariable name="x" valueReference="73" causality="output" variability="continuous" description="NED position x of the body origin (eta_1)">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- 75 -->
-    <ScalarVariable name="v" valueReference="74" causality="output" variability="continuous" description="sway velocity (nu_1)">
-      <Real unit="m/s"/>
+    <ScalarVariable name="y" valueReference="74" causality="output" variability="continuous" description="NED position y (eta_1)">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- 76 -->
-    <ScalarVariable name="w" valueReference="75" causality="output" variability="continuous" description="heave velocity (nu_1)">
-      <Real unit="m/s"/>
+    <ScalarVariable name="z" valueReference="75" causality="output" variability="continuous" description="NED position z = depth of the body origin (eta_1)">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- 77 -->
-    <ScalarVariable name="p" valueReference="76" causality="output" variability="continuous" description="roll rate (nu_2)">
-      <Real unit="rad/s"/>
+    <ScalarVariable name="phi" valueReference="76" causality="output" variability="continuous" description="roll (eta_2)">
+      <Real unit="rad"/>
     </ScalarVariable>
     <!-- 78 -->
-    <ScalarVariable name="q" valueReference="77" causality="output" variability="continuous" description="pitch rate (nu_2)">
-      <Real unit="rad/s"/>
+    <ScalarVariable name="theta" valueReference="77" causality="output" variability="continuous" description="pitch (eta_2)">
+      <Real unit="rad"/>
     </ScalarVariable>
     <!-- 79 -->
-    <ScalarVariable name="r" valueReference="78" causality="output" variability="continuous" description="yaw rate (nu_2)">
-      <Real unit="rad/s"/>
+    <ScalarVariable name="psi" valueReference="78" causality="output" variability="continuous" description="yaw (eta_2), not wrapped">
+      <Real unit="rad"/>
     </ScalarVariable>
     <!-- 80 -->
-    <ScalarVariable name="du" valueReference="79" causality="output" variability="continuous" description="du/dt (nu')">
-      <Real unit="m/s2"/>
+    <ScalarVariable name="u" valueReference="79" causality="output" variability="continuous" description="surge velocity (nu_1)">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- 81 -->
-    <ScalarVariable name="dv" valueReference="80" causality="output" variability="continuous" description="dv/dt (nu')">
-      <Real unit="m/s2"/>
+    <ScalarVariable name="v" valueReference="80" causality="output" variability="continuous" description="sway velocity (nu_1)">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- 82 -->
-    <ScalarVariable name="dw" valueReference="81" causality="output" variability="continuous" description="dw/dt (nu')">
-      <Real unit="m/s2"/>
+    <ScalarVariable name="w" valueReference="81" causality="output" variability="continuous" description="heave velocity (nu_1)">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- 83 -->
-    <ScalarVariable name="dp" valueReference="82" causality="output" variability="continuous" description="dp/dt (nu')">
-      <Real unit="rad/s2"/>
+    <ScalarVariable name="p" valueReference="82" causality="output" variability="continuous" description="roll rate (nu_2)">
+      <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- 84 -->
-    <ScalarVariable name="dq" valueReference="83" causality="output" variability="continuous" description="dq/dt (nu')">
-      <Real unit="rad/s2"/>
+    <ScalarVariable name="q" valueReference="83" causality="output" variability="continuous" description="pitch rate (nu_2)">
+      <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- 85 -->
-    <ScalarVariable name="dr" valueReference="84" causality="output" variability="continuous" description="dr/dt (nu')">
-      <Real unit="rad/s2"/>
+    <ScalarVariable name="r" valueReference="84" causality="output" variability="continuous" description="yaw rate (nu_2)">
+      <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- 86 -->
-    <ScalarVariable name="f_x" valueReference="85" causality="output" variability="continuous" description="specific force at the body origin in {b}, x: what an accelerometer measures (a - g)">
+    <ScalarVariable name="du" valueReference="85" causality="output" variability="continuous" description="du/dt (nu')">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- 87 -->
-    <ScalarVariable name="f_y" valueReference="86" causality="output" variability="continuous" description="specific force in {b}, y">
+    <ScalarVariable name="dv" valueReference="86" causality="output" variability="continuous" description="dv/dt (nu')">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- 88 -->
-    <ScalarVariable name="f_z" valueReference="87" causality="output" variability="continuous" description="specific force in {b}, z (-g at rest)">
+    <ScalarVariable name="dw" valueReference="87" causality="output" variability="continuous" description="dw/dt (nu')">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- 89 -->
-    <ScalarVariable name="depth" valueReference="88" causality="output" variability="continuous" description="depth of the depth sensor port (negative above the surface)">
-      <Real unit="m"/>
+    <ScalarVariable name="dp" valueReference="88" causality="output" variability="continuous" description="dp/dt (nu')">
+      <Real unit="rad/s2"/>
     </ScalarVariable>
     <!-- 90 -->
-    <ScalarVariable name="pressure" valueReference="89" causality="output" variability="continuous" description="absolute pressure at the depth sensor port">
-      <Real unit="Pa"/>
+    <ScalarVariable name="dq" valueReference="89" causality="output" variability="continuous" description="dq/dt (nu')">
+      <Real unit="rad/s2"/>
     </ScalarVariable>
     <!-- 91 -->
-    <ScalarVariable name="thrust1" valueReference="90" causality="output" variability="continuous" description="thrust of thruster 1 (column 1 of B(alpha))">
-      <Real unit="N"/>
+    <ScalarVariable name="dr" valueReference="90" causality="output" variability="continuous" description="dr/dt (nu')">
+      <Real unit="rad/s2"/>
     </ScalarVariable>
     <!-- 92 -->
-    <ScalarVariable name="thrust2" valueReference="91" causality="output" variability="continuous" description="thrust of thruster 2">
-      <Real unit="N"/>
+    <ScalarVariable name="f_x" valueReference="91" causality="output" variability="continuous" description="specific force at the body origin in {b}, x: what an accelerometer measures (a - g)">
+      <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- 93 -->
-    <ScalarVariable name="thrust3" valueReference="92" causality="output" variability="continuous" description="thrust of thruster 3">
-      <Real unit="N"/>
+    <ScalarVariable name="f_y" valueReference="92" causality="output" variability="continuous" description="specific force in {b}, y">
+      <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- 94 -->
-    <ScalarVariable name="thrust4" valueReference="93" causality="output" variability="continuous" description="thrust of thruster 4">
-      <Real unit="N"/>
+    <ScalarVariable name="f_z" valueReference="93" causality="output" variability="continuous" description="specific force in {b}, z (-g at rest)">
+      <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- 95 -->
-    <ScalarVariable name="gripper_x" valueReference="94" causality="output" variability="continuous" description="grasp point in {i}, x">
+    <ScalarVariable name="depth" valueReference="94" causality="output" variability="continuous" description="depth of the depth sensor port (negative above the surface)">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- 96 -->
-    <ScalarVariable name="gripper_y" valueReference="95" causality="output" variability="continuous" description="grasp point in {i}, y">
-      <Real unit="m"/>
+    <ScalarVariable name="pressure" valueReference="95" causality="output" variability="continuous" description="absolute pressure at the depth sensor port">
+      <Real unit="Pa"/>
     </ScalarVariable>
     <!-- 97 -->
-    <ScalarVariable name="gripper_z" valueReference="96" causality="output" variability="continuous" description="grasp point in {i}, z (depth)">
-      <Real unit="m"/>
+    <ScalarVariable name="thrust1" valueReference="96" causality="output" variability="continuous" description="thrust of thruster 1 (column 1 of B(alpha))">
+      <Real unit="N"/>
     </ScalarVariable>
     <!-- 98 -->
-    <ScalarVariable name="contact" valueReference="97" causality="output" variability="continuous" description="1 while the skid point touches the floor, else 0">
+    <ScalarVariable name="thrust2" valueReference="97" causality="output" variability="continuous" description="thrust of thruster 2">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 99 -->
+    <ScalarVariable name="thrust3" valueReference="98" causality="output" variability="continuous" description="thrust of thruster 3">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 100 -->
+    <ScalarVariable name="thrust4" valueReference="99" causality="output" variability="continuous" description="thrust of thruster 4">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 101 -->
+    <ScalarVariable name="gripper_x" valueReference="100" causality="output" variability="continuous" description="grasp point in {i}, x">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 102 -->
+    <ScalarVariable name="gripper_y" valueReference="101" causality="output" variability="continuous" description="grasp point in {i}, y">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 103 -->
+    <ScalarVariable name="gripper_z" valueReference="102" causality="output" variability="continuous" description="grasp point in {i}, z (depth)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 104 -->
+    <ScalarVariable name="contact" valueReference="103" causality="output" variability="continuous" description="1 while the skid point touches the floor, else 0">
       <Real />
     </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
     <Outputs>
-      <Unknown index="68"/>
-      <Unknown index="69"/>
-      <Unknown index="70"/>
-      <Unknown index="71"/>
-      <Unknown index="72"/>
-      <Unknown index="73"/>
       <Unknown index="74"/>
       <Unknown index="75"/>
       <Unknown index="76"/>
@@ -468,14 +486,14 @@
       <Unknown index="96"/>
       <Unknown index="97"/>
       <Unknown index="98"/>
+      <Unknown index="99"/>
+      <Unknown index="100"/>
+      <Unknown index="101"/>
+      <Unknown index="102"/>
+      <Unknown index="103"/>
+      <Unknown index="104"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="68"/>
-      <Unknown index="69"/>
-      <Unknown index="70"/>
-      <Unknown index="71"/>
-      <Unknown index="72"/>
-      <Unknown index="73"/>
       <Unknown index="74"/>
       <Unknown index="75"/>
       <Unknown index="76"/>
@@ -501,6 +519,12 @@
       <Unknown index="96"/>
       <Unknown index="97"/>
       <Unknown index="98"/>
+      <Unknown index="99"/>
+      <Unknown index="100"/>
+      <Unknown index="101"/>
+      <Unknown index="102"/>
+      <Unknown index="103"/>
+      <Unknown index="104"/>
     </InitialUnknowns>
   </ModelStructure>
 
