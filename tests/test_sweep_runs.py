@@ -78,6 +78,14 @@ def _children_of(pid: int) -> list[int]:
     return kids + [g for k in kids for g in _children_of(k)]
 
 
+def _running(pid: int) -> bool:
+    """The process exists and is not a zombie (read from /proc)."""
+    try:
+        return "zombie" not in Path(f"/proc/{pid}/status").read_text()
+    except (FileNotFoundError, ProcessLookupError):
+        return False
+
+
 def test_an_interrupted_sweep_resumes_with_only_the_missing_runs(tmp_path):
     path = short_sweep(tmp_path, 6.0, seeds=6)
     out = tmp_path / "out"
@@ -99,8 +107,12 @@ def test_an_interrupted_sweep_resumes_with_only_the_missing_runs(tmp_path):
     done = sorted(p.parent.name for p in out.glob("runs/*/result.json"))
     assert doc["status"] == "interrupted" and 2 <= doc["finished"] < 6
     assert sorted(r["id"] for r in doc["runs"]) == done and all(r["verdict"] != "error" for r in doc["runs"])
-    assert all(not Path(f"/proc/{pid}").exists() or "zombie" in Path(f"/proc/{pid}/status").read_text()
-               for pid in descendants)                           # no worker, no controller left
+    def left() -> list[int]:
+        return [pid for pid in descendants if _running(pid)]
+    deadline = time.monotonic() + 30.0                  # a process killed a moment ago may still be exiting
+    while left() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not left()                                   # no worker, no controller left
     before = {name: (out / "runs" / name / "telemetry.csv").stat().st_mtime_ns for name in done}
     assert main(["sweep", str(path), "--out", str(out), "--resume", "--workers", "2", "-q"]) == 1   # 6 s: bounds fail
     doc = json.loads((out / "sweep.json").read_text())

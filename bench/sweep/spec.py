@@ -104,7 +104,7 @@ def _scenario_names(table: Mapping, path: Path) -> tuple[str, ...]:
 
 
 def _scenario_paths(names: tuple[str, ...], path: Path) -> tuple[Path, ...]:
-    from ..cli import resolve_scenario
+    from ..scenario.resolve import resolve_scenario
 
     out = []
     for i, name in enumerate(names):
