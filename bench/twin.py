@@ -30,7 +30,8 @@ def skew(a: np.ndarray) -> np.ndarray:
 
 def rotation_i_to_b(phi: float, theta: float, psi: float) -> np.ndarray:
     """R_I^B of (1): coordinates in {i} -> coordinates in {b}."""
-    cf, sf, ct, st, cp, sp = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
+    cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
+                              math.cos(psi), math.sin(psi))
     return np.array([[cp * ct, sp * ct, -st],
                      [-sp * cf + cp * st * sf, cp * cf + sp * st * sf, sf * ct],
                      [sp * sf + cp * st * cf, -cp * sf + sp * st * cf, cf * ct]])

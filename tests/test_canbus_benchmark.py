@@ -13,4 +13,5 @@ def test_bus_benchmark_reports_every_figure(capsys):
         assert results[key] > 0, key
     assert results["ahrs.Solution frames"] == 5 and results["esc.RawCommand frames"] == 1
     out = capsys.readouterr().out
-    assert "bus benchmark on udp_multicast:[ff11:" in out and "ahrs.Solution decode us" in out  # default bus: hop_limit=0
+    # default bus: hop_limit=0
+    assert "bus benchmark on udp_multicast:[ff11:" in out and "ahrs.Solution decode us" in out

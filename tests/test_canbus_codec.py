@@ -76,7 +76,8 @@ def test_new_payloads_are_independent_and_equal_to_stock_construction():
     for dtype in MESSAGE_TYPES:
         a, b = codec.new_payload(dtype), codec.new_payload(dtype)
         assert repr(a) == repr(CompoundValue(dtype))
-        assert codec.payload_bytes(a) == bytes(dronecan.transport.Transfer(payload=CompoundValue(dtype), source_node_id=1).payload or b"")
+        assert codec.payload_bytes(a) == bytes(dronecan.transport.Transfer(payload=CompoundValue(dtype),
+                                                                           source_node_id=1).payload or b"")
     a = codec.message(DataTypeId.AHRS_SOLUTION)
     b = codec.message(DataTypeId.AHRS_SOLUTION)
     a.angular_velocity[0] = 1.0
@@ -162,7 +163,8 @@ def test_service_transfers_decode_like_stock(request_not_response):
             transfer_id=3, source_node_id=100, dest_node_id=21, payload=payload, transfer_priority=20,
             service_not_message=True, request_not_response=request_not_response,
         )
-        frames = [can.Message(arbitration_id=f.message_id, data=f.bytes, is_extended_id=True) for f in transfer.to_frames()]
+        frames = [can.Message(arbitration_id=f.message_id, data=f.bytes, is_extended_id=True)
+                  for f in transfer.to_frames()]
         got = feed_all(reassembler, frames)
         assert got is not None, dtype.full_name
         assert (got.dest_node_id, got.request, got.source_node_id) == (21, request_not_response, 100)
@@ -224,7 +226,8 @@ def test_bytes_and_bits_helpers_equal_stock(data):
     assert plain.bits_from_bytes(data) == dronecan.transport.bits_from_bytes(data)
     bits = dronecan.transport.bits_from_bytes(data)
     assert plain.bytes_from_bits(bits) == bytes(dronecan.transport.bytes_from_bits(bits))
-    assert plain.bytes_from_bits(bits[:-3] if bits else bits) == bytes(dronecan.transport.bytes_from_bits(bits[:-3] if bits else bits))
+    assert plain.bytes_from_bits(bits[:-3] if bits else bits) == bytes(
+        dronecan.transport.bytes_from_bits(bits[:-3] if bits else bits))
     assert codec.transfer_crc(data, 0x1234) == dsdl.crc16_from_bytes(data, initial=0x1234)
 
 

@@ -77,7 +77,8 @@ def wild_primitive(ptype, rnd: random.Random):
         return rnd.choice([True, False, 0, 1, 2, -1])
     if ptype.kind == dsdl.PrimitiveType.KIND_FLOAT:
         return rnd.choice(WILD_FLOATS + [rnd.uniform(-1e5, 1e5), rnd.uniform(-1, 1), rnd.uniform(-7e-5, 7e-5),
-                                         rnd.gauss(0, 1e-3), struct.unpack("<f", struct.pack("<I", rnd.getrandbits(32)))[0]])
+                                         rnd.gauss(0, 1e-3),
+                                         struct.unpack("<f", struct.pack("<I", rnd.getrandbits(32)))[0]])
     return rnd.choice([rnd.randint(-(1 << (bits + 1)), 1 << (bits + 1)), rnd.getrandbits(bits), 0, -1, 1 << bits,
                        (1 << bits) - 1, -(1 << (bits - 1)), -(1 << (bits - 1)) - 1, True, False])
 
@@ -381,7 +382,8 @@ def test_float16_vector_rounding_equals_libuavcan_for_every_float32_class():
         chunk = classes[start:start + count]
         chunk += chunk[:count - len(chunk)]
         words = [u | rnd.getrandbits(12) for u in chunk]
-        values = [(-1) ** (k & 1) * x for k, x in enumerate(struct.unpack(f"<{count}f", struct.pack(f"<{count}I", *words)))]
+        values = [(-1) ** (k & 1) * x
+                  for k, x in enumerate(struct.unpack(f"<{count}f", struct.pack(f"<{count}I", *words)))]
         got = struct.unpack(f"<{count}H", encode(values))
         assert list(got) == [messages.f16_from_f32(min(max(v, -65504.0), 65504.0)) for v in values], hex(chunk[0])
     for value in WILD_FLOATS + [1e300, -1e300]:                          # through the stock implementation

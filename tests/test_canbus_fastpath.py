@@ -190,7 +190,8 @@ def test_primitive_fields_set_like_stock_setattr(count, rpm, small, flag):
        st.lists(st.floats(allow_nan=True, allow_infinity=True), min_size=3, max_size=3))
 def test_float_fields_set_like_stock_setattr(wide, single, vector):
     cases = {DataTypeId.ESC_STATUS: dict(voltage=wide, current=single, temperature=-wide),          # float16
-             DataTypeId.STATIC_PRESSURE: dict(static_pressure=wide, static_pressure_variance=single),  # float32, float16
+             # float32, float16
+             DataTypeId.STATIC_PRESSURE: dict(static_pressure=wide, static_pressure_variance=single),
              DataTypeId.AHRS_SOLUTION: dict(angular_velocity=vector, linear_acceleration=[single] * 3),
              DataTypeId.CONTROLLER_STATUS: dict(wrench=vector + [wide], thrust=[single, wide, 0.0, -single])}
     for dtid, fields in cases.items():
@@ -214,7 +215,8 @@ def test_values_of_arrays_equal_list_of_stock_arrays(seed):
                 want = [struct.pack("<d", x) if isinstance(x, float) else x for x in list(field)]
                 for array in (field, getattr(decoded, name)):          # a dronecan array, a record's list
                     got = messages.values(array)
-                    assert [struct.pack("<d", x) if isinstance(x, float) else x for x in got] == want, (dtype.full_name, name)
+                    assert [struct.pack("<d", x) if isinstance(x, float) else x for x in got] == want, (
+                        dtype.full_name, name)
                     assert got is not array
                 arrays += 1
     assert arrays > 50

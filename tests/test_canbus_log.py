@@ -37,7 +37,8 @@ def record_run(path: Path, fd: bool = True) -> list[float]:
     spec = BusSpec.fresh_default(fd=fd)
     logger = SimTimeLogger(path, clock)
     times = []
-    with Node(open_bus(spec), NodeId.BENCH, listeners=[logger]) as bench, Node(open_bus(spec), NodeId.CONTROLLER) as ctrl:
+    with (Node(open_bus(spec), NodeId.BENCH, listeners=[logger]) as bench,
+          Node(open_bus(spec), NodeId.CONTROLLER) as ctrl):
         for step in range(5):
             clock.t = 1.0 + 0.01 * step
             bench.publish(codec.message(DataTypeId.AHRS_SOLUTION, timestamp={"usec": int(clock.t * 1e6)},

@@ -36,7 +36,8 @@ def test_publish_and_receive_between_nodes(spec):
         ctrl.publish(raw(100, -100, 0, 8191), priority=8)
         got = esc.receive(1.0)
         assert got is not None
-        assert (got.data_type_id, got.source_node_id, got.priority) == (DataTypeId.ESC_RAW_COMMAND, NodeId.CONTROLLER, 8)
+        assert (got.data_type_id, got.source_node_id, got.priority) == (DataTypeId.ESC_RAW_COMMAND,
+                                                                        NodeId.CONTROLLER, 8)
         assert list(got.payload.cmd) == [100, -100, 0, 8191]
         assert esc.receive(0.1) is None
 

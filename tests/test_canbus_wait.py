@@ -11,7 +11,8 @@ def _frame(i: int) -> can.Message:
 
 
 def test_frames_come_out_in_bus_order_whatever_the_spin():
-    with can.Bus(interface="virtual", channel="wait-order") as tx, can.Bus(interface="virtual", channel="wait-order") as rx:
+    with (can.Bus(interface="virtual", channel="wait-order") as tx,
+          can.Bus(interface="virtual", channel="wait-order") as rx):
         for i in range(20):
             tx.send(_frame(i))
         got = [wait.recv(rx, 1.0, spin_s=s) for s in (0.0, 1e-6, 0.01, 1.0) * 5]
@@ -22,7 +23,8 @@ def test_frames_come_out_in_bus_order_whatever_the_spin():
 
 def test_a_frame_sent_while_the_receiver_sleeps_is_received():
     import threading
-    with can.Bus(interface="virtual", channel="wait-late") as tx, can.Bus(interface="virtual", channel="wait-late") as rx:
+    with (can.Bus(interface="virtual", channel="wait-late") as tx,
+          can.Bus(interface="virtual", channel="wait-late") as rx):
         timer = threading.Timer(0.05, lambda: tx.send(_frame(7)))
         timer.start()
         try:

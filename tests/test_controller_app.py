@@ -103,7 +103,8 @@ def test_failsafe_replies_to_setpoints_with_zero_thrust_and_error_health():
     statuses = [p for sent in loud for d, p in sent if d == DataTypeId.NODE_STATUS]
     assert statuses and all(s.health == 2 for s in statuses)           # HEALTH_ERROR
     modes = {p.mode for sent in loud for d, p in sent if d == DataTypeId.CONTROLLER_STATUS}
-    failsafe = next(c.value for c in codec.data_type(DataTypeId.CONTROLLER_STATUS).constants if c.name == "MODE_FAILSAFE")
+    failsafe = next(c.value for c in codec.data_type(DataTypeId.CONTROLLER_STATUS).constants
+                    if c.name == "MODE_FAILSAFE")
     assert modes == {failsafe}
 
 

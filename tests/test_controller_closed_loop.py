@@ -77,14 +77,17 @@ def quaternion(phi, theta, psi):
     cr, sr = math.cos(phi / 2), math.sin(phi / 2)
     cp, sp = math.cos(theta / 2), math.sin(theta / 2)
     cy, sy = math.cos(psi / 2), math.sin(psi / 2)
-    return (sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy)
+    return (sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy)
 
 
 def R_bn(phi, theta, psi):
     c, s = math.cos, math.sin
     return np.array([
-        [c(psi) * c(theta), -s(psi) * c(phi) + c(psi) * s(theta) * s(phi), s(psi) * s(phi) + c(psi) * c(phi) * s(theta)],
-        [s(psi) * c(theta), c(psi) * c(phi) + s(phi) * s(theta) * s(psi), -c(psi) * s(phi) + s(theta) * s(psi) * c(phi)],
+        [c(psi) * c(theta), -s(psi) * c(phi) + c(psi) * s(theta) * s(phi),
+         s(psi) * s(phi) + c(psi) * c(phi) * s(theta)],
+        [s(psi) * c(theta), c(psi) * c(phi) + s(phi) * s(theta) * s(psi),
+         -c(psi) * s(phi) + s(theta) * s(psi) * c(phi)],
         [-s(theta), c(theta) * s(phi), c(theta) * c(phi)],
     ])
 

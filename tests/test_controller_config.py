@@ -25,7 +25,8 @@ def test_file_and_overrides(tmp_path):
     )
     config = load_config(path, ["depth.zeta=0.6", "yaw.acceleration_feedback=false", "controller.status_rate_hz=20"])
     assert config.bus == "virtual:ctl" and config.node_id == 11 and config.status_rate_hz == 20.0
-    assert (config.axes["depth"].omega_b, config.axes["depth"].zeta, config.axes["depth"].reference_omega) == (1.2, 0.6, 2.0)
+    assert (config.axes["depth"].omega_b, config.axes["depth"].zeta,
+            config.axes["depth"].reference_omega) == (1.2, 0.6, 2.0)
     assert config.axes["yaw"].acceleration_feedback is False
     assert config.estimator.angular_accel_cutoff_hz == 8.0
     assert config.plant["Z_wdot"] == 5.0 and config.gains()["depth"].K_m == 5.0     # the controller's belief
@@ -41,7 +42,8 @@ def test_parameter_file_option(tmp_path):
 @pytest.mark.parametrize(
     "content, match",
     [
-        ("[controller.depth]\nzeta = 'high'\n", r"ctl\.toml: \[controller\] depth\.zeta: expected a finite number, got 'high'"),
+        ("[controller.depth]\nzeta = 'high'\n",
+         r"ctl\.toml: \[controller\] depth\.zeta: expected a finite number, got 'high'"),
         ("[controller.depth]\nzeta = -1\n", r"ctl\.toml: \[controller\] depth\.zeta: expected a value > 0"),
         ("[controller]\nnode_id = 200\n", r"ctl\.toml: \[controller\] node_id: expected a node id in 1\.\.127"),
         ("[controller]\ntimeout = 1\n", r"ctl\.toml: \[controller\] timeout: unknown key; expected one of"),
@@ -60,7 +62,8 @@ def test_bad_file_names_file_key_and_expectation(tmp_path, content, match):
 
 
 def test_bad_override_names_the_option():
-    with pytest.raises(ConfigError, match=r"--set depth\.zeta=abc: \[controller\] depth\.zeta: expected a finite number"):
+    with pytest.raises(ConfigError,
+                       match=r"--set depth\.zeta=abc: \[controller\] depth\.zeta: expected a finite number"):
         load_config(overrides=["depth.zeta=abc"])
     with pytest.raises(ConfigError, match=r"--set roll\.omega_b=0\.1: .*roll: omega_b=0\.1"):
         load_config(overrides=["roll.omega_b=0.1"])

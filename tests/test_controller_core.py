@@ -152,7 +152,8 @@ def test_same_messages_same_commands():
             t = k * 0.01
             c.on_setpoint(setpoint(t, depth=1.0 + 0.3 * (k > 50), yaw=0.2 * (k > 100)))
             c.on_pressure(pressure_at(0.8 + 0.001 * k))
-            out.append(c.on_ahrs(t, (0.01, -0.02, 0.05 * math.sin(k / 30), 1.0), (0.01, 0.0, -0.02), (0.1, 0, -9.7)).raw)
+            out.append(c.on_ahrs(t, (0.01, -0.02, 0.05 * math.sin(k / 30), 1.0), (0.01, 0.0, -0.02),
+                                 (0.1, 0, -9.7)).raw)
         return out
     assert run() == run()
 

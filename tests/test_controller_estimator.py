@@ -17,8 +17,10 @@ def R_IB(phi, theta, psi):
     c, s = math.cos, math.sin
     return np.array([
         [c(psi) * c(theta), s(psi) * c(theta), -s(theta)],
-        [-s(psi) * c(phi) + c(psi) * s(theta) * s(phi), c(psi) * c(phi) + s(psi) * s(theta) * s(phi), s(phi) * c(theta)],
-        [s(psi) * s(phi) + c(psi) * s(theta) * c(phi), -c(psi) * s(phi) + s(psi) * s(theta) * c(phi), c(phi) * c(theta)],
+        [-s(psi) * c(phi) + c(psi) * s(theta) * s(phi), c(psi) * c(phi) + s(psi) * s(theta) * s(phi),
+         s(phi) * c(theta)],
+        [s(psi) * s(phi) + c(psi) * s(theta) * c(phi), -c(psi) * s(phi) + s(psi) * s(theta) * c(phi),
+         c(phi) * c(theta)],
     ])
 
 
@@ -33,7 +35,8 @@ def quaternion(phi, theta, psi):
     cr, sr = math.cos(phi / 2), math.sin(phi / 2)
     cp, sp = math.cos(theta / 2), math.sin(theta / 2)
     cy, sy = math.cos(psi / 2), math.sin(psi / 2)
-    return (sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy)
+    return (sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy)
 
 
 ATTITUDES = [(0.0, 0.0, 0.0), (0.3, -0.2, 1.0), (-0.5, 0.4, -2.8), (0.1, 1.2, 3.1)]
@@ -212,7 +215,8 @@ def test_ahrs_glitches_are_rejected_before_any_filter_moves():
     flipped = (-level[0], level[1], -level[2], level[3])                       # two sign bits: psi -> -psi
     with pytest.raises(ValueError, match="turned 0.6 rad"):
         est.update(0.01, flipped, still, weight)
-    assert est.update(0.01, quaternion_xyzw_from_euler(0.01, 0.0, 0.3), still, weight).x[1] == pytest.approx(0.01, abs=1e-9)
+    assert est.update(0.01, quaternion_xyzw_from_euler(0.01, 0.0, 0.3), still, weight).x[1] == pytest.approx(
+        0.01, abs=1e-9)
     turned = quaternion_xyzw_from_euler(0.0, 0.0, -0.3)
     for _ in range(Estimator.MAX_OUTLIERS):
         with pytest.raises(ValueError):

@@ -176,4 +176,5 @@ def test_telemetry_collects_real_esc_speeds():
         assert telemetry.handle(codec.Transfer(DataTypeId.ESC_STATUS, ids.ESC_NODES[index], 0, 16, status), 1.0 + index)
     assert telemetry.rpm == [100.0, -200.0, 300.0, 3533.0]
     assert telemetry.stale(4.5, max_age_s=2.0) == [0, 1]
-    assert not telemetry.handle(codec.Transfer(DataTypeId.NODE_STATUS, 21, 0, 24, codec.message(DataTypeId.NODE_STATUS)), 0)
+    assert not telemetry.handle(codec.Transfer(DataTypeId.NODE_STATUS, 21, 0, 24,
+                                               codec.message(DataTypeId.NODE_STATUS)), 0)

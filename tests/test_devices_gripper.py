@@ -76,7 +76,8 @@ def test_status_reports_state_and_held_weight():
     gripper = GripperModel(GRIPPER)
     gripper.held_weight_N = 4.5
     status = gripper.status()
-    assert (status.hardpoint_id, status.status, status.payload_weight) == (ids.GRIPPER_HARDPOINT_ID, ids.GRIPPER_RELEASE, 0.0)
+    assert (status.hardpoint_id, status.status, status.payload_weight) == (ids.GRIPPER_HARDPOINT_ID,
+                                                                           ids.GRIPPER_RELEASE, 0.0)
     gripper.grip()
     advance(gripper, 0.0, T_ACT)
     status = gripper.status()

@@ -205,7 +205,8 @@ def test_bus_drop_rate_one_drops_everything_and_counts_it(wire):
     assert publish_step(port, inj, 0.0) == 0
     assert received(other) == [] and port.frames_sent == 0
     encoded = sum(len(codec.encode(p, source_node_id=40, transfer_id=0, priority=8))
-                  for p in (setpoint_payload(0.0), codec.message(D.STATIC_PRESSURE, static_pressure=1e5), ahrs_payload(0.0)))
+                  for p in (setpoint_payload(0.0), codec.message(D.STATIC_PRESSURE, static_pressure=1e5),
+                            ahrs_payload(0.0)))
     assert counters["faults"] == {"frames_dropped": encoded}
 
 

@@ -175,8 +175,10 @@ def test_ahrs_dropout_engages_the_failsafe_after_half_a_second_and_recovers(runs
     assert np.all(np.abs(tm.rpm1[run.window(11.5, 12.0)]) < np.abs(tm.rpm1[run.window(9.0, 10.0)]).mean() / 5)
     assert np.all(tm.controller_mode[run.window(12.2)] == ACTIVE)                # back by itself
     c = run.summary["counters"]
-    assert c["commands_received"] - c["samples_sent"] == 15                      # one zero reply per setpoint, 10.5..11.9 s
-    assert run.verdict == "pass"                                                  # 1.5 s adrift does not break the bounds
+    # one zero reply per setpoint, 10.5..11.9 s
+    assert c["commands_received"] - c["samples_sent"] == 15
+    # 1.5 s adrift does not break the bounds
+    assert run.verdict == "pass"
 
 
 def test_depth_dropout_engages_the_failsafe_too(runs):

@@ -109,7 +109,8 @@ def test_the_cache_rebuilds_only_when_sources_or_parameters_change(tmp_path):
 
 
 def test_a_toml_key_without_an_fmu_parameter_is_a_build_error(tmp_path):
-    extra = _toml_with(tmp_path, "\n[plant]\n", '\n[plant]\nfin_area = { value = 0.1, unit = "m2", doc = "d", source = "s" }\n')
+    extra = _toml_with(tmp_path, "\n[plant]\n",
+                       '\n[plant]\nfin_area = { value = 0.1, unit = "m2", doc = "d", source = "s" }\n')
     with pytest.raises(FmuBuildError, match=r"fin_area.*modelDescription.xml"):
         build(tmp_path, parameters_path=extra)
 

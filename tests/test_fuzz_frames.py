@@ -83,7 +83,8 @@ def random_transfers(rng: np.random.Generator, n: int, sources=UNKNOWN_NODES + s
 def test_reassembler_never_raises_on_random_frames_and_counts_what_it_drops(batch):
     reassembler = Reassembler()
     delivered = sum(reassembler.feed(f) is not None for f in batch)
-    assert delivered + sum(reassembler.errors.values()) <= 2 * len(batch)   # an error per frame at most, plus a stale partial
+    # an error per frame at most, plus a stale partial
+    assert delivered + sum(reassembler.errors.values()) <= 2 * len(batch)
     for f in batch:
         if not f.is_extended_id or f.is_remote_frame or f.is_error_frame:
             assert reassembler.errors["not_dronecan"] > 0
@@ -333,14 +334,18 @@ def test_controller_ignores_sensor_data_from_unknown_nodes():
         app = ControllerNode(Recording(), Controller(default_config()))
         for k in range(200):
             t = k * 0.01
-            msg = lambda dtid, source, **f: Transfer(int(dtid), int(source), 0, 16, codec.message(dtid, **f))
+
+            def msg(dtid, source, **f):
+                return Transfer(int(dtid), int(source), 0, 16, codec.message(dtid, **f))
+
             app.handle(msg(D.PILOT_SETPOINT, ids.NodeId.PILOT, timestamp={"usec": round(t * 1e6)}, depth=1.0, roll=0.0,
                            pitch=0.0, yaw=0.0, gripper=0, armed=True))
             app.handle(msg(D.STATIC_PRESSURE, ids.NodeId.DEPTH, static_pressure=111000.0))
             if rogue and k == 100:
                 app.handle(msg(D.STATIC_PRESSURE, 99, static_pressure=2e24))
             app.handle(msg(D.AHRS_SOLUTION, ids.NodeId.AHRS, timestamp={"usec": round(t * 1e6)},
-                           orientation_xyzw=[0, 0, 0, 1], angular_velocity=[0, 0, 0], linear_acceleration=[0, 0, -9.81]))
+                           orientation_xyzw=[0, 0, 0, 1], angular_velocity=[0, 0, 0],
+                           linear_acceleration=[0, 0, -9.81]))
         return sent
 
     assert commands(rogue=True) == commands(rogue=False)

@@ -34,11 +34,13 @@ def test_the_smoke_sweep_on_the_local_pool(tmp_path, capsys):
     assert doc["counts"] == {"pass": 6, "fail": 0, "error": 0}
     (req,) = doc["requirements"]
     assert req["kind"] == "pass_rate" and req["passed_runs"] == 6 and req["ci"][0] == pytest.approx(0.6097, abs=1e-4)
-    assert {r["varied"]["plant.tether_k"] for r in doc["runs"]} == {0.03, 0.08} and len({r["seed"] for r in doc["runs"]}) == 6
+    assert ({r["varied"]["plant.tether_k"] for r in doc["runs"]} == {0.03, 0.08}
+            and len({r["seed"] for r in doc["runs"]}) == 6)
     for r in doc["runs"]:
         run_dir = out / r["dir"]
         assert r["metrics"]["rmse_depth_m"] > 0 and r["sim_time_s"] == pytest.approx(20.0)
-        assert all((run_dir / f).exists() for f in ("scenario.toml", "telemetry.csv", "bus.log", "report.html", "result.json"))
+        assert all((run_dir / f).exists()
+                   for f in ("scenario.toml", "telemetry.csv", "bus.log", "report.html", "result.json"))
     rows = (out / "runs.csv").read_text().splitlines()
     assert len(rows) == 7 and "plant.tether_k" in rows[0].split(",") and "rmse_depth_m" in rows[0].split(",")
     junit = ET.parse(out / "junit.xml").getroot()
@@ -90,7 +92,8 @@ def test_an_interrupted_sweep_resumes_with_only_the_missing_runs(tmp_path):
     path = short_sweep(tmp_path, 6.0, seeds=6)
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "bench.cli", "sweep", str(path), "--out", str(out), "--workers", "1",
-                             "-q"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=die_with_parent())
+                             "-q"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=die_with_parent())
     try:
         deadline = time.monotonic() + 240
         while len(list(out.glob("runs/*/result.json"))) < 2 and proc.poll() is None and time.monotonic() < deadline:
@@ -159,7 +162,8 @@ def test_a_lost_worker_s_run_is_run_again(tmp_path):
     path = short_sweep(tmp_path, 8.0, seeds=2)
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "bench.cli", "sweep", str(path), "--out", str(out), "--workers", "1",
-                             "-q"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=die_with_parent())
+                             "-q"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=die_with_parent())
     try:
         deadline, worker = time.monotonic() + 240, None
         while worker is None and proc.poll() is None and time.monotonic() < deadline:

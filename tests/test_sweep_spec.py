@@ -41,7 +41,8 @@ def test_monte_carlo_draws_relative_values_and_set(tmp_path):
     sweep = load(sweep_file(tmp_path, '[set]\n"scenario.duration_s" = 5.0\n[vary]\n'
                             '"plant.m" = { dist = "uniform", min = 0.8, max = 1.2, relative = true }\n'
                             '"sensors.noise_scale" = { dist = "lognormal", median = 1.0, sigma = 0.3 }\n'
-                            '"pilot.aim_error_m" = { dist = "truncnormal", mean = 0.02, std = 0.01, min = 0.0, max = 0.04 }\n'
+                            '"pilot.aim_error_m" = { dist = "truncnormal", mean = 0.02, std = 0.01, '
+                            'min = 0.0, max = 0.04 }\n'
                             '"object.x_m" = { dist = "choice", values = [0.1, 0.2] }\n'
                             '"start.yaw_rad" = { dist = "normal", mean = 0.0, std = 0.1 }\n',
                             "runs = 40\nseeds = 1"))
@@ -84,7 +85,8 @@ BAD = {
     "range with num and step": ("", '[grid]\n"plant.tether_k" = { start = 0.0, stop = 1.0, num = 3, step = 0.5 }\n',
                                 "[grid].plant.tether_k", "exactly one of num or step"),
     "not a dotted key": ("", "[grid]\ntether = [1.0]\n", "[grid].tether", "a dotted scenario key"),
-    "unknown distribution": ("runs = 2", '[vary]\n"plant.m" = { dist = "cauchy" }\n', "[vary].plant.m", "dist = 'uniform'"),
+    "unknown distribution": ("runs = 2", '[vary]\n"plant.m" = { dist = "cauchy" }\n', "[vary].plant.m",
+                             "dist = 'uniform'"),
     "bad distribution parameter": ("runs = 2", '[vary]\n"plant.m" = { dist = "normal", mean = 6.0, sd = 1.0 }\n',
                                    "[vary].plant.m.sd", "a parameter of normal"),
     "empty uniform": ("runs = 2", '[vary]\n"plant.m" = { dist = "uniform", min = 2.0, max = 1.0 }\n', "[vary].plant.m",

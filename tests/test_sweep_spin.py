@@ -33,7 +33,8 @@ def test_the_environment_fixes_the_spin(monkeypatch):
 
 
 def test_every_policy_returns_the_frames_in_bus_order(monkeypatch):
-    with can.Bus(interface="virtual", channel="spin-order") as tx, can.Bus(interface="virtual", channel="spin-order") as rx:
+    with (can.Bus(interface="virtual", channel="spin-order") as tx,
+          can.Bus(interface="virtual", channel="spin-order") as rx):
         for i in range(12):
             tx.send(can.Message(arbitration_id=0x200 + i, is_extended_id=True, data=bytes([i])))
         got = []

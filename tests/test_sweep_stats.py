@@ -63,4 +63,5 @@ def test_a_requirement_can_take_the_runs_of_one_scenario():
     runs = [_run("pass", 0.01, "ball")] * 5 + [_run("fail", 0.09, "bottle")] * 5
     mean = Requirement("mean", metric="rmse_depth_m", scenario="ball", statistic="mean", side="max", limit=0.02)
     assert mean.evaluate(runs)["n"] == 5 and mean.evaluate(runs)["passed"]
-    assert not Requirement("mean", metric="rmse_depth_m", statistic="mean", side="max", limit=0.02).evaluate(runs)["passed"]
+    assert not Requirement("mean", metric="rmse_depth_m", statistic="mean", side="max",
+                           limit=0.02).evaluate(runs)["passed"]

@@ -158,7 +158,8 @@ def format_transfer(timestamp: float, item: codec.Transfer | LogError) -> str:
     """One line per message: time, source node, type and field values."""
     if isinstance(item, LogError):
         frame = item.frame
-        return f"{timestamp:12.6f}  {'-':<14}  !{item.kind}  id={frame.arbitration_id:08X} data={bytes(frame.data).hex()}"
+        return (f"{timestamp:12.6f}  {'-':<14}  !{item.kind}  "
+                f"id={frame.arbitration_id:08X} data={bytes(frame.data).hex()}")
     source = _node_name(item.source_node_id)
     if item.dest_node_id is not None:
         source += f" -> {_node_name(item.dest_node_id)}"
@@ -173,7 +174,8 @@ def compact(value: Any) -> str:
     if isinstance(value, Record):
         return " ".join(f"{name}={_inner(getattr(value, name), ftype)}" for name, ftype in value._fields.items())
     if isinstance(value, CompoundValue):
-        return " ".join(f"{name}={_inner(getattr(value, name))}" for name in get_fields(value) if not name.startswith("_void"))
+        return " ".join(f"{name}={_inner(getattr(value, name))}" for name in get_fields(value)
+                        if not name.startswith("_void"))
     return _inner(value)
 
 
@@ -289,7 +291,8 @@ def decode_command(path: str | Path, out: TextIO = sys.stdout, *, keep: LogFilte
     transfers, errors = 0, {}
     for timestamp, item in decode_log(path):
         if keep(item):
-            print(json.dumps(as_json(timestamp, item), allow_nan=True) if json_lines else format_transfer(timestamp, item),
+            print(json.dumps(as_json(timestamp, item), allow_nan=True) if json_lines
+                  else format_transfer(timestamp, item),
                   file=out)
         if isinstance(item, LogError):
             errors[item.kind] = errors.get(item.kind, 0) + 1

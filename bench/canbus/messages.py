@@ -86,7 +86,8 @@ def data_type(data_type_id: int, kind: int = KIND_MESSAGE) -> dsdl.CompoundType:
         register_vendor_types()
         dtype = dronecan.DATATYPES.get((int(data_type_id), kind))
     if dtype is None:
-        raise KeyError(f"no DroneCAN {'message' if kind == KIND_MESSAGE else 'service'} with data type id {data_type_id}")
+        raise KeyError(f"no DroneCAN {'message' if kind == KIND_MESSAGE else 'service'} "
+                       f"with data type id {data_type_id}")
     return dtype
 
 

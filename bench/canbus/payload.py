@@ -147,7 +147,8 @@ def _emit(bits: int, u: str) -> str:
         return f"(({u} & 255) << 8 | {u} >> 8)"
     if not rest:
         return f"_from_bytes({u}.to_bytes({whole}, 'little'), 'big')"
-    low = f"({u} & 255)" if whole == 1 else f"_from_bytes(({u} & {(1 << 8 * whole) - 1}).to_bytes({whole}, 'little'), 'big')"
+    low = (f"({u} & 255)" if whole == 1
+           else f"_from_bytes(({u} & {(1 << 8 * whole) - 1}).to_bytes({whole}, 'little'), 'big')")
     return f"({low} << {rest} | {u} >> {8 * whole})"
 
 
@@ -248,7 +249,8 @@ class _Array:
         """``items`` trimmed (static: padded) as dronecan's ``_pack`` does, and the length prefix."""
         src.add(depth, f"items = {value}")
         if self.static:
-            src.add(depth, f"if len(items) != {self.size}:", f"    items = {src.ref(fitter(self.size, default))}(items)")
+            src.add(depth, f"if len(items) != {self.size}:",
+                    f"    items = {src.ref(fitter(self.size, default))}(items)")
             return
         src.add(depth, f"if len(items) > {self.size}:", f"    items = items[:{self.size}]")
         if not (tao and self.tail):
@@ -306,7 +308,8 @@ class _PrimitiveArray(_Array):
             src.add(depth, f"{target} = {src.ref(f16_values)}(R.to_bytes(2 * k, 'big')) if k else []")
         elif t.kind == _FLOAT:
             code, size = ("f", 4) if bits == 32 else ("d", 8)
-            src.add(depth, f"{target} = list({src.ref(vector)}({code!r}, {count}).unpack(R.to_bytes({size} * {count}, 'big')))")
+            src.add(depth, f"{target} = list({src.ref(vector)}({code!r}, {count})"
+                           f".unpack(R.to_bytes({size} * {count}, 'big')))")
         elif t.kind == _UINT and bits == 8:
             src.add(depth, f"{target} = list(R.to_bytes({count}, 'big'))")
         elif t.kind == _BOOL:
@@ -355,7 +358,8 @@ class _CompoundArray(_Array):
             else:
                 self.take_count(src, depth)
             src.add(depth, "items = []", "for i in range(k):",
-                    f"    x, rem = ({cls}._unpack_tao if i == {'k - 1' if tao else '-1'} else {cls}._unpack_plain)(big, rem)",
+                    f"    x, rem = ({cls}._unpack_tao if i == {'k - 1' if tao else '-1'} "
+                    f"else {cls}._unpack_plain)(big, rem)",
                     "    items.append(x)")
         else:                           # a tail array: items until fewer than 8 bits remain
             src.add(depth, "items = []", "while rem >= 8:", f"    x, rem = {cls}._unpack_plain(big, rem)",

@@ -2,8 +2,9 @@
 
 A process blocked in ``select`` needs tens of microseconds to wake up when a
 datagram arrives (about 60 us per hand-over on a 2-core VM: a one-frame
-round trip between two processes takes 149 us blocking, 22-26 us polling).  In lockstep the bench and the controller hand the
-bus back and forth twice per 10 ms step, so those wake-ups, not the frames,
+round trip between two processes takes 149 us blocking, 22-26 us polling).
+In lockstep the bench and the controller hand the bus back and forth twice
+per 10 ms step, so those wake-ups, not the frames,
 bound the speed.  :func:`recv` first polls the bus (``recv(0)``) for up to
 ``spin_s`` of wall-clock time, then blocks for what is left of ``timeout``.
 Only the I/O wait changes: what is received, and in which order, does not.

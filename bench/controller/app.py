@@ -213,7 +213,8 @@ class ControllerNode:
         m = transfer.payload
         state = (m.hardpoint_id, m.status)
         if state != self._gripper_state:
-            log.info("gripper (hardpoint %d): status %d, payload weight %.2f N", m.hardpoint_id, m.status, m.payload_weight)
+            log.info("gripper (hardpoint %d): status %d, payload weight %.2f N",
+                     m.hardpoint_id, m.status, m.payload_weight)
             self._gripper_state = state
 
     # ------------------------------------------------------------------ output
@@ -243,9 +244,11 @@ class ControllerNode:
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         prog="udrobot-controller",
-        description="UDrobot controller (decoupled acceleration-feedback control, Cely et al. Section 4) on a DroneCAN bus.",
+        description="UDrobot controller (decoupled acceleration-feedback control, Cely et al. Section 4) "
+                    "on a DroneCAN bus.",
     )
-    parser.add_argument("--bus", help="bus spec, e.g. 'udp_multicast:[ff11::1]:43000' (always hop_limit=0) or 'socketcan:vcan0'")
+    parser.add_argument("--bus", help="bus spec, e.g. 'udp_multicast:[ff11::1]:43000' (always hop_limit=0) "
+                                      "or 'socketcan:vcan0'")
     parser.add_argument("--config", help="TOML file with a [controller] section")
     parser.add_argument("--node-id", type=int, help=f"own node id (default {int(ids.NodeId.CONTROLLER)})")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",

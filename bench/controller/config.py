@@ -178,7 +178,8 @@ def _build(table: dict[str, Any], origin: str, sources: Mapping[str, str]) -> Co
     model = _section(table.pop("model", {}), "model", where)
     for name, value in model.items():
         if name not in plant:
-            raise ConfigError(f"{where('model.' + name)}: unknown robot parameter; expected one of [plant] {sorted(plant)}")
+            raise ConfigError(f"{where('model.' + name)}: unknown robot parameter; "
+                              f"expected one of [plant] {sorted(plant)}")
         plant[name] = _convert(value, float, where("model." + name))
     axes = dict(DEFAULT_AXES)
     for axis in AXES:

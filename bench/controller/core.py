@@ -159,7 +159,8 @@ class Controller:
         if self._ahrs_s is not None and time_s - self._ahrs_s > self.config.sensor_timeout_s:
             self.estimator.reset()            # an outage: old filter histories mean nothing
         if self._ahrs_s is not None and time_s <= self._ahrs_s and not self._warned_time:
-            log.warning("ahrs.Solution timestamp %.6f s does not advance (last %.6f s): filters hold", time_s, self._ahrs_s)
+            log.warning("ahrs.Solution timestamp %.6f s does not advance (last %.6f s): filters hold",
+                        time_s, self._ahrs_s)
             self._warned_time = True
         self._advance(time_s)
         pending = self.estimator.pressure_pending

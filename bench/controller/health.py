@@ -46,13 +46,15 @@ class EscHealth:
     def on_status(self, t_s: float, esc_index: int, error_count: int) -> None:
         """esc.Status of ``esc_index`` received at simulated time t_s (s)."""
         if not 0 <= esc_index < len(self._escs):
-            log.warning("esc.Status with esc_index %d: no such thruster (expected 0..%d)", esc_index, len(self._escs) - 1)
+            log.warning("esc.Status with esc_index %d: no such thruster (expected 0..%d)",
+                        esc_index, len(self._escs) - 1)
             return
         esc = self._escs[esc_index]
         esc.last_seen_s = t_s
         if esc.error_count is not None and error_count > esc.error_count:
             esc.last_error_s = t_s
-            log.debug("ESC %d (node %d): error_count %d -> %d", esc_index + 1, esc.node_id, esc.error_count, error_count)
+            log.debug("ESC %d (node %d): error_count %d -> %d",
+                      esc_index + 1, esc.node_id, esc.error_count, error_count)
         esc.error_count = error_count
 
     def on_node_status(self, t_s: float, node_id: int, health: int) -> None:

@@ -364,8 +364,10 @@ class ControllerWatch(can.Listener):
         self.state: dict[str, str] = {}
         controller = int(ids.NodeId.CONTROLLER)
         health, mode = _constants(D.NODE_STATUS, "HEALTH_"), _constants(D.CONTROLLER_STATUS, "MODE_")
-        self._watched = {(int(D.NODE_STATUS) << 8) | controller: ("controller_health", lambda m: health.get(m.health, "?")),
-                         (int(D.CONTROLLER_STATUS) << 8) | controller: ("controller_mode", lambda m: mode.get(m.mode, "?"))}
+        self._watched = {(int(D.NODE_STATUS) << 8) | controller:
+                         ("controller_health", lambda m: health.get(m.health, "?")),
+                         (int(D.CONTROLLER_STATUS) << 8) | controller:
+                         ("controller_mode", lambda m: mode.get(m.mode, "?"))}
         self._reassembler = codec.Reassembler()
 
     def on_message_received(self, msg: can.Message) -> None:

@@ -197,7 +197,8 @@ def write_synthetic_run(run_dir: str | Path, telemetry: Telemetry, *, error: str
     sim = float(telemetry.time_s[-1]) if len(telemetry) else 0.0
     summary = {
         "scenario": "synthetic", "scenario_file": "scenarios/synthetic.toml", "verdict": verdict, "error": error,
-        "bounds": bounds, "metrics": summary_metrics(telemetry), "grasp_tries": json_safe(evaluate(telemetry, "grasp_tries")),
+        "bounds": bounds, "metrics": summary_metrics(telemetry),
+        "grasp_tries": json_safe(evaluate(telemetry, "grasp_tries")),
         "sim_time_s": sim, "wall_time_s": sim / 50.0, "real_time_factor": 50.0, "seed": 0,
         "versions": {"bench": "synthetic", "fmu": "none", "controller": "none"},
         "stages": [{"stage": s.stage, "start_s": s.start_s, "end_s": s.end_s} for s in telemetry.stages()],

@@ -81,7 +81,8 @@ def parse_bound(table: Any, path: str, where: str, metric_units: Mapping[str, st
     if bound.metric not in metric_units:
         raise ScenarioError(path, f"{where}.metric", "one of " + ", ".join(sorted(metric_units)), bound.metric)
     if bound.unit != metric_units[bound.metric]:
-        raise ScenarioError(path, f"{where}.unit", f"{metric_units[bound.metric]!r} (the unit of {bound.metric})", bound.unit)
+        raise ScenarioError(path, f"{where}.unit", f"{metric_units[bound.metric]!r} (the unit of {bound.metric})",
+                            bound.unit)
     if metric_parameters is not None:
         accepted = metric_parameters(bound.metric)
         for key in bound.params:

@@ -129,14 +129,16 @@ def parse_draw(table: Any, path: str, key: str) -> Draw:
 
 
 RANGE_RULES = {"start": rule(float)["rule"], "stop": rule(float)["rule"],
-               "num": rule(int, minimum=2, maximum=10_000)["rule"], "step": rule(float, minimum=0.0, exclusive_minimum=True)["rule"]}
+               "num": rule(int, minimum=2, maximum=10_000)["rule"],
+               "step": rule(float, minimum=0.0, exclusive_minimum=True)["rule"]}
 
 
 def grid_values(entry: Any, path: str, key: str) -> tuple:
     """A ``[grid]`` entry (a list, or a range table) as the tuple of its values."""
     if isinstance(entry, list):
         if not entry:
-            raise ScenarioError(path, key, "a non-empty list of values or a range table {start, stop, num | step}", entry)
+            raise ScenarioError(path, key, "a non-empty list of values or a range table {start, stop, num | step}",
+                                entry)
         return tuple(entry)
     if not isinstance(entry, Mapping):
         raise ScenarioError(path, key, "a list of values or a range table {start, stop, num | step}", entry)

@@ -99,7 +99,8 @@ def _explain(exc: ScenarioError, sweep: Sweep, plan_id: str, varied: Mapping[str
         for k in table:
             if key == k or key.startswith(k + "."):
                 return ScenarioError(sweep.path, f"[{section}].{k}", f"values the scenario accepts (run {plan_id}: "
-                                     f"{exc.path}: {exc.key}: expected {exc.expected})", varied.get(k, sweep.fixed.get(k)))
+                                     f"{exc.path}: {exc.key}: expected {exc.expected})",
+                                     varied.get(k, sweep.fixed.get(k)))
     return ScenarioError(sweep.path, "(variations)", f"a run the scenario accepts (run {plan_id}, varied "
                          f"{dict(varied)}: {exc})")
 

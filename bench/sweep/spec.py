@@ -91,7 +91,8 @@ def _seeds(header_table: Mapping, path: Path) -> tuple[int, ...] | int | None:
     if isinstance(seeds, list):
         if not seeds:
             raise ScenarioError(path, "[sweep].seeds", "a number of seeds (>= 1) or a non-empty list of seeds", seeds)
-        return tuple(check_value(s, rule(int, minimum=0)["rule"], path, f"[sweep].seeds[{i}]") for i, s in enumerate(seeds))
+        return tuple(check_value(s, rule(int, minimum=0)["rule"], path, f"[sweep].seeds[{i}]")
+                     for i, s in enumerate(seeds))
     return check_value(seeds, rule(int, minimum=1, maximum=100_000)["rule"], path, "[sweep].seeds")
 
 
@@ -136,8 +137,10 @@ def parse_requirement(table: Any, path: Path, key: str) -> Requirement:
         raise ScenarioError(path, key, "exactly one of pass_rate_min or a statistic limit (p95_max, mean_max, ...)")
     if "pass_rate_min" in table:
         if "metric" in text:
-            raise ScenarioError(path, f"{key}.metric", "no metric with pass_rate_min (name a bound, or none: the verdict)")
-        rate = check_value(table["pass_rate_min"], rule(float, minimum=0.0, maximum=1.0)["rule"], path, f"{key}.pass_rate_min")
+            raise ScenarioError(path, f"{key}.metric",
+                                "no metric with pass_rate_min (name a bound, or none: the verdict)")
+        rate = check_value(table["pass_rate_min"], rule(float, minimum=0.0, maximum=1.0)["rule"], path,
+                           f"{key}.pass_rate_min")
         confidence = check_value(table.get("confidence", 0.95), rule(float, minimum=0.5, maximum=0.9999)["rule"],
                                  path, f"{key}.confidence")
         name = text.get("name") or f"pass rate of {text.get('bound', 'the verdict')} >= {rate:g} at {confidence:g}"
@@ -160,7 +163,8 @@ def load(path: str | Path) -> Sweep:
     doc = read_document(path)
     unknown = sorted(set(doc) - set(SECTIONS))
     if unknown:
-        raise ScenarioError(path, f"[{unknown[0]}]", "one of the sections " + ", ".join(SECTIONS) + " (unknown section)")
+        raise ScenarioError(path, f"[{unknown[0]}]",
+                            "one of the sections " + ", ".join(SECTIONS) + " (unknown section)")
     table = doc.get("sweep")
     if not isinstance(table, Mapping):
         raise ScenarioError(path, "[sweep]", "a table with name and scenarios")

@@ -38,7 +38,8 @@ def _is_table_array(v: Any) -> bool:
 
 def dumps(doc: Mapping[str, Any]) -> str:
     """The TOML text of ``doc`` (top-level scalars first, then tables, then arrays of tables)."""
-    lines = [f"{_key(k)} = {_value(v)}" for k, v in doc.items() if not isinstance(v, Mapping) and not _is_table_array(v)]
+    lines = [f"{_key(k)} = {_value(v)}" for k, v in doc.items()
+             if not isinstance(v, Mapping) and not _is_table_array(v)]
     for k, v in doc.items():
         if isinstance(v, Mapping):
             lines += ["", f"[{_key(k)}]"] + [f"{_key(a)} = {_value(b)}" for a, b in v.items()]
