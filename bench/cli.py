@@ -21,12 +21,14 @@ from .scenario.resolve import resolve_scenario, shipped_scenarios
 
 # ------------------------------------------------------------------ commands
 def cmd_run(args: argparse.Namespace) -> int:
-    from .cosim.runner import RunOptions, run_scenario
+    from .cosim.runner import RunOptions, prepare_out_dir, run_scenario
     from .scenario.loader import load
 
     if len(args.scenario) > 1 or Path(args.scenario[0]).is_dir():
         return run_suite(args)
     scenario = load(resolve_scenario(args.scenario[0]))
+    if args.out:
+        prepare_out_dir(Path(args.out), overwrite=args.overwrite)
     options = RunOptions(out_dir=Path(args.out) if args.out else None, controller=args.controller, bus=args.bus,
                          seed=args.seed, realtime=args.realtime, real_esc=args.real_esc,
                          progress=not args.quiet, fmu=Path(args.fmu) if args.fmu else None)
@@ -121,6 +123,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", nargs="+", help="scenario file, or the name of a shipped one (ball, bottle, plant); "
                      "several, or a folder: a suite")
     run.add_argument("--out", help="run directory (default runs/<scenario>-<time>)")
+    run.add_argument("--overwrite", action="store_true", help="clear --out first if it is not empty (else refused)")
     run.add_argument("--controller", help="controller command line, 'default' or 'none' (overrides the scenario)")
     run.add_argument("--bus", help="bus spec, e.g. udp_multicast (a fresh local group, hop_limit=0), socketcan:vcan0, config (overrides the scenario)")
     run.add_argument("--seed", type=int, help="random seed (overrides the scenario)")

@@ -221,6 +221,10 @@ def _check_multicast(channel: str, options: dict[str, Any], allow_network: bool)
             "(ff11::/16), or add allow_network=true"
         )
     options.setdefault("hop_limit", 0)
+    for key, kind, expected in (("hop_limit", int, "an integer"), ("fd", bool, "true or false")):
+        value = options.get(key, kind())
+        if isinstance(value, bool) is not (kind is bool) or not isinstance(value, kind):
+            raise ValueError(f"{where}: {key}={value!r}, expected {expected}")
     if options["hop_limit"] != 0 and not allow_network:
         raise ValueError(f"{where}: hop_limit={options['hop_limit']!r}, expected 0 (or add allow_network=true)")
     port = options.get("port")

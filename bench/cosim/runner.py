@@ -2,17 +2,21 @@
 from __future__ import annotations
 
 import datetime
+import shlex
+import shutil
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..canbus.bus import BusSpec
-from ..errors import BadInput
-from ..report import write_report
+import can
+
+from ..canbus.bus import BusSpec, open_bus
+from ..errors import BadInput, RunAborted
+from ..report import ReportError, write_report
 from ..scenario.loader import Scenario
 from .master import CoSimulation
 from .process import parse_command
-from .verdict import RunRecord, write_summary
+from .verdict import RunRecord, reserve_summary, write_summary
 
 
 @dataclass(frozen=True)
@@ -45,23 +49,94 @@ def default_out_dir(scenario: Scenario) -> Path:
 def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunOutcome:
     """Run, evaluate, write summary.json, plots, report.html and junit.xml; print the bounds table."""
     if options.seed is not None:
+        if options.seed < 0:
+            raise BadInput(f"--seed: expected an integer >= 0, got {options.seed}")
         scenario = scenario.with_seed(options.seed)
-    try:
-        bus = BusSpec.parse(options.bus or scenario.run.bus)
-    except ValueError as exc:
-        raise BadInput(str(exc)) from None
-    argv = parse_command(options.controller or scenario.run.controller)
-    out = Path(options.out_dir) if options.out_dir else default_out_dir(scenario)
-    out.mkdir(parents=True, exist_ok=True)
+    bus = _bus_spec(options.bus, scenario.run.bus)
+    argv = _controller_argv(options.controller, scenario.run.controller)
+    out = open_out_dir(Path(options.out_dir) if options.out_dir else default_out_dir(scenario),
+                       explicit=options.out_dir is not None)
+    print(f"controller: {'none (an external controller on the bus)' if argv is None else shlex.join(argv)}"
+          f" --bus {bus}", flush=True)
+    _on_disk(out / "summary.json", reserve_summary, scenario, out, str(bus))
     sim = CoSimulation(scenario, out, bus=bus, controller_argv=argv, realtime=options.realtime,
                        real_esc=options.real_esc or scenario.run.real_esc, progress=options.progress,
                        fmu=options.fmu)
     record: RunRecord = sim.run()
-    summary, status = write_summary(record)
+    summary, status = _on_disk(out / "summary.json", write_summary, record)
     if options.report:
-        write_report(out)
+        try:
+            _on_disk(out, write_report, out)
+        except ReportError:
+            if not record.error:            # an aborted run may have no telemetry to draw
+                raise
     print_table(summary, out)
     return RunOutcome(summary, status, out)
+
+
+def _bus_spec(option: str | None, scenario_value: str) -> BusSpec:
+    """``--bus`` (None: the scenario's ``[run].bus``); an empty option is not the default."""
+    where = "--bus" if option is not None else "[run].bus"
+    try:
+        spec = BusSpec.parse(scenario_value if option is None else option)
+    except ValueError as exc:
+        raise BadInput(f"{where}: {exc}") from None
+    try:                                # a bus that does not exist is bad input, not a run that went wrong
+        open_bus(spec).shutdown()
+    except (OSError, ValueError, TypeError, ImportError, can.CanError) as exc:
+        raise BadInput(f"{where} {spec}: cannot open the bus ({type(exc).__name__}: {exc})") from None
+    return spec
+
+
+def _controller_argv(option: str | None, scenario_value: str) -> list[str] | None:
+    """``--controller`` (None: the scenario's ``[run].controller``), split like a shell would."""
+    where = "--controller" if option is not None else "[run].controller"
+    try:
+        return parse_command(scenario_value if option is None else option)
+    except (ValueError, BadInput) as exc:     # shlex: no closing quotation; an empty command line
+        raise BadInput(f"{where}: expected a command line, 'default' or 'none' ({exc})") from None
+
+
+def prepare_out_dir(out: Path, *, overwrite: bool = False) -> Path:
+    """``bench run --out``: a non-empty folder is refused unless ``overwrite``, which clears it
+    first, so that every file of a run directory belongs to that run."""
+    if out.exists() and not out.is_dir():
+        raise BadInput(f"--out {out}: expected a folder, it is a file")
+    if out.is_dir() and any(out.iterdir()):
+        if not overwrite:
+            raise BadInput(f"--out {out}: the folder is not empty (a run directory holds one run; "
+                           "add --overwrite to clear it first)")
+        try:
+            for entry in out.iterdir():
+                shutil.rmtree(entry) if entry.is_dir() and not entry.is_symlink() else entry.unlink()
+        except OSError as exc:
+            raise BadInput(f"--out {out}: cannot clear it ({exc.strerror}: {exc.filename})") from None
+    return out
+
+
+def open_out_dir(out: Path, *, explicit: bool = True) -> Path:
+    """The run directory, created and writable.  An explicit one needs its parent folder; the
+    default ``runs/...`` is created with its parents."""
+    if out.exists() and not out.is_dir():
+        raise BadInput(f"--out {out}: expected a folder, it is a file")
+    if explicit and not out.parent.is_dir():
+        raise BadInput(f"--out {out}: its parent folder {out.parent} does not exist")
+    try:
+        out.mkdir(parents=not explicit, exist_ok=True)
+        probe = out / ".bench-write-test"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise BadInput(f"--out {out}: cannot write there ({exc.strerror})") from None
+    return out
+
+
+def _on_disk(path: Path, write, *args):
+    """``write(*args)``; a full disk or an unwritable file ends the run (exit 3) naming ``path``."""
+    try:
+        return write(*args)
+    except OSError as exc:
+        raise RunAborted(f"cannot write {exc.filename or path}: {exc.strerror or exc}") from None
 
 
 def print_table(summary: dict, out: Path, stream=None) -> None:

@@ -121,10 +121,40 @@ def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
         "files": {name: name for name in ("telemetry.csv", "bus.log", "controller.log", "report.html", "junit.xml")
                   if (out / name).exists() or name in ("report.html", "junit.xml")},
     }
-    tmp = out / "summary.json.tmp"
-    tmp.write_text(json.dumps(summary, indent=2, allow_nan=False, default=_json_default) + "\n")
-    tmp.replace(out / "summary.json")
+    _write_json(out / "summary.json", summary)
     return summary, status
+
+
+#: Bytes summary.json takes from the start of a run (its reserved form, padded with blanks), so
+#: that the complete summary can overwrite it in place when the disk fills during the run.
+SUMMARY_RESERVED_BYTES = 256 * 1024
+
+
+def reserve_summary(scenario: Scenario, out: Path, bus: str) -> None:
+    """summary.json in a small reserved form, written before anything else of the run: verdict
+    ``error`` until :func:`write_summary` completes it at the end."""
+    text = json.dumps({"scenario": scenario.name, "scenario_file": str(scenario.path), "verdict": Verdict.ERROR.value,
+                       "error": "the run did not finish (summary.json as reserved at its start)",
+                       "seed": scenario.info.seed, "bus": bus, "bounds": [], "counters": {}}, indent=2) + "\n"
+    (out / "summary.json").write_text(text.ljust(SUMMARY_RESERVED_BYTES))
+
+
+def _write_json(path: Path, summary: dict[str, Any]) -> None:
+    """Atomically (a temporary file renamed); on a full disk, over the reserved file in place."""
+    text = json.dumps(summary, indent=2, allow_nan=False, default=_json_default) + "\n"
+    tmp = path.with_suffix(".json.tmp")
+    try:
+        tmp.write_text(text)
+        tmp.replace(path)
+        return
+    except OSError:
+        tmp.unlink(missing_ok=True)
+        data = text.encode()
+        if not path.exists() or len(data) > path.stat().st_size:
+            raise
+    with open(path, "r+b") as f:        # the reserved blocks: no new space needed
+        f.write(data)
+        f.truncate(len(data))
 
 
 def _json_default(value: Any) -> Any:
