@@ -2,7 +2,8 @@
 
 Exit statuses of ``bench run``: 0 every bound passed, 1 a bound failed,
 2 bad input (scenario, FMU, bus spec, options), 3 the run aborted
-(controller crash or timeout, FMU error, interruption).  ``bench sweep``:
+(controller crash or timeout, FMU error, interruption: SIGINT or SIGTERM; a second
+one kills the controller at once and still writes summary.json).  ``bench sweep``:
 0 every requirement holds, 1 one fails, 2 bad input, 3 the sweep could not
 run (or was interrupted).
 """
@@ -15,7 +16,7 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from . import __version__
-from .errors import BadInput, BenchError
+from .errors import BadInput, BenchError, RunAborted
 from .scenario.resolve import resolve_scenario, shipped_scenarios
 
 
@@ -171,25 +172,43 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _terminate_on_sigterm() -> Callable[[], None]:
-    """Turn SIGTERM into KeyboardInterrupt so that cleanup runs; returns a restore function."""
-    def handler(signum, frame):
-        raise KeyboardInterrupt(f"signal {signum}")
-    previous = signal.signal(signal.SIGTERM, handler)
-    return lambda: signal.signal(signal.SIGTERM, previous)
+class Interrupts:
+    """SIGINT and SIGTERM.  The first ends the run: KeyboardInterrupt, so that the run tears down,
+    writes summary.json and exits 3.  A later one never interrupts the teardown: it hurries it
+    (the controller SIGKILLed at once instead of its grace after SIGTERM)."""
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self) -> None:
+        self.count = 0
+
+    def __call__(self, signum, frame) -> None:
+        self.count += 1
+        if self.count == 1:
+            raise KeyboardInterrupt(f"signal {signum}")
+        from .cosim.process import kill_children
+
+        kill_children()
+        print(f"bench: signal {signum} again: the controller killed now; still writing summary.json",
+              file=sys.stderr, flush=True)
+
+    def install(self) -> Callable[[], None]:
+        """Handle the signals; returns a function that restores the previous handlers."""
+        previous = {sig: signal.signal(sig, self) for sig in self.SIGNALS}
+        return lambda: [signal.signal(sig, handler) for sig, handler in previous.items()]
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    restore = _terminate_on_sigterm()
+    restore = Interrupts().install()
     try:
         return args.func(args)
     except BenchError as exc:           # BadInput: 2, RunAborted: 3 (bench.errors)
         print(f"bench: error: {exc}", file=sys.stderr)
         return exc.exit_status
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:           # before the run started or after its summary: exit 3 too
         print("bench: interrupted", file=sys.stderr)
-        return 130
+        return RunAborted.exit_status
     finally:
         restore()
 

@@ -9,9 +9,23 @@ contract's, and its one timing value, the failsafe timeout, is the scenario's
 (``BenchPort.on_sent``: the frames as they went out, the simulated time they
 are stamped with, and whether a fault changed them) and, once per step, waits
 on the wall clock (``[run].lockstep_timeout_s``) for the answers owed.
+
+Identity on the bus: the answer to a sample is the first esc.RawCommand from
+node 10 received *after* the sample, i.e. after the sample's own frames came
+back to the bench's socket (the echo marks the moment the controller could have
+it; a bus without echoes marks nothing).  Any other RawCommand from node 10 (one
+before the sample, or more than one per sample), and any frame with one of the
+bench's node ids that the bench did not send (another bench on the group), is a
+node-id conflict: never an answer, never delivered, counted per node
+(``conflicts``, summary.json ``counters.node_id_conflicts``), an event, one
+warning line per node, and a built-in bound that fails the run
+(:mod:`bench.cosim.verdict`): a test of a controller under a rogue node is not a
+valid test.
 """
 from __future__ import annotations
 
+import collections
+import logging
 import time
 from typing import Callable, Protocol
 
@@ -21,6 +35,7 @@ from .. import errors
 from ..canbus import codec, ids
 
 D = ids.DataTypeId
+log = logging.getLogger(__name__)
 
 
 class RunAborted(errors.RunAborted):
@@ -97,6 +112,27 @@ class Lockstep:
         self.answers = ControllerAnswers(sensor_timeout_s)
         self.timeout_s = timeout_s
         self._decoder = codec.Reassembler(warn=False)       # what the controller makes of changed frames
+        self._port = None
+        self._events: list[dict] = []
+        self._marks: collections.deque[int] = collections.deque()   # port.frames_sent when an answer fell due
+        self.conflicts: dict[int, int] = {}                 # node id -> frames claiming it that were not its
+
+    def attach(self, port, events: list[dict]) -> None:
+        """Follow what ``port`` (a BenchPort) sends and the conflicts it sees; events go to ``events``."""
+        self._port, self._events = port, events
+        port.on_sent.append(self.sent)
+        port.on_conflict.append(self.conflict)
+
+    def conflict(self, node_id: int, what: str) -> None:
+        """A frame claiming ``node_id`` that is not that node's: counted; the first one an event and a warning."""
+        node_id = int(node_id)
+        self.conflicts[node_id] = self.conflicts.get(node_id, 0) + 1
+        if self.conflicts[node_id] == 1:
+            t = self._port.clock() if self._port is not None else 0.0
+            detail = f"node {node_id}: {what}"
+            self._events.append({"time_s": t, "kind": "node_id_conflict", "detail": detail})
+            log.warning("node-id conflict at t = %.2f s: %s; the run fails (another node on the bus claims the "
+                        "node id: a test under a rogue node is not valid)", t, detail)
 
     # ------------------------------------------------------------------ fed by the port
     def sent(self, frames: list[can.Message], sent_s: float, intact: bool) -> None:
@@ -104,15 +140,34 @@ class Lockstep:
         fault changed, what they decode to: nothing when a transfer CRC catches the change, the
         changed message (its own timestamp) when none can (a single-frame transfer: every
         message on CAN FD)."""
+        before = self.answers.owed
         if intact:
             self.answers.arrived((frames[0].arbitration_id >> 8) & 0xFFFF, sent_s)
-            return
-        transfer = None
-        for frame in frames:
-            transfer = self._decoder.feed(frame) or transfer
-        stamp = getattr(transfer.payload, "timestamp", None) if transfer is not None else None
-        if stamp is not None:
-            self.answers.arrived(transfer.data_type_id, stamp.usec * 1e-6)
+        else:
+            transfer = None
+            for frame in frames:
+                transfer = self._decoder.feed(frame) or transfer
+            stamp = getattr(transfer.payload, "timestamp", None) if transfer is not None else None
+            if stamp is not None:
+                self.answers.arrived(transfer.data_type_id, stamp.usec * 1e-6)
+        if self._port is not None:
+            self._marks.extend([self._port.frames_sent] * (self.answers.owed - before))
+
+    def before_t0(self, deliver: Callable[[codec.Transfer, float], object]) -> Callable[[codec.Transfer, float], object]:
+        """``deliver`` for the start-up handshake: no sample went out yet, so a RawCommand from
+        node 10 answers none (a conflict, not delivered)."""
+        def screened(transfer: codec.Transfer, t: float):
+            if is_answer(transfer):
+                self.conflict(ids.NodeId.CONTROLLER, "an esc.RawCommand before the first sample")
+                return None
+            return deliver(transfer, t)
+        return screened
+
+    @staticmethod
+    def _after(port, mark: int) -> bool:
+        """Whether the frames sent up to number ``mark`` came back to the port (True on a bus without echoes)."""
+        echoed = port.echoed_through()
+        return echoed is None or echoed >= mark
 
     def owed(self) -> int:
         """How many RawCommands the controller owes for what went out since the last call."""
@@ -125,12 +180,18 @@ class Lockstep:
         arrives meanwhile goes to ``deliver(transfer, t)`` (the restbus), the answer too."""
         timeout_s = self.timeout_s
         deadline = time.monotonic() + timeout_s
+        mark = self._marks.popleft() if self._marks else 0
         while True:
             transfer = port.receive(0.05)
             if transfer is not None:
-                deliver(transfer, t)
-                if is_answer(transfer):
+                if not is_answer(transfer):
+                    deliver(transfer, t)
+                elif self._after(port, mark):
+                    deliver(transfer, t)
                     return
+                else:
+                    self.conflict(ids.NodeId.CONTROLLER, "an esc.RawCommand that answers no sample (sent before "
+                                  "the sample reached the bus, or a second one for a sample)")
             # checked whatever arrived: steady traffic without the answer must not disable the timeout
             if controller is not None and controller.exit_code() is not None:
                 raise RunAborted(f"the controller exited with status {controller.exit_code()} at t = {t:.2f} s "

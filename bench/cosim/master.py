@@ -119,7 +119,7 @@ class CoSimulation:
                                  listeners=[logger])
                 restbus = Restbus(nodes, port, plant_values)
                 lockstep = Lockstep(self.s.run.sensor_timeout_s, self.s.run.lockstep_timeout_s)
-                port.on_sent.append(lockstep.sent)
+                lockstep.attach(port, rec.events)
                 faults = FaultInjector(self.s.faults, port, restbus, rng, events=rec.events, counters=rec.counters)
                 obj = GraspObject(self.s.object, plant_values["floor_depth"], plant_values["rho"], plant_values["g"])
                 gripper_b = (plant_values["gripper_x"], plant_values["gripper_y"], plant_values["gripper_z"])
@@ -130,13 +130,15 @@ class CoSimulation:
                     controller.start()
                     faults.controller = controller
                 try:
-                    await_controller(port, restbus.handle, controller, self.s.run.startup_timeout_s)
-                    rec.versions["controller"] = ask_node_info(port, restbus.handle) or "unknown"
+                    handshake = lockstep.before_t0(restbus.handle)
+                    await_controller(port, handshake, controller, self.s.run.startup_timeout_s)
+                    rec.versions["controller"] = ask_node_info(port, handshake) or "unknown"
                     self._loop(_Rig(plant, restbus, pilot, obj, gripper_b), port, telemetry, faults, lockstep,
                                controller)
                 finally:
                     port.flush_log()                # the last frames of the run, into the CAN log
                     rec.counters["socket"] = port.socket_counters()
+                    rec.counters["node_id_conflicts"] = {str(n): c for n, c in sorted(lockstep.conflicts.items())}
         except RunAborted as exc:
             rec.error = str(exc)
         except PlantError as exc:

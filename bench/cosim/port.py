@@ -9,9 +9,11 @@ on when the kernel hands their echoes back.  Frames reach the listeners at the
 next :meth:`receive` call (or :meth:`flush_log`), i.e. while the bench waits for
 the controller: logging costs nothing between a sample and its answer.
 
-Echoes are recognised as the frames sent, in order; a frame with one of the
-bench's node ids that it did not send (a node-id conflict on a real bus) is
-logged, counted in ``errors["own_id_conflict"]`` and ignored.  Transfers from
+Echoes are recognised as the frames sent, in order (``frames_echoed`` counts the
+frames sent whose echo came back, or was passed by a later one); a frame with one
+of the bench's node ids that it did not send (a node-id conflict on a real bus,
+another bench on the group) is logged, counted in ``errors["own_id_conflict"]``,
+reported to the ``on_conflict`` callbacks ``f(node_id, what)`` and ignored.  Transfers from
 other nodes come out of :meth:`BenchPort.receive`.
 
 Outgoing frames pass through ``tx_filters`` (bus faults: drop, delay,
@@ -37,6 +39,7 @@ _KNOWN_NODES = frozenset(int(n) for n in ids.NodeId)
 
 TxFilter = Callable[[float, int, list], list]
 OnSent = Callable[[list, float, bool], None]
+OnConflict = Callable[[int, str], None]
 
 
 class BenchPort:
@@ -53,10 +56,12 @@ class BenchPort:
         self.listeners = list(listeners)
         self.tx_filters: list[TxFilter] = []
         self.on_sent: list[OnSent] = []
+        self.on_conflict: list[OnConflict] = []
         self.reassembler = Reassembler()
         self._transfer_ids: dict[tuple[int, int], int] = {}
         self.frames_sent = 0
         self.frames_received = 0
+        self.frames_echoed = 0
         self.unknown_sources: dict[int, int] = {}
         self.fd = carries_fd(bus)
         self._echoes: collections.deque = collections.deque(maxlen=self.ECHOES_KEPT)
@@ -131,6 +136,9 @@ class BenchPort:
                     continue                             # our own frame back: logged when it was sent
                 self.errors["own_id_conflict"] += 1      # someone else speaks with one of our node ids
                 self._log(msg)
+                for callback in self.on_conflict:
+                    callback(msg.arbitration_id & 0x7F, "a frame with a node id of the bench that the bench did "
+                             "not send (another bench or a rogue node on the bus)")
                 continue
             transfer = feed(msg)
             self._log(msg)                               # after reassembly, which keeps the wall-clock time
@@ -138,6 +146,11 @@ class BenchPort:
                 if transfer.source_node_id not in _KNOWN_NODES:
                     self._unknown(transfer)
                 return transfer
+
+    def echoed_through(self) -> int | None:
+        """How many of the frames sent have come back (or were passed by a later echo, or forgotten):
+        the bus position the bench's socket has read up to; None on a bus that echoes nothing."""
+        return self.frames_sent - len(self._echoes) if self.frames_echoed else None
 
     def kernel_drops(self) -> int | None:
         """Datagrams the kernel dropped on the bench's socket since the run opened its bus (its
@@ -161,6 +174,7 @@ class BenchPort:
             if sent == frame_key:
                 for _ in range(index + 1):
                     echoes.popleft()
+                self.frames_echoed += index + 1
                 return True
             if index >= look_ahead:
                 break

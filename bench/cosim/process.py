@@ -36,6 +36,23 @@ def die_with_parent() -> Callable[[], None] | None:
     return lambda: prctl(pr_set_pdeathsig, sigkill)
 
 
+def kill_children(sig: int = signal.SIGKILL) -> list[int]:
+    """Send ``sig`` to the process group of every child of this process (Linux ``/proc``: the
+    controller has a session of its own); the pids signalled.  A second Ctrl-C ends them at once."""
+    pids = []
+    for task in Path(f"/proc/{os.getpid()}/task").glob("*/children"):
+        try:
+            pids += [int(pid) for pid in task.read_text().split()]
+        except OSError:
+            continue
+    for pid in pids:
+        try:
+            os.killpg(pid, sig)
+        except (ProcessLookupError, PermissionError):
+            pass
+    return pids
+
+
 def default_command() -> list[str]:
     """The paper's controller shipped with the bench."""
     return [sys.executable, "-m", "bench.controller"]

@@ -63,7 +63,11 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
                        real_esc=options.real_esc or scenario.run.real_esc, progress=options.progress,
                        fmu=options.fmu)
     record: RunRecord = sim.run()
-    summary, status = _on_disk(out / "summary.json", write_summary, record)
+    try:
+        summary, status = _on_disk(out / "summary.json", write_summary, record)
+    except KeyboardInterrupt as exc:    # the first signal, after the run: once more (later ones do not raise)
+        record.error = record.error or f"interrupted ({exc})"
+        summary, status = _on_disk(out / "summary.json", write_summary, record)
     if options.report:
         try:
             _on_disk(out, write_report, out)

@@ -14,7 +14,7 @@ from typing import Any
 
 from ..report.metrics import evaluate, summary_metrics
 from ..report.telemetry import Telemetry, TelemetryError
-from ..scenario.bounds import BoundResult
+from ..scenario.bounds import Bound, BoundResult
 from ..scenario.loader import POOL_LENGTH_M, POOL_WIDTH_M, Scenario
 
 #: Exit statuses of ``bench run`` (also in the README).
@@ -78,6 +78,22 @@ def evaluate_bounds(scenario: Scenario, telemetry: Telemetry) -> list[BoundResul
     return results
 
 
+#: Built into every run that reached the bus: no frame claimed the controller's or the bench's node
+#: ids but theirs (bench.cosim.lockstep); a run under a rogue node or beside another bench is no test.
+NO_NODE_ID_CONFLICT = Bound(name="no node-id conflict on the bus", metric="node_id_conflicts", unit="1", max=0.0,
+                            doc="frames claiming the controller's or the bench's node ids that were not theirs "
+                                "(summary counters.node_id_conflicts, by node id)")
+
+
+def built_in_bounds(record: RunRecord) -> list[BoundResult]:
+    """The bounds of every run, whatever its scenario says (those the counters of the run can judge)."""
+    conflicts = record.counters.get("node_id_conflicts")
+    if conflicts is None:
+        return []
+    total = float(sum(conflicts.values()))
+    return [BoundResult(NO_NODE_ID_CONFLICT, total, NO_NODE_ID_CONFLICT.check(total))]
+
+
 def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
     """Compute the verdict, write summary.json, return it with the exit status."""
     out = record.out_dir
@@ -87,6 +103,7 @@ def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
     except TelemetryError as exc:
         record.error = record.error or f"telemetry unreadable: {exc}"
     bounds = evaluate_bounds(record.scenario, telemetry) if telemetry is not None and len(telemetry) else []
+    bounds += built_in_bounds(record)
     if record.error:
         verdict = Verdict.ERROR
     elif all(b.passed for b in bounds):
