@@ -26,6 +26,7 @@ waited, for ``bench benchmark run``), and to pace ``realtime`` runs.
 """
 from __future__ import annotations
 
+import errno
 import time
 import traceback
 from pathlib import Path
@@ -53,6 +54,9 @@ from .verdict import RunRecord
 from .world import GraspObject
 
 __all__ = ["CoSimulation", "RunAborted"]
+
+#: Errors of the run directory's file system: the run aborts (exit 3) naming the path.
+DISK_ERRNOS = frozenset((errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EIO))
 
 
 I_X, I_Y, I_Z, I_PHI, I_THETA, I_PSI = (INDEX[n] for n in ("x", "y", "z", "phi", "theta", "psi"))
@@ -126,7 +130,8 @@ class CoSimulation:
                 pilot = ScriptedPilot(self.s, gripper_b[2], planar_effectiveness(plant_values, obj),
                                       rng, restbus.gripper.actuation_time_s)
                 if self.controller_argv is not None:
-                    controller = ControllerProcess(self.controller_argv, str(self.bus_spec), self.out / "controller.log")
+                    controller = ControllerProcess(self.controller_argv, str(self.bus_spec), self.out / "controller.log",
+                                                   log_max_bytes=self.s.run.controller_log_max_bytes)
                     controller.start()
                     faults.controller = controller
                 try:
@@ -148,8 +153,11 @@ class CoSimulation:
         except (FmuError, ControllerProcessError):
             raise                       # bad input (exit status 2), not a run that went wrong
         except Exception as exc:        # a bug of the bench must still leave a verdict and the logs
-            (self.out / "bench-error.txt").write_text(traceback.format_exc())
-            rec.error = f"internal error of the bench: {type(exc).__name__}: {exc} (see bench-error.txt)"
+            if isinstance(exc, OSError) and exc.errno in DISK_ERRNOS:      # a full disk: exit 3 naming the path
+                rec.error = f"cannot write {exc.filename or self.out}: {exc.strerror} (the run directory)"
+            else:
+                (self.out / "bench-error.txt").write_text(traceback.format_exc())
+                rec.error = f"internal error of the bench: {type(exc).__name__}: {exc} (see bench-error.txt)"
         finally:
             if controller is not None:
                 code = controller.stop()

@@ -1,7 +1,9 @@
 """The controller under test as a child process: started without a shell, always ended.
 
 The process gets its own session (process group) so that everything it starts
-ends with it; its stdout and stderr go to a log file in the run directory.
+ends with it; its stdout and stderr go through a pipe to a log file in the run
+directory, capped at ``log_max_bytes`` (``[run].controller_log_max_bytes``) with a
+marker line where it was cut: a controller that prints without end cannot fill the disk.
 """
 from __future__ import annotations
 
@@ -11,6 +13,7 @@ import shlex
 import signal
 import subprocess
 import sys
+import threading
 from pathlib import Path
 from typing import Callable, Sequence
 
@@ -70,24 +73,56 @@ def parse_command(text: str) -> list[str] | None:
     return argv
 
 
+def copy_capped(source, log, max_bytes: int) -> None:
+    """Copy ``source`` (the controller's output) to ``log`` until ``max_bytes``, then a marker line;
+    read to the end whatever happens (a full disk too), so that the controller never blocks on it."""
+    written, cut = 0, False
+    try:
+        while chunk := source.read1(65536):
+            if cut:
+                continue
+            room = max_bytes - written
+            try:
+                log.write(chunk[:room])
+                written += min(room, len(chunk))
+                if len(chunk) > room:
+                    cut = True
+                    log.write(f"\n[bench: controller.log cut at {max_bytes} bytes "
+                              "([run].controller_log_max_bytes); the rest of the output was discarded]\n".encode())
+            except OSError:             # a full disk: the run reports it; keep draining the pipe
+                cut = True
+    finally:
+        source.close()
+        try:
+            log.close()
+        except OSError:
+            pass
+
+
 class ControllerProcess:
     """``with ControllerProcess(argv, bus_spec, log_path) as proc: ...`` (``--bus SPEC`` is appended)."""
 
-    def __init__(self, argv: Sequence[str], bus_spec: str, log_path: Path, extra_args: Sequence[str] = ()):
+    def __init__(self, argv: Sequence[str], bus_spec: str, log_path: Path, extra_args: Sequence[str] = (),
+                 log_max_bytes: int = 64 * 2**20):
         self.argv = [*argv, "--bus", bus_spec, *extra_args]
         self.log_path = Path(log_path)
+        self.log_max_bytes = int(log_max_bytes)
         self.proc: subprocess.Popen | None = None
-        self._log = None
+        self._copier: threading.Thread | None = None
 
     def start(self) -> "ControllerProcess":
-        self._log = open(self.log_path, "ab", buffering=0)
+        log = open(self.log_path, "ab", buffering=0)
         env = dict(os.environ, PYTHONUNBUFFERED="1")
         try:
-            self.proc = subprocess.Popen(self.argv, stdin=subprocess.DEVNULL, stdout=self._log, stderr=subprocess.STDOUT,
-                                         start_new_session=True, env=env, preexec_fn=die_with_parent())
+            self.proc = subprocess.Popen(self.argv, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                         stderr=subprocess.STDOUT, start_new_session=True, env=env,
+                                         preexec_fn=die_with_parent())
         except OSError as exc:
-            self._log.close()
+            log.close()
             raise ControllerProcessError(f"cannot start the controller {self.argv[0]!r}: {exc.strerror}") from None
+        self._copier = threading.Thread(target=copy_capped, args=(self.proc.stdout, log, self.log_max_bytes),
+                                        name="controller.log", daemon=True)
+        self._copier.start()
         return self
 
     @property
@@ -121,9 +156,9 @@ class ControllerProcess:
             os.killpg(self.proc.pid, signal.SIGKILL)
         except (ProcessLookupError, PermissionError):
             pass
-        if self._log is not None:
-            self._log.close()
-            self._log = None
+        if self._copier is not None:
+            self._copier.join(5.0)      # EOF once the group is gone
+            self._copier = None
         return self.proc.returncode
 
     def __enter__(self) -> "ControllerProcess":

@@ -62,7 +62,13 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
     sim = CoSimulation(scenario, out, bus=bus, controller_argv=argv, realtime=options.realtime,
                        real_esc=options.real_esc or scenario.run.real_esc, progress=options.progress,
                        fmu=options.fmu)
-    record: RunRecord = sim.run()
+    try:
+        record: RunRecord = sim.run()
+    except OSError as exc:              # the files of the run could not be closed (a full disk)
+        record = sim.record
+        record.error = record.error or f"cannot write {exc.filename or out}: {exc.strerror}"
+    if record.error and record.error.startswith("cannot write"):
+        whole_rows(out / "telemetry.csv")
     try:
         summary, status = _on_disk(out / "summary.json", write_summary, record)
     except KeyboardInterrupt as exc:    # the first signal, after the run: once more (later ones do not raise)
@@ -71,8 +77,8 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
     if options.report:
         try:
             _on_disk(out, write_report, out)
-        except ReportError:
-            if not record.error:            # an aborted run may have no telemetry to draw
+        except (ReportError, RunAborted):
+            if not record.error:            # an aborted run may have no telemetry to draw, or no disk left
                 raise
     print_table(summary, out)
     return RunOutcome(summary, status, out)
@@ -133,6 +139,25 @@ def open_out_dir(out: Path, *, explicit: bool = True) -> Path:
     except OSError as exc:
         raise BadInput(f"--out {out}: cannot write there ({exc.strerror})") from None
     return out
+
+
+def whole_rows(path: Path) -> None:
+    """Cut a telemetry file a full disk left mid-row back to its last complete row."""
+    try:
+        with open(path, "r+b") as f:
+            size = f.seek(0, 2)
+            tail = 0
+            while tail < size:
+                step = min(65536, size - tail)
+                f.seek(size - tail - step)
+                chunk = f.read(step)
+                if b"\n" in chunk:
+                    f.truncate(size - tail - step + chunk.rindex(b"\n") + 1)
+                    return
+                tail += step
+            f.truncate(0)
+    except FileNotFoundError:
+        pass
 
 
 def _on_disk(path: Path, write, *args):

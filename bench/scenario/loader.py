@@ -48,6 +48,7 @@ class Run:
     lockstep_timeout_s: float = field(default=5.0, metadata=rule(float, "s", minimum=0.05, maximum=600.0))
     startup_timeout_s: float = field(default=30.0, metadata=rule(float, "s", minimum=0.1, maximum=600.0))
     real_esc: bool = field(default=False, metadata=rule(bool))
+    controller_log_max_bytes: int = field(default=64 * 2**20, metadata=rule(int, "B", minimum=1024))
 
 
 @dataclass(frozen=True)
