@@ -2,7 +2,8 @@
 
 Exit statuses of ``bench run``: 0 every bound passed, 1 a bound failed,
 2 bad input (scenario, FMU, bus spec, options), 3 the run aborted
-(controller crash or timeout, FMU error, interruption).  ``bench sweep``:
+(controller crash or timeout, FMU error, interruption: SIGINT or SIGTERM; a second
+one kills the controller at once and still writes summary.json).  ``bench sweep``:
 0 every requirement holds, 1 one fails, 2 bad input, 3 the sweep could not
 run (or was interrupted).
 """
@@ -15,18 +16,20 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from . import __version__
-from .errors import BadInput, BenchError
+from .errors import BadInput, BenchError, RunAborted
 from .scenario.resolve import resolve_scenario, shipped_scenarios
 
 
 # ------------------------------------------------------------------ commands
 def cmd_run(args: argparse.Namespace) -> int:
-    from .cosim.runner import RunOptions, run_scenario
+    from .cosim.runner import RunOptions, prepare_out_dir, run_scenario
     from .scenario.loader import load
 
     if len(args.scenario) > 1 or Path(args.scenario[0]).is_dir():
         return run_suite(args)
     scenario = load(resolve_scenario(args.scenario[0]))
+    if args.out:
+        prepare_out_dir(Path(args.out), overwrite=args.overwrite)
     options = RunOptions(out_dir=Path(args.out) if args.out else None, controller=args.controller, bus=args.bus,
                          seed=args.seed, realtime=args.realtime, real_esc=args.real_esc,
                          progress=not args.quiet, fmu=Path(args.fmu) if args.fmu else None)
@@ -121,6 +124,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", nargs="+", help="scenario file, or the name of a shipped one (ball, bottle, plant); "
                      "several, or a folder: a suite")
     run.add_argument("--out", help="run directory (default runs/<scenario>-<time>)")
+    run.add_argument("--overwrite", action="store_true", help="clear --out first if it is not empty (else refused)")
     run.add_argument("--controller", help="controller command line, 'default' or 'none' (overrides the scenario)")
     run.add_argument("--bus", help="bus spec, e.g. udp_multicast (a fresh local group, hop_limit=0), socketcan:vcan0, config (overrides the scenario)")
     run.add_argument("--seed", type=int, help="random seed (overrides the scenario)")
@@ -168,25 +172,43 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _terminate_on_sigterm() -> Callable[[], None]:
-    """Turn SIGTERM into KeyboardInterrupt so that cleanup runs; returns a restore function."""
-    def handler(signum, frame):
-        raise KeyboardInterrupt(f"signal {signum}")
-    previous = signal.signal(signal.SIGTERM, handler)
-    return lambda: signal.signal(signal.SIGTERM, previous)
+class Interrupts:
+    """SIGINT and SIGTERM.  The first ends the run: KeyboardInterrupt, so that the run tears down,
+    writes summary.json and exits 3.  A later one never interrupts the teardown: it hurries it
+    (the controller SIGKILLed at once instead of its grace after SIGTERM)."""
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self) -> None:
+        self.count = 0
+
+    def __call__(self, signum, frame) -> None:
+        self.count += 1
+        if self.count == 1:
+            raise KeyboardInterrupt(f"signal {signum}")
+        from .cosim.process import kill_children
+
+        kill_children()
+        print(f"bench: signal {signum} again: the controller killed now; still writing summary.json",
+              file=sys.stderr, flush=True)
+
+    def install(self) -> Callable[[], None]:
+        """Handle the signals; returns a function that restores the previous handlers."""
+        previous = {sig: signal.signal(sig, self) for sig in self.SIGNALS}
+        return lambda: [signal.signal(sig, handler) for sig, handler in previous.items()]
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    restore = _terminate_on_sigterm()
+    restore = Interrupts().install()
     try:
         return args.func(args)
     except BenchError as exc:           # BadInput: 2, RunAborted: 3 (bench.errors)
         print(f"bench: error: {exc}", file=sys.stderr)
         return exc.exit_status
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:           # before the run started or after its summary: exit 3 too
         print("bench: interrupted", file=sys.stderr)
-        return 130
+        return RunAborted.exit_status
     finally:
         restore()
 

@@ -14,7 +14,7 @@ from typing import Any
 
 from ..report.metrics import evaluate, summary_metrics
 from ..report.telemetry import Telemetry, TelemetryError
-from ..scenario.bounds import BoundResult
+from ..scenario.bounds import Bound, BoundResult
 from ..scenario.loader import POOL_LENGTH_M, POOL_WIDTH_M, Scenario
 
 #: Exit statuses of ``bench run`` (also in the README).
@@ -78,6 +78,22 @@ def evaluate_bounds(scenario: Scenario, telemetry: Telemetry) -> list[BoundResul
     return results
 
 
+#: Built into every run that reached the bus: no frame claimed the controller's or the bench's node
+#: ids but theirs (bench.cosim.lockstep); a run under a rogue node or beside another bench is no test.
+NO_NODE_ID_CONFLICT = Bound(name="no node-id conflict on the bus", metric="node_id_conflicts", unit="1", max=0.0,
+                            doc="frames claiming the controller's or the bench's node ids that were not theirs "
+                                "(summary counters.node_id_conflicts, by node id)")
+
+
+def built_in_bounds(record: RunRecord) -> list[BoundResult]:
+    """The bounds of every run, whatever its scenario says (those the counters of the run can judge)."""
+    conflicts = record.counters.get("node_id_conflicts")
+    if conflicts is None:
+        return []
+    total = float(sum(conflicts.values()))
+    return [BoundResult(NO_NODE_ID_CONFLICT, total, NO_NODE_ID_CONFLICT.check(total))]
+
+
 def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
     """Compute the verdict, write summary.json, return it with the exit status."""
     out = record.out_dir
@@ -87,6 +103,7 @@ def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
     except TelemetryError as exc:
         record.error = record.error or f"telemetry unreadable: {exc}"
     bounds = evaluate_bounds(record.scenario, telemetry) if telemetry is not None and len(telemetry) else []
+    bounds += built_in_bounds(record)
     if record.error:
         verdict = Verdict.ERROR
     elif all(b.passed for b in bounds):
@@ -121,10 +138,40 @@ def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
         "files": {name: name for name in ("telemetry.csv", "bus.log", "controller.log", "report.html", "junit.xml")
                   if (out / name).exists() or name in ("report.html", "junit.xml")},
     }
-    tmp = out / "summary.json.tmp"
-    tmp.write_text(json.dumps(summary, indent=2, allow_nan=False, default=_json_default) + "\n")
-    tmp.replace(out / "summary.json")
+    _write_json(out / "summary.json", summary)
     return summary, status
+
+
+#: Bytes summary.json takes from the start of a run (its reserved form, padded with blanks), so
+#: that the complete summary can overwrite it in place when the disk fills during the run.
+SUMMARY_RESERVED_BYTES = 256 * 1024
+
+
+def reserve_summary(scenario: Scenario, out: Path, bus: str) -> None:
+    """summary.json in a small reserved form, written before anything else of the run: verdict
+    ``error`` until :func:`write_summary` completes it at the end."""
+    text = json.dumps({"scenario": scenario.name, "scenario_file": str(scenario.path), "verdict": Verdict.ERROR.value,
+                       "error": "the run did not finish (summary.json as reserved at its start)",
+                       "seed": scenario.info.seed, "bus": bus, "bounds": [], "counters": {}}, indent=2) + "\n"
+    (out / "summary.json").write_text(text.ljust(SUMMARY_RESERVED_BYTES))
+
+
+def _write_json(path: Path, summary: dict[str, Any]) -> None:
+    """Atomically (a temporary file renamed); on a full disk, over the reserved file in place."""
+    text = json.dumps(summary, indent=2, allow_nan=False, default=_json_default) + "\n"
+    tmp = path.with_suffix(".json.tmp")
+    try:
+        tmp.write_text(text)
+        tmp.replace(path)
+        return
+    except OSError:
+        tmp.unlink(missing_ok=True)
+        data = text.encode()
+        if not path.exists() or len(data) > path.stat().st_size:
+            raise
+    with open(path, "r+b") as f:        # the reserved blocks: no new space needed
+        f.write(data)
+        f.truncate(len(data))
 
 
 def _json_default(value: Any) -> Any:
