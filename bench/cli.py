@@ -16,7 +16,7 @@ from typing import Callable, Sequence
 
 from . import __version__
 from .errors import BadInput, BenchError
-from .scenario.resolve import resolve_scenario, shipped_scenarios
+from .scenario.resolve import resolve_scenario, scenarios_dir
 
 
 # ------------------------------------------------------------------ commands
@@ -26,11 +26,21 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     if len(args.scenario) > 1 or Path(args.scenario[0]).is_dir():
         return run_suite(args)
-    scenario = load(resolve_scenario(args.scenario[0]))
+    scenario = load(resolve_scenario(args.scenario[0]), overrides=_overrides(args))
     options = RunOptions(out_dir=Path(args.out) if args.out else None, controller=args.controller, bus=args.bus,
                          seed=args.seed, realtime=args.realtime, real_esc=args.real_esc,
                          progress=not args.quiet, fmu=Path(args.fmu) if args.fmu else None)
-    return run_scenario(scenario, options).exit_status
+    return run_scenario(scenario, options).expected_status
+
+
+def _overrides(args: argparse.Namespace) -> list[tuple[str, object]]:
+    """``--set KEY=VALUE`` options, parsed (the values are checked when the scenario loads)."""
+    from .scenario.overrides import parse_assignment
+
+    try:
+        return [parse_assignment(text) for text in args.set or ()]
+    except ValueError as exc:
+        raise BadInput(str(exc)) from None
 
 
 def run_suite(args: argparse.Namespace) -> int:
@@ -48,6 +58,7 @@ def run_suite(args: argparse.Namespace) -> int:
         raise BadInput(f"{' '.join(args.scenario)}: expected scenario files (a folder with *.toml files)")
     fixed = {key: value for key, value in (("run.controller", args.controller), ("run.bus", args.bus),
                                            ("scenario.seed", args.seed)) if value is not None}
+    fixed.update(_overrides(args))
     options = SweepOptions(out_dir=Path(args.out) if args.out else None, workers=args.workers,
                            fmu=Path(args.fmu) if args.fmu else None, progress=not args.quiet)
     return run_sweep(suite(paths, fixed=fixed), options).exit_status
@@ -64,11 +75,17 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_list(args: argparse.Namespace) -> int:
-    from .scenario.loader import load
+    from .scenario.loader import key_reference, load
 
-    for path in shipped_scenarios():
+    if args.keys:
+        print("\n".join(key_reference()))
+        return 0
+    root = scenarios_dir()
+    for path in sorted(root.rglob("*.toml")):
         s = load(path)
-        print(f"{path.stem:10s} {s.info.duration_s:6.0f} s  {len(s.bounds):2d} bounds  {s.info.description}")
+        name = path.relative_to(root).with_suffix("").as_posix()
+        expect = "" if s.info.expect == "pass" else f"  (expect {s.info.expect})"
+        print(f"{name:28s} {s.info.duration_s:6.0f} s  {len(s.bounds):2d} bounds  {s.info.description}{expect}")
     return 0
 
 
@@ -128,6 +145,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--real-esc", action="store_true", help="take rotor speeds from real ESCs' esc.Status")
     run.add_argument("--fmu", help="plant FMU to use (default: build fmus/UDrobot for this machine)")
     run.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--set", action="append", metavar="KEY=VALUE",
+                     help="set a scenario key by dotted path, TOML value (scenario.duration_s=30, "
+                          "pilot.carry_depths_m=[1.0]); repeatable; see bench list --keys")
     run.add_argument("--workers", type=int, help="a suite: runs at once (default: one per core)")
     run.set_defaults(func=cmd_run)
 
@@ -141,7 +161,9 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     sweep.set_defaults(func=cmd_sweep)
 
-    sub.add_parser("list", help="list the shipped scenarios").set_defaults(func=cmd_list)
+    listing = sub.add_parser("list", help="list the shipped scenarios (the fault and profile ones too)")
+    listing.add_argument("--keys", action="store_true", help="every scenario key with its type, unit and default")
+    listing.set_defaults(func=cmd_list)
 
     build = sub.add_parser("build", help="compile the UDrobot FMU for this machine")
     build.add_argument("--out", help="where to put UDrobot.fmu")

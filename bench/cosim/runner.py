@@ -12,7 +12,7 @@ from ..report import write_report
 from ..scenario.loader import Scenario
 from .master import CoSimulation
 from .process import parse_command
-from .verdict import RunRecord, write_summary
+from .verdict import RunRecord, expected_status, write_summary
 
 
 @dataclass(frozen=True)
@@ -27,14 +27,30 @@ class RunOptions:
     real_esc: bool = False
     progress: bool = True
     report: bool = True
+    table: bool = True                  # print the bounds table and the verdict at the end
     fmu: Path | None = None             # the plant FMU to use instead of building fmus/UDrobot
 
 
 @dataclass(frozen=True)
 class RunOutcome:
     summary: dict
-    exit_status: int
+    exit_status: int                    # of the verdict: 0 pass, 1 fail, 3 error
     out_dir: Path
+    record: RunRecord | None = None
+
+    @property
+    def verdict(self) -> str:
+        return self.summary["verdict"]
+
+    @property
+    def as_expected(self) -> bool:
+        """The verdict is the scenario's ``expect`` (a fault scenario that fails as it should)."""
+        return self.summary["verdict"] == self.summary.get("expect", "pass")
+
+    @property
+    def expected_status(self) -> int:
+        """The exit status of ``bench run``: 0 when the verdict is the expected one."""
+        return expected_status(self.summary["verdict"], self.summary.get("expect", "pass"))
 
 
 def default_out_dir(scenario: Scenario) -> Path:
@@ -60,11 +76,12 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
     summary, status = write_summary(record)
     if options.report:
         write_report(out)
-    print_table(summary, out)
-    return RunOutcome(summary, status, out)
+    if options.table:
+        print_table(summary, out if options.report else None)
+    return RunOutcome(summary, status, out, record)
 
 
-def print_table(summary: dict, out: Path, stream=None) -> None:
+def print_table(summary: dict, out: Path | None, stream=None) -> None:
     """The bounds table and the verdict, as a user reads them at the end of a run (on ``stream``, default stdout)."""
     stream = sys.stdout if stream is None else stream
     rows = [("bound", "value", "limit", "verdict")]
@@ -84,4 +101,6 @@ def print_table(summary: dict, out: Path, stream=None) -> None:
           f"wall {summary['wall_time_s']:.1f} s  ({rtf if rtf is not None else 'n/a'}x real time)", file=stream)
     if summary.get("error"):
         print(f"error: {summary['error']}", file=stream)
-    print(f"verdict: {summary['verdict'].upper()}   report: {out / 'report.html'}", file=stream)
+    expect = summary.get("expect", "pass")
+    verdict = summary["verdict"].upper() + (f" (expected {expect})" if expect != "pass" else "")
+    print(f"verdict: {verdict}" + (f"   report: {out / 'report.html'}" if out is not None else ""), file=stream)

@@ -33,6 +33,15 @@ class Verdict(str, enum.Enum):
         return {Verdict.PASS: EXIT_PASS, Verdict.FAIL: EXIT_FAIL, Verdict.ERROR: EXIT_ABORTED}[self]
 
 
+def expected_status(verdict: str, expect: str) -> int:
+    """The exit status of ``bench run`` against ``[scenario].expect``: 0 when the verdict is the
+    expected one; otherwise the verdict's status, and 1 for a pass where a fail or error was expected."""
+    if verdict == expect:
+        return EXIT_PASS
+    status = Verdict(verdict).exit_status
+    return EXIT_FAIL if status == EXIT_PASS else status
+
+
 @dataclass
 class RunRecord:
     """What the master knows when the loop ends (written into summary.json)."""
@@ -100,6 +109,7 @@ def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
         "scenario": record.scenario.name,
         "scenario_file": str(record.scenario.path),
         "verdict": verdict.value,
+        "expect": record.scenario.info.expect,
         "error": record.error,
         "bounds": [b.as_dict() for b in bounds],
         "metrics": metrics,

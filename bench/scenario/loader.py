@@ -11,11 +11,12 @@ import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Mapping
+from typing import Any, Iterable, Mapping
 
 from .. import params as robot_params
 from .bounds import Bound, parse_bound
 from .faults import Fault, parse_fault
+from .overrides import apply as apply_overrides
 from .schema import ScenarioError, check_value, parse, parse_list, rule
 
 POOL_LENGTH_M = 4.0   # x extent of the pool, centred on the origin (paper, Section 5)
@@ -29,6 +30,8 @@ class Info:
     description: str = field(default="", metadata=rule(str))
     seed: int = field(default=0, metadata=rule(int, minimum=0))
     step_s: float = field(default=0.01, metadata=rule(float, "s", minimum=0.001, maximum=0.1))
+    expect: str = field(default="pass", metadata=rule(str, choices=("pass", "fail", "error"),
+                                                      doc="the verdict this scenario should give (a fault scenario: fail)"))
 
 
 @dataclass(frozen=True)
@@ -132,6 +135,37 @@ SECTIONS = ("scenario", "run", "start", "object", "sensors", "pilot", "plant", "
 POSITIVE_PLANT = {"m", "volume", "Ixx", "Iyy", "Izz", "rho", "g", "height", "floor_depth", "floor_k", "K_f", "K_r"}
 
 
+def key_reference() -> list[str]:
+    """``bench list --keys``: every key of every section, with its type, unit, default and meaning."""
+    import dataclasses
+
+    sections = {"scenario": Info, "run": Run, "start": Start, "object": Object, "sensors": Sensors, "pilot": Pilot}
+    lines = []
+    for section, cls in sections.items():
+        lines.append(f"[{section}]")
+        for f in dataclasses.fields(cls):
+            r = f.metadata.get("rule")
+            if r is None:
+                continue
+            default = "(required)" if f.default is dataclasses.MISSING else f"= {_toml(f.default)}"
+            doc = f"  # {r.doc}" if r.doc else ""
+            lines.append(f"  {f.name} {default}   {r.describe()}{doc}")
+    lines += ["[plant]", "  any parameter of bench/udrobot.toml [plant], e.g. floor_depth = 1.8",
+              "[[faults]]", "  kind, start_s, ... (see the fault kinds in README 'Scenarios')",
+              "[[bounds]]", "  name, metric, unit, max | min | range, and the metric's parameters"]
+    return lines
+
+
+def _toml(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, tuple):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
 def _plant_overrides(table: Any, path: Path, known: Mapping[str, Any]) -> Mapping[str, float]:
     if not isinstance(table, Mapping):
         raise ScenarioError(path, "[plant]", "a table of FMU parameter overrides", table)
@@ -160,9 +194,17 @@ def read_document(path: str | Path) -> dict[str, Any]:
         raise ScenarioError(path, "(file)", f"a readable file ({exc.strerror})") from None
 
 
-def load(path: str | Path, metric_units: Mapping[str, str] | None = None) -> Scenario:
-    """Read, validate and return the scenario at ``path``."""
-    return from_document(read_document(path), path, metric_units)
+def load(path: str | Path, metric_units: Mapping[str, str] | None = None,
+         overrides: Mapping[str, Any] | Iterable[tuple[str, Any]] = ()) -> Scenario:
+    """Read, validate and return the scenario at ``path``.
+
+    ``overrides`` set keys by dotted path before validation (``{"scenario.duration_s": 30}``,
+    as ``bench run --set``); a wrong value is reported like one in the file.
+    """
+    doc = read_document(path)
+    if overrides:
+        doc = apply_overrides(doc, overrides, str(path))
+    return from_document(doc, path, metric_units)
 
 
 def from_document(doc: Mapping[str, Any], path: str | Path, metric_units: Mapping[str, str] | None = None) -> Scenario:
