@@ -105,6 +105,10 @@ class CoSimulation:
         robot = robot_params.load()
         plant_values = {**robot.values("plant"), **self.s.plant}
         rng = np.random.default_rng(self.s.info.seed)
+        (self.out / "bus.txt").write_text(f"{self.bus_spec}\n")      # for can.viewer / a DroneCAN tool, at start
+        self.progress.note(f"bus {self.bus_spec} (also in {self.out / 'bus.txt'})")
+        if self.fmu is None:
+            self.progress.note("building the FMU (or checking the cached one)")
         fmu_path = Path(self.fmu) if self.fmu is not None else ensure_built()
         rec.versions = {"bench": __version__, "fmu": "unknown", "controller": "unknown"}
         logger = SimTimeLogger(self.out / "bus.log", clock=None)      # the port stamps frames with self.t
@@ -126,6 +130,7 @@ class CoSimulation:
                 pilot = ScriptedPilot(self.s, gripper_b[2], planar_effectiveness(plant_values, obj),
                                       rng, restbus.gripper.actuation_time_s)
                 if self.controller_argv is not None:
+                    self.progress.note("starting the controller, waiting for its NodeStatus")
                     controller = ControllerProcess(self.controller_argv, str(self.bus_spec), self.out / "controller.log")
                     controller.start()
                     faults.controller = controller

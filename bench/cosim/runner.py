@@ -12,7 +12,7 @@ from ..report import write_report
 from ..scenario.loader import Scenario
 from .master import CoSimulation
 from .process import parse_command
-from .verdict import RunRecord, expected_status, write_summary
+from .verdict import RunRecord, expected_status, run_files, save_summary, write_summary
 
 
 @dataclass(frozen=True)
@@ -76,6 +76,8 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
     summary, status = write_summary(record)
     if options.report:
         write_report(out)
+        summary["files"] = run_files(out)          # the plots, report.html and junit.xml too
+        save_summary(out, summary)
     if options.table:
         print_table(summary, out if options.report else None)
     return RunOutcome(summary, status, out, record)

@@ -128,13 +128,23 @@ def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
         "pool": {"x_m": [-POOL_LENGTH_M / 2, POOL_LENGTH_M / 2], "y_m": [-POOL_WIDTH_M / 2, POOL_WIDTH_M / 2]},
         "realtime": record.realtime,
         "counters": record.counters,
-        "files": {name: name for name in ("telemetry.csv", "bus.log", "controller.log", "report.html", "junit.xml")
-                  if (out / name).exists() or name in ("report.html", "junit.xml")},
+        "files": run_files(out),
     }
+    save_summary(out, summary)
+    return summary, status
+
+
+def run_files(out: Path) -> dict[str, str]:
+    """Every file of the run folder (name: path relative to it), summary.json included."""
+    names = {p.name for p in out.iterdir() if p.is_file() and not p.name.endswith(".tmp")} | {"summary.json"}
+    return {name: name for name in sorted(names)}
+
+
+def save_summary(out: Path, summary: dict[str, Any]) -> None:
+    """Write summary.json atomically (a reader never sees half of it)."""
     tmp = out / "summary.json.tmp"
     tmp.write_text(json.dumps(summary, indent=2, allow_nan=False, default=_json_default) + "\n")
     tmp.replace(out / "summary.json")
-    return summary, status
 
 
 def _json_default(value: Any) -> Any:
