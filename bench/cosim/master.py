@@ -43,6 +43,7 @@ from ..scenario.loader import Scenario
 from .injector import FaultInjector
 from .lockstep import Lockstep, RunAborted
 from .pilot import ScriptedPilot, View
+from .profile import make_pilot
 from .port import BenchPort
 from .process import ControllerProcess, ControllerProcessError
 from .progress import Progress
@@ -127,8 +128,8 @@ class CoSimulation:
                 faults = FaultInjector(self.s.faults, port, restbus, rng, events=rec.events, counters=rec.counters)
                 obj = GraspObject(self.s.object, plant_values["floor_depth"], plant_values["rho"], plant_values["g"])
                 gripper_b = (plant_values["gripper_x"], plant_values["gripper_y"], plant_values["gripper_z"])
-                pilot = ScriptedPilot(self.s, gripper_b[2], planar_effectiveness(plant_values, obj),
-                                      rng, restbus.gripper.actuation_time_s)
+                pilot = make_pilot(self.s, gripper_b[2], planar_effectiveness(plant_values, obj),
+                                   rng, restbus.gripper.actuation_time_s)
                 if self.controller_argv is not None:
                     self.progress.note("starting the controller, waiting for its NodeStatus")
                     controller = ControllerProcess(self.controller_argv, str(self.bus_spec), self.out / "controller.log")

@@ -17,6 +17,7 @@ from .. import params as robot_params
 from .bounds import Bound, parse_bound
 from .faults import Fault, parse_fault
 from .overrides import apply as apply_overrides
+from .profile import Profile, parse_profile
 from .schema import ScenarioError, check_value, parse, parse_list, rule
 
 POOL_LENGTH_M = 4.0   # x extent of the pool, centred on the origin (paper, Section 5)
@@ -30,6 +31,9 @@ class Info:
     description: str = field(default="", metadata=rule(str))
     seed: int = field(default=0, metadata=rule(int, minimum=0))
     step_s: float = field(default=0.01, metadata=rule(float, "s", minimum=0.001, maximum=0.1))
+    require_last_stage: bool | None = field(default=None, metadata=rule(bool, doc=(
+        "add the bound 'reached the last stage' (stages_reached >= 4 for the grasp procedure, >= 2 for a "
+        "profile); default: true for a profile, false for the grasp procedure")))
     expect: str = field(default="pass", metadata=rule(str, choices=("pass", "fail", "error"),
                                                       doc="the verdict this scenario should give (a fault scenario: fail)"))
 
@@ -87,7 +91,11 @@ class Sensors:
 
 @dataclass(frozen=True)
 class Pilot:
-    """The scripted pilot of the four stages (Section 5.1)."""
+    """The scripted pilot of the four stages (Section 5.1), or ``kind = "profile"``: the references
+    of the [profile] section (bench/scenario/profile.py); the other keys are the grasp pilot's."""
+
+    kind: str = field(default="grasp", metadata=rule(str, choices=("grasp", "profile"),
+                                                     doc="the grasp procedure, or the [profile] references"))
 
     approach_depth_m: float = field(default=1.0, metadata=rule(float, "m", minimum=0.0, doc="stage 1 hover depth above the object"))
     aim_error_m: float = field(default=0.02, metadata=rule(float, "m", minimum=0.0, doc="1-sigma error of the pilot's aim at the first try (half of it after a miss: the gripper camera showed by how much)"))
@@ -118,6 +126,12 @@ class Scenario:
     plant: Mapping[str, float]       # FMU parameter overrides (names of bench/udrobot.toml [plant])
     faults: tuple[Fault, ...]
     bounds: tuple[Bound, ...]
+    profile: Profile | None = None   # the references of [pilot] kind = "profile"
+
+    @property
+    def last_stage(self) -> int:
+        """The stage the procedure ends in: 4 for the grasp procedure, 2 (holding the last point) for a profile."""
+        return PROFILE_LAST_STAGE if self.pilot.kind == "profile" else 4
 
     @property
     def name(self) -> str:
@@ -131,7 +145,11 @@ class Scenario:
         return replace(self, info=replace(self.info, seed=seed))
 
 
-SECTIONS = ("scenario", "run", "start", "object", "sensors", "pilot", "plant", "faults", "bounds")
+SECTIONS = ("scenario", "run", "start", "object", "sensors", "pilot", "profile", "plant", "faults", "bounds")
+PROFILE_LAST_STAGE = 2      # a profile pilot: stage 1 following the points, stage 2 from the last point on
+#: The object of a profile scenario without [object]: a pebble in a corner of the floor, never in the way.
+NO_OBJECT = {"name": "none", "mass_kg": 1e-6, "volume_m3": 1e-9, "x_m": 1.9, "y_m": 0.9}
+LAST_STAGE_BOUND = "reached the last stage"
 POSITIVE_PLANT = {"m", "volume", "Ixx", "Iyy", "Izz", "rho", "g", "height", "floor_depth", "floor_k", "K_f", "K_r"}
 
 
@@ -139,7 +157,10 @@ def key_reference() -> list[str]:
     """``bench list --keys``: every key of every section, with its type, unit, default and meaning."""
     import dataclasses
 
-    sections = {"scenario": Info, "run": Run, "start": Start, "object": Object, "sensors": Sensors, "pilot": Pilot}
+    from .profile import ProfilePoint
+
+    sections = {"scenario": Info, "run": Run, "start": Start, "object": Object, "sensors": Sensors, "pilot": Pilot,
+                "profile": Profile, "profile.points (each point, or each row of the CSV)": ProfilePoint}
     lines = []
     for section, cls in sections.items():
         lines.append(f"[{section}]")
@@ -147,10 +168,13 @@ def key_reference() -> list[str]:
             r = f.metadata.get("rule")
             if r is None:
                 continue
-            default = "(required)" if f.default is dataclasses.MISSING else f"= {_toml(f.default)}"
+            default = ("(required)" if f.default is dataclasses.MISSING
+                       else "(keeps the previous point's)" if f.default is None and cls.__name__ == "ProfilePoint"
+                       else "(unset)" if f.default is None else f"= {_toml(f.default)}")
             doc = f"  # {r.doc}" if r.doc else ""
             lines.append(f"  {f.name} {default}   {r.describe()}{doc}")
-    lines += ["[plant]", "  any parameter of bench/udrobot.toml [plant], e.g. floor_depth = 1.8",
+    lines += ["  [object] may be left out with [pilot] kind = \"profile\" (a 1 mg pebble in a corner of the floor)",
+              "[plant]", "  any parameter of bench/udrobot.toml [plant], e.g. floor_depth = 1.8",
               "[[faults]]", "  kind, start_s, ... (see the fault kinds in README 'Scenarios')",
               "[[bounds]]", "  name, metric, unit, max | min | range, and the metric's parameters"]
     return lines
@@ -218,18 +242,32 @@ def from_document(doc: Mapping[str, Any], path: str | Path, metric_units: Mappin
         from ..report.metrics import metric_units as registered_units, parameters as metric_parameters
         metric_units = registered_units()
     known = robot_params.load().plant
+    pilot = parse(Pilot, doc.get("pilot", {}), path, "[pilot]")
+    if pilot.kind == "profile" and "profile" not in doc:
+        raise ScenarioError(path, "[profile]", 'a [profile] section with points or csv ([pilot] kind = "profile")')
+    if pilot.kind != "profile" and "profile" in doc:
+        raise ScenarioError(path, "[pilot].kind", '"profile" (the scenario has a [profile] section)', pilot.kind)
+    object_table = doc.get("object", NO_OBJECT if pilot.kind == "profile" else {})
+    bounds = parse_list(Bound, doc.get("bounds"), path, "[[bounds]]",
+                        build=lambda t, k: parse_bound(t, str(path), k, metric_units, metric_parameters))
+    info = parse(Info, doc.get("scenario", {}), path, "[scenario]")
+    if info.require_last_stage or (info.require_last_stage is None and pilot.kind == "profile"):
+        last = PROFILE_LAST_STAGE if pilot.kind == "profile" else 4
+        bounds += (parse_bound({"name": LAST_STAGE_BOUND, "metric": "stages_reached", "unit": "1", "min": last,
+                                "doc": "built in: the procedure got to its last stage"},
+                               str(path), "[scenario].require_last_stage", metric_units, metric_parameters),)
     scenario = Scenario(
         path=path,
-        info=parse(Info, doc.get("scenario", {}), path, "[scenario]"),
+        info=info,
         run=parse(Run, doc.get("run", {}), path, "[run]"),
         start=parse(Start, doc.get("start", {}), path, "[start]"),
-        object=parse(Object, doc.get("object", {}), path, "[object]"),
+        object=parse(Object, object_table, path, "[object]"),
         sensors=parse(Sensors, doc.get("sensors", {}), path, "[sensors]"),
-        pilot=parse(Pilot, doc.get("pilot", {}), path, "[pilot]"),
+        pilot=pilot,
         plant=_plant_overrides(doc.get("plant", {}), path, known),
         faults=parse_list(Fault, doc.get("faults"), path, "[[faults]]", build=lambda t, k: parse_fault(t, path, k)),
-        bounds=parse_list(Bound, doc.get("bounds"), path, "[[bounds]]",
-                          build=lambda t, k: parse_bound(t, str(path), k, metric_units, metric_parameters)),
+        bounds=bounds,
+        profile=parse_profile(doc["profile"], path) if "profile" in doc else None,
     )
     _check_consistency(scenario)
     return scenario
@@ -258,6 +296,9 @@ def _check_consistency(s: Scenario) -> None:
     for key in ("approach_depth_m", "release_depth_m"):
         if getattr(s.pilot, key) >= floor:
             raise ScenarioError(p, f"[pilot].{key}", f"a depth above the floor (< {floor:g} m)", getattr(s.pilot, key))
+    for i, point in enumerate(s.profile.points if s.profile else ()):
+        if point.depth_m is not None and point.depth_m >= floor:
+            raise ScenarioError(p, f"[profile].points[{i}].depth_m", f"a depth above the floor (< {floor:g} m)", point.depth_m)
     if not s.pilot.carry_depths_m:
         raise ScenarioError(p, "[pilot].carry_depths_m", "at least one depth for stage 3")
     step_rate = 1.0 / s.info.step_s
