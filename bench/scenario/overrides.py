@@ -2,7 +2,8 @@
 
 ``pilot.carry_depths_m=[1.0, 1.2]``, ``scenario.duration_s=30``, ``faults.0.start_s=5``:
 the value is TOML (a bare word that is not TOML is taken as a string, so
-``run.controller=none`` works); the document is then validated like the file.
+``run.controller=none`` works); a whole section can be replaced (``bounds=[]``).  The
+document is then validated like the file.
 """
 from __future__ import annotations
 
@@ -32,8 +33,8 @@ def apply(doc: Mapping[str, Any], overrides: Mapping[str, Any] | Iterable[tuple[
     items = overrides.items() if isinstance(overrides, Mapping) else overrides
     for key, value in items:
         parts = key.split(".")
-        if len(parts) < 2 or not all(parts):
-            raise ScenarioError(source, f"--set {key}", "a dotted key SECTION.KEY, e.g. scenario.duration_s")
+        if not all(parts):
+            raise ScenarioError(source, f"--set {key}", "a dotted key SECTION.KEY (or a whole SECTION), e.g. scenario.duration_s")
         node: Any = out
         for i, part in enumerate(parts[:-1]):
             node = _child(node, part, parts[i + 1], source, ".".join(parts[: i + 1]))
