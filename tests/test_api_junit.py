@@ -41,3 +41,14 @@ def test_an_expected_failure_is_skipped_not_failed():
     suite = build(summary(expect="fail")).getroot().find("testsuite")
     assert suite.get("failures") == "0" and suite.get("skipped") == "1"
     assert suite.find("testcase[@name='roll']/skipped").get("message").startswith("expected failure: ")
+
+
+def test_the_metrics_table_has_units():
+    from bench.report.html import metrics_table
+
+    page = metrics_table({"rmse": {"depth_m": 0.04, "yaw_rad": 0.1}, "max_overshoot_pct": 12.0, "grasp_tries": 2})
+    assert "<th>unit</th>" in page.replace(' class="num"', "") or ">unit<" in page
+    rows = page.split("<tr")
+    assert any("rmse.depth_m" in r and ">m<" in r for r in rows)
+    assert any("rmse.yaw_rad" in r and ">rad<" in r for r in rows)
+    assert any("max_overshoot_pct" in r and ">%<" in r for r in rows)

@@ -112,9 +112,20 @@ def flatten(metrics: Mapping, prefix: str = "") -> list[tuple[str, object]]:
     return pairs
 
 
+def metric_unit(name: str, units: Mapping[str, str]) -> str:
+    """The unit of a summary metric: registered by name (``max_depth_m``), or by its dotted name
+    joined (``rmse.depth_m`` is ``rmse_depth_m``); "" when the registry does not know it."""
+    unit = units.get(name) or units.get(name.replace(".", "_"), "")
+    return "" if unit == "1" else unit
+
+
 def metrics_table(metrics: Mapping) -> str:
-    rows = [[f"<code>{html.escape(name)}</code>", fmt(value)] for name, value in flatten(metrics)]
-    return _table(["metric", "value"], rows, numeric=(1,))
+    from bench.report.metrics import metric_units
+
+    units = metric_units()
+    rows = [[f"<code>{html.escape(name)}</code>", fmt(value), html.escape(metric_unit(name, units))]
+            for name, value in flatten(metrics)]
+    return _table(["metric", "value", "unit"], rows, numeric=(1,))
 
 
 def steps_table(steps: Sequence[StepResponse]) -> str:
