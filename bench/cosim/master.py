@@ -70,6 +70,14 @@ class _Rig(NamedTuple):
     gripper_b: tuple[float, float, float]     # the gripper's position in {b} (m)
 
 
+def viewer_command(spec: BusSpec) -> str:
+    """A ``python -m can.viewer`` command line that attaches to the bus of ``spec``."""
+    kwargs = " ".join(f"{k}={v}" for k, v in spec.options.items() if k != "fd")
+    fd = " --fd" if spec.options.get("fd", spec.interface == "udp_multicast") else ""
+    return (f"python -m can.viewer -i {spec.interface} -c {spec.channel}{fd}"
+            + (f" --bus-kwargs {kwargs}" if kwargs else ""))
+
+
 class CoSimulation:
     """One run of one scenario; ``run()`` returns the :class:`RunRecord` and leaves every file on disk."""
 
@@ -106,8 +114,8 @@ class CoSimulation:
         robot = robot_params.load()
         plant_values = {**robot.values("plant"), **self.s.plant}
         rng = np.random.default_rng(self.s.info.seed)
-        (self.out / "bus.txt").write_text(f"{self.bus_spec}\n")      # for can.viewer / a DroneCAN tool, at start
-        self.progress.note(f"bus {self.bus_spec} (also in {self.out / 'bus.txt'})")
+        (self.out / "bus.txt").write_text(f"{self.bus_spec}\n# listen: {viewer_command(self.bus_spec)}\n")
+        self.progress.note(f"bus {self.bus_spec}  listen: {viewer_command(self.bus_spec)}")
         if self.fmu is None:
             self.progress.note("building the FMU (or checking the cached one)")
         fmu_path = Path(self.fmu) if self.fmu is not None else ensure_built()
