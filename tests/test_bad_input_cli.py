@@ -6,6 +6,7 @@ out of range).  FMUs through ``--fmu``: missing, not an FMU, without a needed va
 """
 from __future__ import annotations
 
+import json
 import re
 import zipfile
 from pathlib import Path
@@ -126,4 +127,5 @@ def test_an_fmu_without_a_variable_the_bench_needs(capsys, tmp_path, real_fmu, v
 
 def test_the_real_fmu_through_the_option_runs(capsys, tmp_path, real_fmu):
     status, _ = run_cli(capsys, FAULTS / "gripper_fail_close.toml", "--out", tmp_path / "run", "--fmu", real_fmu)
-    assert status == 1                                   # it ran: the fault makes the grasp bound fail
+    assert status == 0                                   # it ran: the fault fails the grasp bound, as expected
+    assert json.loads((tmp_path / "run" / "summary.json").read_text())["verdict"] == "fail"
