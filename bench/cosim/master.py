@@ -44,6 +44,7 @@ from ..scenario.loader import Scenario
 from .injector import FaultInjector
 from .lockstep import Lockstep, RunAborted
 from .pilot import ScriptedPilot, View
+from .profile import make_pilot
 from .port import BenchPort
 from .process import ControllerProcess, ControllerProcessError
 from .progress import Progress
@@ -71,6 +72,14 @@ class _Rig(NamedTuple):
     pilot: ScriptedPilot
     obj: GraspObject
     gripper_b: tuple[float, float, float]     # the gripper's position in {b} (m)
+
+
+def viewer_command(spec: BusSpec) -> str:
+    """A ``python -m can.viewer`` command line that attaches to the bus of ``spec``."""
+    kwargs = " ".join(f"{k}={v}" for k, v in spec.options.items() if k != "fd")
+    fd = " --fd" if spec.options.get("fd", spec.interface == "udp_multicast") else ""
+    return (f"python -m can.viewer -i {spec.interface} -c {spec.channel}{fd}"
+            + (f" --bus-kwargs {kwargs}" if kwargs else ""))
 
 
 class CoSimulation:
@@ -109,6 +118,10 @@ class CoSimulation:
         robot = robot_params.load()
         plant_values = {**robot.values("plant"), **self.s.plant}
         rng = np.random.default_rng(self.s.info.seed)
+        (self.out / "bus.txt").write_text(f"{self.bus_spec}\n# listen: {viewer_command(self.bus_spec)}\n")
+        self.progress.note(f"bus {self.bus_spec}  listen: {viewer_command(self.bus_spec)}")
+        if self.fmu is None:
+            self.progress.note("building the FMU (or checking the cached one)")
         fmu_path = Path(self.fmu) if self.fmu is not None else ensure_built()
         rec.versions = {"bench": __version__, "fmu": "unknown", "controller": "unknown"}
         logger = SimTimeLogger(self.out / "bus.log", clock=None)      # the port stamps frames with self.t
@@ -127,9 +140,10 @@ class CoSimulation:
                 faults = FaultInjector(self.s.faults, port, restbus, rng, events=rec.events, counters=rec.counters)
                 obj = GraspObject(self.s.object, plant_values["floor_depth"], plant_values["rho"], plant_values["g"])
                 gripper_b = (plant_values["gripper_x"], plant_values["gripper_y"], plant_values["gripper_z"])
-                pilot = ScriptedPilot(self.s, gripper_b[2], planar_effectiveness(plant_values, obj),
-                                      rng, restbus.gripper.actuation_time_s)
+                pilot = make_pilot(self.s, gripper_b[2], planar_effectiveness(plant_values, obj),
+                                   rng, restbus.gripper.actuation_time_s)
                 if self.controller_argv is not None:
+                    self.progress.note("starting the controller, waiting for its NodeStatus")
                     controller = ControllerProcess(self.controller_argv, str(self.bus_spec), self.out / "controller.log",
                                                    log_max_bytes=self.s.run.controller_log_max_bytes)
                     controller.start()

@@ -33,6 +33,15 @@ class Verdict(str, enum.Enum):
         return {Verdict.PASS: EXIT_PASS, Verdict.FAIL: EXIT_FAIL, Verdict.ERROR: EXIT_ABORTED}[self]
 
 
+def expected_status(verdict: str, expect: str) -> int:
+    """The exit status of ``bench run`` against ``[scenario].expect``: 0 when the verdict is the
+    expected one; otherwise the verdict's status, and 1 for a pass where a fail or error was expected."""
+    if verdict == expect:
+        return EXIT_PASS
+    status = Verdict(verdict).exit_status
+    return EXIT_FAIL if status == EXIT_PASS else status
+
+
 @dataclass
 class RunRecord:
     """What the master knows when the loop ends (written into summary.json)."""
@@ -117,6 +126,7 @@ def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
         "scenario": record.scenario.name,
         "scenario_file": str(record.scenario.path),
         "verdict": verdict.value,
+        "expect": record.scenario.info.expect,
         "error": record.error,
         "bounds": [b.as_dict() for b in bounds],
         "metrics": metrics,
@@ -135,11 +145,21 @@ def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
         "pool": {"x_m": [-POOL_LENGTH_M / 2, POOL_LENGTH_M / 2], "y_m": [-POOL_WIDTH_M / 2, POOL_WIDTH_M / 2]},
         "realtime": record.realtime,
         "counters": record.counters,
-        "files": {name: name for name in ("telemetry.csv", "bus.log", "controller.log", "report.html", "junit.xml")
-                  if (out / name).exists() or name in ("report.html", "junit.xml")},
+        "files": run_files(out),
     }
     _write_json(out / "summary.json", summary)
     return summary, status
+
+
+def run_files(out: Path) -> dict[str, str]:
+    """Every file of the run folder (name: path relative to it), summary.json included."""
+    names = {p.name for p in out.iterdir() if p.is_file() and not p.name.endswith(".tmp")} | {"summary.json"}
+    return {name: name for name in sorted(names)}
+
+
+def save_summary(out: Path, summary: dict[str, Any]) -> None:
+    """Write summary.json (atomically; on a full disk over its reserved blocks)."""
+    _write_json(out / "summary.json", summary)
 
 
 #: Bytes summary.json takes from the start of a run (its reserved form, padded with blanks), so
