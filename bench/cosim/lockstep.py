@@ -153,12 +153,12 @@ class Lockstep:
         if self._port is not None:
             self._marks.extend([self._port.frames_sent] * (self.answers.owed - before))
 
-    def before_t0(self, deliver: Callable[[codec.Transfer, float], object]) -> Callable[[codec.Transfer, float], object]:
-        """``deliver`` for the start-up handshake: no sample went out yet, so a RawCommand from
-        node 10 answers none (a conflict, not delivered)."""
+    def unowed(self, deliver: Callable[[codec.Transfer, float], object]) -> Callable[[codec.Transfer, float], object]:
+        """``deliver`` for when no answer is owed (the start-up handshake, a lockstep step without
+        a sample): a RawCommand from node 10 then answers nothing (a conflict, not delivered)."""
         def screened(transfer: codec.Transfer, t: float):
             if is_answer(transfer):
-                self.conflict(ids.NodeId.CONTROLLER, "an esc.RawCommand before the first sample")
+                self.conflict(ids.NodeId.CONTROLLER, "an esc.RawCommand when no sample was owed an answer")
                 return None
             return deliver(transfer, t)
         return screened

@@ -135,7 +135,7 @@ class CoSimulation:
                     controller.start()
                     faults.controller = controller
                 try:
-                    handshake = lockstep.before_t0(restbus.handle)
+                    handshake = lockstep.unowed(restbus.handle)
                     await_controller(port, handshake, controller, self.s.run.startup_timeout_s)
                     rec.versions["controller"] = ask_node_info(port, handshake) or "unknown"
                     self._loop(_Rig(plant, restbus, pilot, obj, gripper_b), port, telemetry, faults, lockstep,
@@ -197,7 +197,7 @@ class CoSimulation:
                     lockstep.await_answer(port, restbus.handle, controller, t)
                 waited += time.perf_counter() - wait0
             else:
-                self._drain(port, restbus, t)
+                self._drain(port, restbus.handle if self.realtime else lockstep.unowed(restbus.handle), t)
             if not ahead:
                 following = self._advance(rig, t, y, last)
             telemetry.write(row(StepState(t, stage, try_number, sp, y, restbus, obj)))
@@ -259,9 +259,9 @@ class CoSimulation:
         obj.update(h, (y[I_X], y[I_Y], y[I_Z]), eta_2)
         plant.do_step(h)
 
-    def _drain(self, port, restbus, t: float) -> None:
+    def _drain(self, port, deliver, t: float) -> None:
         while (transfer := port.receive(0.0)) is not None:
-            restbus.handle(transfer, t)
+            deliver(transfer, t)
 
     def _pace(self, pace0: float, t: float) -> None:
         """Real-time mode: wait for the wall-clock deadline of this step; count lateness."""
