@@ -19,6 +19,19 @@ from .errors import BadInput, BenchError
 from .scenario.resolve import resolve_scenario, shipped_scenarios
 
 
+# ------------------------------------------------------------------ options
+def thruster_numbers(text: str) -> tuple[int, ...]:
+    """``--real-esc 1,3``: thruster numbers 1-4, each once."""
+    try:
+        numbers = tuple(int(part) for part in text.split(","))
+    except ValueError:
+        numbers = ()
+    if not numbers or any(not 1 <= n <= 4 for n in numbers) or len(set(numbers)) != len(numbers):
+        raise argparse.ArgumentTypeError(f"expected thruster numbers 1-4, each once, comma-separated "
+                                         f"(e.g. 2 or 1,3), got {text!r}")
+    return tuple(sorted(numbers))
+
+
 # ------------------------------------------------------------------ commands
 def cmd_run(args: argparse.Namespace) -> int:
     from .cosim.runner import RunOptions, run_scenario
@@ -125,7 +138,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--bus", help="bus spec, e.g. udp_multicast (a fresh local group, hop_limit=0), socketcan:vcan0, config (overrides the scenario)")
     run.add_argument("--seed", type=int, help="random seed (overrides the scenario)")
     run.add_argument("--realtime", action="store_true", help="pace the loop by the wall clock (hardware in the loop)")
-    run.add_argument("--real-esc", action="store_true", help="take rotor speeds from real ESCs' esc.Status")
+    run.add_argument("--real-esc", nargs="?", const=(1, 2, 3, 4), default=(), type=thruster_numbers, metavar="N,N",
+                     help="real ESCs on the bus for these thrusters (1-4, e.g. 2 or 1,3; alone: all four); "
+                     "rotor speeds from their esc.Status, in real time")
     run.add_argument("--fmu", help="plant FMU to use (default: build fmus/UDrobot for this machine)")
     run.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     run.add_argument("--workers", type=int, help="a suite: runs at once (default: one per core)")

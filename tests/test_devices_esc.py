@@ -9,7 +9,7 @@ import pytest
 from bench import params, t200
 from bench.canbus import codec, ids
 from bench.canbus.ids import DataTypeId
-from bench.devices.esc import EscModel, EscTelemetry
+from bench.devices.esc import EscModel
 
 ESC = params.load().values("esc")
 FULL = ids.RAW_COMMAND_FULL_SCALE
@@ -167,13 +167,3 @@ def test_status_rate_and_node_status_on_simulated_time():
         kinds += [codec.get_dronecan_data_type(m.payload).default_dtid for m in esc.messages((k + 1) * 0.01)]
     assert kinds.count(DataTypeId.ESC_STATUS) == 20                         # >= 10 Hz
     assert kinds.count(DataTypeId.NODE_STATUS) == 1
-
-
-def test_telemetry_collects_real_esc_speeds():
-    telemetry = EscTelemetry()
-    for index, rpm in enumerate([100, -200, 300, 3533]):
-        status = codec.message(DataTypeId.ESC_STATUS, rpm=rpm, esc_index=index)
-        assert telemetry.handle(codec.Transfer(DataTypeId.ESC_STATUS, ids.ESC_NODES[index], 0, 16, status), 1.0 + index)
-    assert telemetry.rpm == [100.0, -200.0, 300.0, 3533.0]
-    assert telemetry.stale(4.5, max_age_s=2.0) == [0, 1]
-    assert not telemetry.handle(codec.Transfer(DataTypeId.NODE_STATUS, 21, 0, 24, codec.message(DataTypeId.NODE_STATUS)), 0)

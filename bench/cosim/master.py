@@ -29,16 +29,18 @@ from __future__ import annotations
 import time
 import traceback
 from pathlib import Path
-from typing import NamedTuple, Sequence
+from typing import Iterable, NamedTuple, Sequence
 
 import numpy as np
 
-from .. import __version__, params as robot_params
+from .. import __version__, errors, params as robot_params
 from ..canbus import ids
 from ..canbus.bus import BusSpec, open_bus
 from ..canbus.log import SimTimeLogger
 from ..devices.esc import EscModel
 from ..fmu import INDEX, FmuError, Plant, PlantError, ensure_built
+from ..hil.watch import Pacer, Watch, await_escs
+from ..scenario.bounds import Bound, BoundResult
 from ..scenario.loader import Scenario
 from .injector import FaultInjector
 from .lockstep import Lockstep, RunAborted
@@ -73,17 +75,21 @@ class CoSimulation:
     """One run of one scenario; ``run()`` returns the :class:`RunRecord` and leaves every file on disk."""
 
     def __init__(self, scenario: Scenario, out_dir: Path, *, bus: BusSpec, controller_argv: Sequence[str] | None,
-                 realtime: bool = False, real_esc: bool = False, progress: bool = True, fmu: Path | None = None):
+                 realtime: bool = False, real_esc: bool | Iterable[int] = False, progress: bool = True,
+                 fmu: Path | None = None):
         self.s = scenario
         self.fmu = fmu                  # the plant FMU (None: build bench's own from fmus/)
         self.out = Path(out_dir)
         self.bus_spec = bus
         self.controller_argv = controller_argv
-        self.realtime = realtime or real_esc
-        self.real_esc = real_esc
+        #: esc_index of the real ESCs (``real_esc``: True for all four, or thruster numbers 1-4)
+        self.real_esc = frozenset(range(len(ids.ESC_NODES)) if real_esc is True
+                                  else (n - 1 for n in (real_esc or ())))
+        self.realtime = realtime or bool(self.real_esc)
         self.progress = Progress(scenario.info.duration_s, enabled=progress)
         self.h = scenario.info.step_s
         self.t = 0.0
+        self._waited = 0.0              # wall-clock s spent waiting for the controller
         self.record = RunRecord(scenario, self.out, scenario.info.seed, bus=str(bus))
 
     # ------------------------------------------------------------------ setup
@@ -96,7 +102,7 @@ class CoSimulation:
 
     def _emulated(self) -> frozenset[ids.NodeId]:
         """The nodes the bench emulates: all of ``ids.BENCH_NODES`` but the real ones."""
-        real = frozenset(ids.ESC_NODES) if self.real_esc else frozenset()
+        real = frozenset(ids.ESC_NODES[i] for i in self.real_esc)
         return frozenset(ids.BENCH_NODES) - real
 
     def run(self) -> RunRecord:
@@ -130,6 +136,7 @@ class CoSimulation:
                     controller.start()
                     faults.controller = controller
                 try:
+                    await_escs(port, restbus.handle, restbus.real_escs, self.s.run.startup_timeout_s)
                     await_controller(port, restbus.handle, controller, self.s.run.startup_timeout_s)
                     rec.versions["controller"] = ask_node_info(port, restbus.handle) or "unknown"
                     self._loop(_Rig(plant, restbus, pilot, obj, gripper_b), port, telemetry, faults, lockstep,
@@ -137,7 +144,7 @@ class CoSimulation:
                 finally:
                     port.flush_log()                # the last frames of the run, into the CAN log
                     rec.counters["socket"] = port.socket_counters()
-        except RunAborted as exc:
+        except errors.RunAborted as exc:
             rec.error = str(exc)
         except PlantError as exc:
             rec.error = f"FMU error: {exc}"
@@ -161,18 +168,38 @@ class CoSimulation:
     # ------------------------------------------------------------------ the loop
     def _loop(self, rig: _Rig, port, telemetry, faults, lockstep: Lockstep, controller) -> None:
         rec, h = self.record, self.h
-        restbus, pilot, obj = rig.restbus, rig.pilot, rig.obj
+        restbus, pilot = rig.restbus, rig.pilot
         steps = int(round(self.s.info.duration_s / h))
-        row = RowBuilder().build
         ahead = self._steps_ahead(restbus)
         rec.counters["plant_steps_while_controller_answers"] = int(ahead)
-        pace0 = loop0 = time.perf_counter()
-        waited = 0.0                                  # wall-clock s spent waiting for the controller
+        loop0 = time.perf_counter()
+        pacer = Pacer(h) if self.realtime else None
+        watch = Watch(restbus.real_escs, self.s.run.esc_timeout_s, controller, self.s.run.lockstep_timeout_s,
+                      rec.events) if self.realtime else None
         y, sp = self._look(rig, 0.0)
+        try:
+            self._steps(rig, port, telemetry, faults, lockstep, controller, pacer, watch, ahead, steps, y, sp)
+        finally:
+            if pacer is not None:
+                rec.realtime = pacer.summary()
+            if restbus.real_escs:
+                rec.bounds.append(_esc_health_bound(watch.esc_health))
+        self.t = steps * h
+        rec.counters["loop_wall_s"] = round(time.perf_counter() - loop0, 3)
+        rec.counters["lockstep_wait_wall_s"] = round(self._waited, 3)
+        rec.sim_time_s = self.t
+        rec.grasp_tries = pilot.tries_at_capture
+        rec.counters.update(restbus.counters())
+
+    def _steps(self, rig: _Rig, port, telemetry, faults, lockstep: Lockstep, controller, pacer, watch, ahead: bool,
+               steps: int, y, sp) -> None:
+        """The steps of the loop (see the module docstring); real time: paced and watched each step."""
+        h, restbus, pilot, obj = self.h, rig.restbus, rig.pilot, rig.obj
+        row = RowBuilder().build
         for k in range(steps):
             self.t = t = k * h
-            if self.realtime:
-                self._pace(pace0, t)
+            if pacer is not None:
+                pacer.wait(t)
             faults.apply(t)
             restbus.publish(t, y, sp)
             telemetry.catch_up()                     # while the controller computes its answer
@@ -185,21 +212,17 @@ class CoSimulation:
                 wait0 = time.perf_counter()
                 for _ in range(sampled):
                     lockstep.await_answer(port, restbus.handle, controller, t)
-                waited += time.perf_counter() - wait0
+                self._waited += time.perf_counter() - wait0
             else:
-                self._drain(port, restbus, t)
+                self._drain(port, restbus, t, watch)
+            if watch is not None:
+                watch.check(t)                       # before the plant steps on what the ESCs last said
             if not ahead:
                 following = self._advance(rig, t, y, last)
             telemetry.write(row(StepState(t, stage, try_number, sp, y, restbus, obj)))
             self.progress.update(t, stage, try_number)
             if following is not None:
                 y, sp = following
-        self.t = steps * h
-        rec.counters["loop_wall_s"] = round(time.perf_counter() - loop0, 3)
-        rec.counters["lockstep_wait_wall_s"] = round(waited, 3)
-        rec.sim_time_s = self.t
-        rec.grasp_tries = pilot.tries_at_capture
-        rec.counters.update(restbus.counters())
 
     def _steps_ahead(self, restbus) -> bool:
         """True when the plant can step over [t_k, t_k+1] while the controller works on y(t_k).
@@ -249,19 +272,16 @@ class CoSimulation:
         obj.update(h, (y[I_X], y[I_Y], y[I_Z]), eta_2)
         plant.do_step(h)
 
-    def _drain(self, port, restbus, t: float) -> None:
+    def _drain(self, port, restbus, t: float, watch: Watch | None) -> None:
         while (transfer := port.receive(0.0)) is not None:
             restbus.handle(transfer, t)
+            if watch is not None:
+                watch.saw(transfer)
 
-    def _pace(self, pace0: float, t: float) -> None:
-        """Real-time mode: wait for the wall-clock deadline of this step; count lateness."""
-        lag = time.perf_counter() - pace0 - t
-        if lag < 0:
-            time.sleep(-lag)
-            lag = time.perf_counter() - pace0 - t
-        rt = self.record.realtime or {"max_jitter_s": 0.0, "sum_jitter_s": 0.0, "missed_deadlines": 0, "steps": 0}
-        rt["steps"] += 1
-        rt["max_jitter_s"] = max(rt["max_jitter_s"], lag)
-        rt["sum_jitter_s"] += lag
-        rt["missed_deadlines"] += int(lag > self.h)
-        self.record.realtime = rt
+
+def _esc_health_bound(worst: int) -> BoundResult:
+    """The built-in bound of a real-ESC run: no real ESC reported NodeStatus health ERROR or CRITICAL."""
+    bound = Bound(name="esc_health", metric="esc_health_worst", unit="1", max=1.0,
+                  doc="built-in (--real-esc): the worst NodeStatus health of the real ESCs, 0 OK 1 WARNING "
+                      "2 ERROR 3 CRITICAL")
+    return BoundResult(bound, float(worst), bound.check(float(worst)))

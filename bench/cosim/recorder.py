@@ -34,6 +34,9 @@ class StepState(NamedTuple):
 AHRS_COLUMNS = ("ahrs_roll_rad", "ahrs_pitch_rad", "ahrs_yaw_rad", "gyro_p_radps", "gyro_q_radps", "gyro_r_radps",
                 "acc_x_mps2", "acc_y_mps2", "acc_z_mps2")
 
+ESC_COLUMNS = tuple(f"esc{i}_{what}" for i in range(1, 5)
+                    for what in ("voltage_V", "current_A", "temperature_K", "error_count"))
+
 #: The getters of the columns whose source is not an FMU output: by column name, or by a run of
 #: consecutive column names that one getter reads at once (a sequence of values in that order).
 GETTERS: dict[str | tuple[str, ...], Callable[[StepState], Any]] = {
@@ -47,6 +50,7 @@ GETTERS: dict[str | tuple[str, ...], Callable[[StepState], Any]] = {
     AHRS_COLUMNS: lambda s: s.restbus.ahrs.readout,
     ("cmd1", "cmd2", "cmd3", "cmd4"): lambda s: s.restbus.controller.raw_command,
     ("rpm1", "rpm2", "rpm3", "rpm4"): lambda s: s.restbus.rpm,
+    ESC_COLUMNS: lambda s: s.restbus.esc_telemetry,
     "gripper_pos": lambda s: s.restbus.gripper.position,
     "payload_attached": lambda s: int(s.obj.held),
     "payload_kg": lambda s: s.obj.spec.mass_kg if s.obj.held else 0.0,

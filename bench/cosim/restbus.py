@@ -112,6 +112,7 @@ class Restbus:
         self._sensing = [n for n in self.nodes if type(n).sense is not Device.sense]
         self._stepping = [n for n in self.nodes if type(n).step is not Device.step and n not in self.rotors]
         self._pressure_to_depth = (plant["p_atm"], plant["rho"] * plant["g"])
+        self.real_escs = [r for r in self.rotors if isinstance(r, RealEsc)]
         self.rpm = [0.0] * len(self.rotors)
         self.samples_sent = 0
 
@@ -165,6 +166,11 @@ class Restbus:
         return rpm
 
     # ------------------------------------------------------------------ telemetry
+    @property
+    def esc_telemetry(self) -> list[float]:
+        """Voltage (V), current (A), temperature (K) and error_count of ESC 1, then ESC 2... (real or emulated)."""
+        return [value for rotor in self.rotors for value in rotor.telemetry]
+
     @property
     def sensor_depth_m(self) -> float:
         """The depth the last depth sample says (m): (p - p_atm) / (rho g)."""

@@ -24,7 +24,7 @@ class RunOptions:
     bus: str | None = None
     seed: int | None = None
     realtime: bool = False
-    real_esc: bool = False
+    real_esc: bool | tuple[int, ...] = False     # True: all four ESCs are real; or thruster numbers (1-4)
     progress: bool = True
     report: bool = True
     fmu: Path | None = None             # the plant FMU to use instead of building fmus/UDrobot

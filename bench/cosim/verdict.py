@@ -49,6 +49,7 @@ class RunRecord:
     realtime: dict[str, float] | None = None
     bus: str = ""
     counters: dict[str, Any] = field(default_factory=dict)
+    bounds: list[BoundResult] = field(default_factory=list)     # built-in bounds the master judged (--real-esc)
 
     @property
     def real_time_factor(self) -> float:
@@ -87,6 +88,7 @@ def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
     except TelemetryError as exc:
         record.error = record.error or f"telemetry unreadable: {exc}"
     bounds = evaluate_bounds(record.scenario, telemetry) if telemetry is not None and len(telemetry) else []
+    bounds += record.bounds
     if record.error:
         verdict = Verdict.ERROR
     elif all(b.passed for b in bounds):

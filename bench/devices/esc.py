@@ -11,12 +11,15 @@ from __future__ import annotations
 
 import collections
 import math
-from typing import Mapping
+import time
+from typing import Callable, Mapping
 
-from bench import t200
+from bench import errors, t200
 from bench.canbus import codec, ids
 from bench.canbus.clock import RateClock
-from bench.devices.base import HEALTH_OK, HEALTH_WARNING, Device, Outgoing
+from bench.devices.base import HEALTH_ERROR, HEALTH_OK, HEALTH_WARNING, Device, Outgoing
+
+HEALTH_NAMES = {0: "OK", 1: "WARNING", 2: "ERROR", 3: "CRITICAL"}
 
 #: Two instants closer than this (s) are the same: float sums like k h + dead_time miss a step by an ulp.
 _TIME_TOL_S = 1e-9
@@ -140,6 +143,16 @@ class EscModel(Device):
         return t >= self._last_command_s + self.params["timeout"]
 
     # ------------------------------------------------------------------ outputs
+    @property
+    def current(self) -> float:
+        """Supply current (A): current_max (|n|/n_max)^3."""
+        return self.params["current_max"] * min(abs(self.rpm) / self.params["n_max"], 1.0) ** 3
+
+    @property
+    def telemetry(self) -> tuple[float, float, float, int]:
+        """(voltage V, current A, temperature K, error_count), as its esc.Status reports them."""
+        return self.params["voltage"], self.current, self.params["temperature"], self.error_count
+
     def status(self, t: float) -> codec.Record:
         """esc.Status now: rpm, supply voltage, current I = current_max (|n|/n_max)^3, temperature (K)."""
         load = min(abs(self.rpm) / self.params["n_max"], 1.0) ** 3
@@ -161,25 +174,96 @@ class EscModel(Device):
         return HEALTH_WARNING if self.error_count else HEALTH_OK
 
 
+class EscFault(errors.RunAborted):
+    """A real ESC misbehaves: silent, or not configured as the bench expects (the run ends, exit 3)."""
+
+
+def describe(index: int) -> str:
+    """``ESC 2 (node 22)``: how messages name the ESC of esc_index ``index``."""
+    return f"ESC {index + 1} (node {int(ids.ESC_NODES[index])})"
+
+
 class RealEsc:
-    """A real ESC on the bus in place of an emulated one: its rotor speed, from its esc.Status."""
+    """A real ESC on the bus in place of an emulated one: its rotor speed and telemetry, from its esc.Status.
 
-    accepts = frozenset({ids.DataTypeId.ESC_STATUS})
+    It must be node ``ids.ESC_NODES[index]`` and report ``esc_index = index``; an esc.Status
+    of another esc_index from that node, or of this esc_index from another node, raises
+    :class:`EscFault` (a wrong or duplicate index would drive the wrong thruster).  Its
+    NodeStatus health is kept (:attr:`worst_health`); a health of ERROR or CRITICAL is an
+    alert (:meth:`take_alerts`).  ``clock`` (wall-clock s) stamps each esc.Status, for
+    :meth:`silent_since`.
+    """
 
-    def __init__(self, index: int) -> None:
+    accepts = frozenset({ids.DataTypeId.ESC_STATUS, ids.DataTypeId.NODE_STATUS})
+
+    def __init__(self, index: int, clock: Callable[[], float] = time.monotonic) -> None:
         self.index = index
+        self.node_id = ids.ESC_NODES[index]
+        self.clock = clock
         self.rpm = 0.0                        #: last reported rotor speed (rpm)
-        self.updated_s = -math.inf            #: when it was reported (s)
+        self.voltage = self.current = self.temperature = math.nan    #: last reported V, A, K
+        self.error_count = 0
+        self.updated_s = -math.inf            #: when it was reported (simulated s)
+        self.updated_wall_s = -math.inf       #: when it was reported (wall clock s)
+        self.health = HEALTH_OK               #: last NodeStatus health
+        self.worst_health = HEALTH_OK
+        self._alerts: list[str] = []
+
+    @property
+    def name(self) -> str:
+        return describe(self.index)
 
     def handle(self, transfer: codec.Transfer, t: float) -> bool:
-        if transfer.payload.esc_index != self.index:
+        source = transfer.source_node_id
+        if transfer.data_type_id == ids.DataTypeId.NODE_STATUS:
+            if source != self.node_id or transfer.request is not None:
+                return False
+            self._health(int(transfer.payload.health), t)
+            return True
+        index = int(transfer.payload.esc_index)
+        if source == self.node_id and index != self.index:
+            raise EscFault(f"{self.name} reports esc_index {index}, expected {self.index} "
+                           f"(esc_index = thruster number - 1) at t = {t:.2f} s")
+        if index != self.index:
             return False
-        self.rpm = float(transfer.payload.rpm)
-        self.updated_s = t
+        if source != self.node_id:
+            raise EscFault(f"node {source} reports esc_index {index}, the index of {self.name}: a duplicate "
+                           f"esc_index (each ESC must be node 20 + its thruster number) at t = {t:.2f} s")
+        p = transfer.payload
+        self.rpm = float(p.rpm)
+        self.voltage, self.current, self.temperature = float(p.voltage), float(p.current), float(p.temperature)
+        self.error_count = int(p.error_count)
+        self.updated_s, self.updated_wall_s = t, self.clock()
         return True
 
+    def _health(self, health: int, t: float) -> None:
+        if health >= HEALTH_ERROR and self.health < HEALTH_ERROR:
+            self._alerts.append(f"{self.name} reports health {HEALTH_NAMES.get(health, health)} at t = {t:.2f} s")
+        self.health = health
+        self.worst_health = max(self.worst_health, health)
+
+    def take_alerts(self) -> list[str]:
+        """What went wrong since the last call (health ERROR or CRITICAL), one line each."""
+        alerts, self._alerts = self._alerts, []
+        return alerts
+
+    def silent_since(self, timeout_s: float) -> float | None:
+        """The simulated time of the last esc.Status when none came for ``timeout_s`` s of wall clock, else None."""
+        return self.updated_s if self.clock() - self.updated_wall_s > timeout_s else None
+
+    @property
+    def heard(self) -> bool:
+        """True once an esc.Status came."""
+        return self.updated_wall_s > -math.inf
+
+    @property
+    def telemetry(self) -> tuple[float, float, float, int]:
+        """(voltage V, current A, temperature K, error_count) of the last esc.Status."""
+        return self.voltage, self.current, self.temperature, self.error_count
+
     def step(self, t: float, h: float) -> float:
-        """The rotor speed to apply over [t, t + h] (rpm): the last one reported."""
+        """The rotor speed to apply over [t, t + h] (rpm): the last one reported (the master
+        ends the run before it is older than ``[run].esc_timeout_s``)."""
         return self.rpm
 
 

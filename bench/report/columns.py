@@ -52,6 +52,11 @@ SCHEMA: tuple[Column, ...] = (
     Column("acc_z_mps2", "m/s2", "%.6g", "AHRS"),
     *(Column(f"cmd{i}", "", "%d", "controller: last esc.RawCommand value (int14)") for i in range(1, 5)),
     *(Column(f"rpm{i}", "rpm", "%.6g", "rotor speed over [t_k, t_k+1] (ESC model or real ESC)") for i in range(1, 5)),
+    *(column for i in range(1, 5) for column in (
+        Column(f"esc{i}_voltage_V", "V", "%.4g", "ESC: last esc.Status voltage (real ESC) or the model's supply"),
+        Column(f"esc{i}_current_A", "A", "%.4g", "ESC: last esc.Status current"),
+        Column(f"esc{i}_temperature_K", "K", "%.5g", "ESC: last esc.Status temperature"),
+        Column(f"esc{i}_error_count", "", "%d", "ESC: last esc.Status error_count"))),
     *(_fmu(f"thrust{i}_N", "N", "%.6g", f"thrust{i}") for i in range(1, 5)),
     Column("gripper_pos", "1", "%.4g", "gripper: 0 open .. 1 closed, after the step"),
     Column("payload_attached", "", "%d", "object held: 0/1"),

@@ -47,7 +47,9 @@ class Run:
     sensor_timeout_s: float = field(default=0.5, metadata=rule(float, "s", minimum=0.01, maximum=60.0))
     lockstep_timeout_s: float = field(default=5.0, metadata=rule(float, "s", minimum=0.05, maximum=600.0))
     startup_timeout_s: float = field(default=30.0, metadata=rule(float, "s", minimum=0.1, maximum=600.0))
-    real_esc: bool = field(default=False, metadata=rule(bool))
+    real_esc: bool = field(default=False, metadata=rule(bool, doc="true: all four ESCs are real hardware"))
+    esc_timeout_s: float = field(default=0.3, metadata=rule(float, "s", minimum=0.01, maximum=60.0,
+                                                            doc="a real ESC silent this long (wall clock) ends the run"))
 
 
 @dataclass(frozen=True)
