@@ -88,7 +88,7 @@ def test_realtime_mode_paces_by_the_wall_clock_and_reports_jitter(tmp_path):
     assert summary["error"] is None, result.stdout + result.stderr
     rt = summary["realtime"]
     assert rt["steps"] == 300
-    assert 0.0 <= rt["max_jitter_s"] < 1.0 and rt["missed_deadlines"] >= 0
+    assert 0.0 <= rt["jitter_p50_s"] <= rt["jitter_p99_s"] <= rt["jitter_max_s"] < 1.0 and rt["missed_deadlines"] >= 0
     assert summary["wall_time_s"] >= 3.0                     # it really took the simulated time
     assert summary["counters"]["commands_received"] > 200     # the controller kept up without lockstep
     assert summary["counters"]["plant_steps_while_controller_answers"] == 0   # nothing is waited for

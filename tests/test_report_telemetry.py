@@ -20,7 +20,7 @@ def small() -> Telemetry:
 
 
 def test_columns_are_the_contract():
-    assert len(COLUMNS) == len(set(COLUMNS)) == 52
+    assert len(COLUMNS) == len(set(COLUMNS)) == 68
     assert COLUMNS[:3] == ("time_s", "stage", "try")
     assert {"cmd4", "rpm4", "thrust4_N", "controller_mode", "sensor_depth_m"} <= set(COLUMNS)
 

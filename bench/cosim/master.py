@@ -33,7 +33,8 @@ from typing import Iterable, NamedTuple, Sequence
 
 import numpy as np
 
-from .. import __version__, errors, params as robot_params
+from .. import __version__, errors
+from .. import params as robot_params
 from ..canbus import ids
 from ..canbus.bus import BusSpec, open_bus
 from ..canbus.log import SimTimeLogger
