@@ -1,6 +1,7 @@
 """The bench side of real ESCs (RealEsc), the real-time pacer and the watch, on fake clocks."""
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from bench.canbus import codec, ids
@@ -110,3 +111,20 @@ def test_the_pacer_keeps_absolute_deadlines_and_counts_missed_ones():
     assert pacer.lateness_s[4] == pytest.approx(0.007, abs=1e-9) and pacer.lateness_s[5] == 0.0
     assert clock.now == pytest.approx(0.091, abs=1e-9)              # no drift: step 9 began at 0.09
     assert sum(summary["jitter_histogram"]["counts"]) == 10
+
+
+def test_the_report_shows_the_jitter_of_a_real_time_run_and_the_esc_telemetry():
+    from bench.report import html
+    from bench.report.synthetic import synthetic_telemetry
+
+    clock = Clock(0.0)
+    pacer = Pacer(0.01, clock, clock.sleep)
+    for k in range(50):
+        pacer.wait(k * 0.01)
+        clock.now += 0.0003 if k % 10 else 0.025          # a step in ten overruns: the next misses its deadline
+    summary = {"verdict": "pass", "realtime": pacer.summary()}
+    assert summary["realtime"]["missed_deadlines"] == 5
+    page = html.render(summary, synthetic_telemetry(np.random.default_rng(0)), {})
+    assert "<h2>Real time</h2>" in page and page.count('title="') >= len(summary["realtime"]["jitter_histogram"]["counts"])
+    assert "<th>missed deadlines</th><td>5</td>" in page
+    assert "<h2>Real time</h2>" not in html.render({"verdict": "pass"}, synthetic_telemetry(np.random.default_rng(0)), {})

@@ -17,7 +17,7 @@ from bench.report.junit import build
 from bench.report.synthetic import synthetic_telemetry, write_synthetic_run
 from bench.report.telemetry import COLUMNS, Telemetry
 
-PLOT_FILES = ("depth.png", "attitude.png", "thrusters.png", "errors.png", "gripper.png", "path.png")
+PLOT_FILES = ("depth.png", "attitude.png", "thrusters.png", "escs.png", "errors.png", "gripper.png", "path.png")
 
 
 def png_size(data: bytes) -> tuple[int, int]:

@@ -88,6 +88,26 @@ def limit_text(bound: Mapping) -> str:
     return f"{COMPARATORS.get(comparator, html.escape(comparator))} {fmt(limit)}"
 
 
+def realtime_section(summary: Mapping) -> str:
+    """A real-time run: step jitter (lateness behind the absolute deadline k h) and its histogram."""
+    rt = summary.get("realtime") or {}
+    if "jitter_p99_s" not in rt:
+        return ""
+    ms = {key: 1e3 * rt[key] for key in ("jitter_p50_s", "jitter_p99_s", "jitter_max_s")}
+    table = _kv_table([("steps", rt.get("steps")), ("period (ms)", 1e3 * rt["period_s"]),
+                       ("jitter p50 (ms)", ms["jitter_p50_s"]), ("jitter p99 (ms)", ms["jitter_p99_s"]),
+                       ("jitter max (ms)", ms["jitter_max_s"]), ("missed deadlines", rt.get("missed_deadlines"))])
+    hist = rt.get("jitter_histogram") or {}
+    counts, edges = hist.get("counts") or [], hist.get("edges_s") or []
+    peak = max(counts, default=0) or 1
+    bars = "".join(f'<div style="height:{100 * math.log1p(c) / math.log1p(peak):.1f}%" '
+                   f'title="{fmt(1e3 * e)} ms: {c} steps"></div>' for c, e in zip(counts, edges))
+    axis = "".join(f"<span>{1e3 * e:g}</span>" for e in edges)
+    return (f"<h2>Real time</h2>{table}<p>Step jitter histogram (steps per bin, log scale; bins from the "
+            f"lateness in ms shown below; the last bin is one step and more):</p>"
+            f'<div class="hist">{bars}</div><div class="hist-axis">{axis}</div>')
+
+
 def bounds_table(bounds: Sequence[Mapping]) -> str:
     rows, classes = [], []
     for b in bounds:
@@ -189,6 +209,7 @@ def render(summary: Mapping, telemetry: Telemetry, images: Mapping[str, bytes],
         subtitle=subtitle,
         alerts=alerts(summary, telemetry),
         run_table=run_table(summary, telemetry),
+        realtime=realtime_section(summary),
         bounds_table=bounds_table(summary.get("bounds") or []),
         metrics_table=metrics_table(summary.get("metrics") or {}),
         steps_table=steps_table(steps),

@@ -280,6 +280,23 @@ def thrusters_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     return figure
 
 
+@plot("escs")
+def escs_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
+    """What the ESCs report in esc.Status: current (A), voltage (V), temperature (K) and error_count."""
+    figure, axes = _figure(options, 4, 8.0, "ESC telemetry")
+    k = _decimate(telemetry, options.max_points)
+    panels = (("current_A", "Current (A)"), ("voltage_V", "Voltage (V)"), ("temperature_K", "Temperature (K)"),
+              ("error_count", "error_count"))
+    for ax, (what, label) in zip(axes, panels):
+        for i, colour in enumerate(THRUSTER_COLOURS, start=1):
+            if f"esc{i}_{what}" in telemetry:
+                ax.plot(telemetry.time_s[k], telemetry[f"esc{i}_{what}"][k], color=colour, lw=0.9, label=f"ESC {i}")
+        ax.set_ylabel(label)
+        _legend(ax)
+    _mark_procedure(telemetry, axes, options)
+    return figure
+
+
 @plot("errors")
 def errors_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     """Tracking errors, reference minus response: depth (m), pitch, roll and yaw (rad, yaw wrapped)."""
