@@ -117,6 +117,20 @@ def cmd_decode(args: argparse.Namespace) -> int:
         return 0
 
 
+def cmd_esc_check(args: argparse.Namespace) -> int:
+    from .canbus.bus import BusSpec
+    from .hil.esc_check import run_check
+
+    try:
+        spec = BusSpec.parse(args.bus)
+    except ValueError as exc:
+        raise BadInput(str(exc)) from None
+    if run_check(spec, args.thrusters, confirm=args.confirm, stream=sys.stdout) < 0:
+        raise BadInput("esc-check spins real propellers (props in water, hands clear): nothing was sent; "
+                       "add --confirm to run the profile above")
+    return 0
+
+
 def cmd_benchmark(args: argparse.Namespace) -> int:
     from .benchmarks import BENCHMARKS, DEFAULT
 
@@ -176,6 +190,14 @@ def build_parser() -> argparse.ArgumentParser:
                         help="only messages from this source node: id or name (controller, esc1, ahrs...); repeatable")
     decode.add_argument("--json", action="store_true", help="one JSON object per message (JSON Lines)")
     decode.set_defaults(func=cmd_decode)
+
+    check = sub.add_parser("esc-check", help="sweep real ESCs through a small command profile (real time) and "
+                           "print commanded vs reported rpm against the T200 curve")
+    check.add_argument("--bus", required=True, help="bus spec of the real ESCs, e.g. socketcan:can0")
+    check.add_argument("--thrusters", type=thruster_numbers, default=(1, 2, 3, 4), metavar="N,N",
+                       help="which ESCs (thruster numbers 1-4, default all)")
+    check.add_argument("--confirm", action="store_true", help="really spin the propellers")
+    check.set_defaults(func=cmd_esc_check)
 
     bench = sub.add_parser("benchmark", help="print performance figures (fmu, bus, run, soak)")
     bench.add_argument("which", nargs="*", help="which benchmarks (default: all but soak)")

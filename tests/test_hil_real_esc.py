@@ -158,3 +158,30 @@ def test_a_controller_crash_in_real_time_ends_the_run_with_exit_3(tmp_path):
     assert code == 3, text
     assert re.search(r"the controller exited with status -?\d+ at t = \d+\.\d\d s", summary["error"]), summary["error"]
     assert 0.0 < summary["sim_time_s"] < 40.0
+
+
+def test_esc_check_spins_nothing_without_confirm(tmp_path):
+    result = subprocess.run([sys.executable, "-m", "bench.cli", "esc-check", "--bus", "udp_multicast"],
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2 and "add --confirm" in result.stderr
+    assert "+0.00 -> +0.12 of full scale for 3 s" in result.stdout
+
+
+def test_esc_check_measures_the_standins_curve_dead_band_and_lag(standin):
+    spec = BusSpec.fresh_default()
+    standin(spec, "--thrusters", "2", "--dead-band", "0.05", "--lag-s", "0.1")
+    time.sleep(1.0)                                                        # the stand-in on the bus
+    result = subprocess.run([sys.executable, "-m", "bench.cli", "esc-check", "--bus", str(spec), "--thrusters", "2",
+                             "--confirm"], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stdout + result.stderr
+    out = result.stdout
+    assert "ESC 2 (node 22):" in out
+    levels = {float(m[0]): (float(m[1]), float(m[2])) for m in
+              re.findall(r"^\s+([+-]\d\.\d\d)\s+(-?\d+)\s+(-?\d+)\s", out, re.M)}
+    assert set(levels) == {0.3, 0.5, -0.3, 0.0}
+    expected_05 = 3000 * (0.5 - 0.05) / 0.95                               # the stand-in: linear above its dead band
+    assert levels[0.5][1] == pytest.approx(expected_05, rel=0.03) and levels[0.0][1] == pytest.approx(0, abs=20)
+    assert levels[-0.3][1] < 0
+    dead_band = float(re.search(r"dead band: (\d\.\d+) of full scale", out).group(1))
+    lag = float(re.search(r"lag to 63 %: (\d\.\d+) s", out).group(1))
+    assert 0.03 < dead_band < 0.07 and 0.05 < lag < 0.3
