@@ -32,6 +32,11 @@ def _sweep() -> None:
     sweep.run()
 
 
+def _realtime() -> None:
+    from . import realtime
+    realtime.run()
+
+
 def _soak() -> None:
     from . import soak
     soak.run()
@@ -39,7 +44,8 @@ def _soak() -> None:
 
 #: name -> callable printing its figures (modules are imported only when run).
 BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run, "reaction": _reaction,
-                                             "sweep": _sweep, "soak": _soak}
+                                             "sweep": _sweep, "soak": _soak, "realtime": _realtime}
 #: what ``bench benchmark`` runs when no name is given: the quick ones (not the soak, an hour of simulated
-#: time; not the reaction times, a minute of starting and ending runs; not the sweep, minutes of runs).
-DEFAULT: tuple[str, ...] = tuple(name for name in BENCHMARKS if name not in ("soak", "reaction", "sweep"))
+#: time; not the reaction times, a minute of starting and ending runs; not the sweep, minutes of runs; not the
+#: real-time minute).
+DEFAULT: tuple[str, ...] = tuple(name for name in BENCHMARKS if name not in ("soak", "reaction", "sweep", "realtime"))

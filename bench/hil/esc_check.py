@@ -109,7 +109,9 @@ def analyse(result: Sweep, curve: t200.Curve, profile: Sequence[Segment] = PROFI
     dead_band = math.nan
     if turning.size:
         at = t[turning[0]] - (lag if math.isfinite(lag) else 0.0)          # the command that started it
-        dead_band = profile[1].start + (profile[1].end - profile[1].start) * (at - starts[1]) / profile[1].duration_s
+        ramp_seg = profile[1]
+        reached = ramp_seg.start + (ramp_seg.end - ramp_seg.start) * (at - starts[1]) / ramp_seg.duration_s
+        dead_band = reached - SPIN_RPM / curve.n_max          # SPIN_RPM is already past the dead band's edge
     return Findings(levels, dead_band, lag)
 
 
