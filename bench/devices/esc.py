@@ -5,7 +5,7 @@
 timeout, and reports ``esc.Status``; its fault hooks are :meth:`EscModel.force_rpm`
 and :meth:`EscModel.set_error_rate`.  When a real ESC takes the place of an
 emulated one, :class:`RealEsc` reads its ``esc.Status`` to get the rotor speed
-that drives the plant (:class:`EscTelemetry` does it for all four).
+that drives the plant and checks that it is the ESC it should be.
 """
 from __future__ import annotations
 
@@ -265,25 +265,3 @@ class RealEsc:
         """The rotor speed to apply over [t, t + h] (rpm): the last one reported (the master
         ends the run before it is older than ``[run].esc_timeout_s``)."""
         return self.rpm
-
-
-class EscTelemetry:
-    """Real-ESC mode: the rotor speeds reported by the ESCs' esc.Status (rpm, by esc_index)."""
-
-    def __init__(self, count: int = len(ids.ESC_NODES)) -> None:
-        self.rpm = [0.0] * count
-        self.updated_s = [-math.inf] * count
-
-    def handle(self, transfer: codec.Transfer, t: float) -> bool:
-        if transfer.data_type_id != ids.DataTypeId.ESC_STATUS:
-            return False
-        index = transfer.payload.esc_index
-        if index >= len(self.rpm):
-            return False
-        self.rpm[index] = float(transfer.payload.rpm)
-        self.updated_s[index] = t
-        return True
-
-    def stale(self, t: float, max_age_s: float) -> list[int]:
-        """Indices of ESCs whose last esc.Status is older than ``max_age_s`` (s)."""
-        return [i for i, seen in enumerate(self.updated_s) if t - seen > max_age_s]
