@@ -18,7 +18,8 @@ from typing import NamedTuple, Sequence, TextIO
 
 import numpy as np
 
-from .. import params as robot_params, t200
+from .. import params as robot_params
+from .. import t200
 from ..canbus import codec, ids
 from ..canbus.bus import BusSpec, carries_fd, open_bus
 from ..devices.esc import EscFault, RealEsc
