@@ -20,6 +20,19 @@ from .errors import BadInput, BenchError, RunAborted
 from .scenario.resolve import resolve_scenario, scenarios_dir
 
 
+# ------------------------------------------------------------------ options
+def thruster_numbers(text: str) -> tuple[int, ...]:
+    """``--real-esc 1,3``: thruster numbers 1-4, each once."""
+    try:
+        numbers = tuple(int(part) for part in text.split(","))
+    except ValueError:
+        numbers = ()
+    if not numbers or any(not 1 <= n <= 4 for n in numbers) or len(set(numbers)) != len(numbers):
+        raise argparse.ArgumentTypeError(f"expected thruster numbers 1-4, each once, comma-separated "
+                                         f"(e.g. 2 or 1,3), got {text!r}")
+    return tuple(sorted(numbers))
+
+
 # ------------------------------------------------------------------ commands
 def cmd_run(args: argparse.Namespace) -> int:
     from .cosim.runner import RunOptions, prepare_out_dir, run_scenario
@@ -124,6 +137,20 @@ def cmd_decode(args: argparse.Namespace) -> int:
         return 0
 
 
+def cmd_esc_check(args: argparse.Namespace) -> int:
+    from .canbus.bus import BusSpec
+    from .hil.esc_check import run_check
+
+    try:
+        spec = BusSpec.parse(args.bus)
+    except ValueError as exc:
+        raise BadInput(str(exc)) from None
+    if run_check(spec, args.thrusters, confirm=args.confirm, stream=sys.stdout) < 0:
+        raise BadInput("esc-check spins real propellers (props in water, hands clear): nothing was sent; "
+                       "add --confirm to run the profile above")
+    return 0
+
+
 def cmd_benchmark(args: argparse.Namespace) -> int:
     from .benchmarks import BENCHMARKS, DEFAULT
 
@@ -146,7 +173,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--bus", help="bus spec, e.g. udp_multicast (a fresh local group, hop_limit=0), socketcan:vcan0, config (overrides the scenario)")
     run.add_argument("--seed", type=int, help="random seed (overrides the scenario)")
     run.add_argument("--realtime", action="store_true", help="pace the loop by the wall clock (hardware in the loop)")
-    run.add_argument("--real-esc", action="store_true", help="take rotor speeds from real ESCs' esc.Status")
+    run.add_argument("--real-esc", nargs="?", const=(1, 2, 3, 4), default=(), type=thruster_numbers, metavar="N,N",
+                     help="real ESCs on the bus for these thrusters (1-4, e.g. 2 or 1,3; alone: all four); "
+                     "rotor speeds from their esc.Status, in real time")
     run.add_argument("--fmu", help="plant FMU to use (default: build fmus/UDrobot for this machine)")
     run.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     run.add_argument("--set", action="append", metavar="KEY=VALUE",
@@ -187,6 +216,14 @@ def build_parser() -> argparse.ArgumentParser:
                         help="only messages from this source node: id or name (controller, esc1, ahrs...); repeatable")
     decode.add_argument("--json", action="store_true", help="one JSON object per message (JSON Lines)")
     decode.set_defaults(func=cmd_decode)
+
+    check = sub.add_parser("esc-check", help="sweep real ESCs through a small command profile (real time) and "
+                           "print commanded vs reported rpm against the T200 curve")
+    check.add_argument("--bus", required=True, help="bus spec of the real ESCs, e.g. socketcan:can0")
+    check.add_argument("--thrusters", type=thruster_numbers, default=(1, 2, 3, 4), metavar="N,N",
+                       help="which ESCs (thruster numbers 1-4, default all)")
+    check.add_argument("--confirm", action="store_true", help="really spin the propellers")
+    check.set_defaults(func=cmd_esc_check)
 
     bench = sub.add_parser("benchmark", help="print performance figures (fmu, bus, run, soak)")
     bench.add_argument("which", nargs="*", help="which benchmarks (default: all but soak)")

@@ -28,7 +28,7 @@ class RunOptions:
     bus: str | None = None
     seed: int | None = None
     realtime: bool = False
-    real_esc: bool = False
+    real_esc: bool | tuple[int, ...] = False     # True: all four ESCs are real; or thruster numbers (1-4)
     progress: bool = True
     report: bool = True
     table: bool = True                  # print the bounds table and the verdict at the end
