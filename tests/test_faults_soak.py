@@ -7,7 +7,7 @@ from bench.benchmarks import soak
 
 
 def test_soak_is_registered_but_not_in_the_default_set():
-    assert "soak" in BENCHMARKS and "soak" not in DEFAULT and set(DEFAULT) == set(BENCHMARKS) - {"soak", "reaction", "sweep"}
+    assert "soak" in BENCHMARKS and "soak" not in DEFAULT and set(DEFAULT) == set(BENCHMARKS) - {"soak", "reaction", "sweep", "realtime"}
 
 
 @pytest.mark.skipif(soak.rss_mb() is None, reason="reads /proc (Linux)")
