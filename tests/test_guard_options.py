@@ -114,4 +114,5 @@ def test_the_shipped_dropout_scenarios_say_the_verdict_their_tests_assert():
 
     for name in ("sensor_dropout", "sensor_dropout_depth"):
         text = (scenarios_dir() / "faults" / f"{name}.toml").read_text()
-        assert "expected verdict: fail" not in text and text.count("expected verdict: pass") == 2
+        assert "expected verdict: fail" not in text and "expected verdict: pass" in text
+        assert 'expect = "pass"' in text                  # what bench run and the pytest plugin honour
