@@ -170,7 +170,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", help="run directory (default runs/<scenario>-<time>)")
     run.add_argument("--overwrite", action="store_true", help="clear --out first if it is not empty (else refused)")
     run.add_argument("--controller", help="controller command line, 'default' or 'none' (overrides the scenario)")
-    run.add_argument("--bus", help="bus spec, e.g. udp_multicast (a fresh local group, hop_limit=0), socketcan:vcan0, config (overrides the scenario)")
+    run.add_argument("--bus", help="bus spec, e.g. udp_multicast (a fresh local group, hop_limit=0), socketcan:vcan0, "
+                     "config (overrides the scenario)")
     run.add_argument("--seed", type=int, help="random seed (overrides the scenario)")
     run.add_argument("--realtime", action="store_true", help="pace the loop by the wall clock (hardware in the loop)")
     run.add_argument("--real-esc", nargs="?", const=(1, 2, 3, 4), default=(), type=thruster_numbers, metavar="N,N",
@@ -187,7 +188,8 @@ def build_parser() -> argparse.ArgumentParser:
     sweep = sub.add_parser("sweep", help="run a sweep file (suites, grids, Monte Carlo) and judge its requirements")
     sweep.add_argument("sweep", help="sweep file (TOML), e.g. sweeps/smoke.toml")
     sweep.add_argument("--workers", type=int, help="runs at once (default: one per core)")
-    sweep.add_argument("--cluster", help="'local' (a Dask LocalCluster on 127.0.0.1) or tcp://HOST:PORT of a Dask scheduler")
+    sweep.add_argument("--cluster", help="'local' (a Dask LocalCluster on 127.0.0.1) or tcp://HOST:PORT "
+                       "of a Dask scheduler")
     sweep.add_argument("--out", help="sweep directory (default runs/sweep-<name>-<time>)")
     sweep.add_argument("--resume", action="store_true", help="finish the sweep in --out: skip its complete runs")
     sweep.add_argument("--fmu", help="plant FMU to use (default: build fmus/UDrobot for this machine)")
@@ -211,7 +213,8 @@ def build_parser() -> argparse.ArgumentParser:
     decode = sub.add_parser("decode", help="print a CAN log (.log, .asc, .blf) as decoded DroneCAN messages")
     decode.add_argument("log")
     decode.add_argument("--type", action="append", metavar="TYPE",
-                        help="only this message type: full name, its last part (RawCommand) or data type id; repeatable")
+                        help="only this message type: full name, its last part (RawCommand) or data type id; "
+                             "repeatable")
     decode.add_argument("--node", action="append", metavar="NODE",
                         help="only messages from this source node: id or name (controller, esc1, ahrs...); repeatable")
     decode.add_argument("--json", action="store_true", help="one JSON object per message (JSON Lines)")

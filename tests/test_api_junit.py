@@ -5,9 +5,12 @@ from __future__ import annotations
 from bench.report.junit import build
 
 BOUNDS = [
-    {"name": "depth", "metric": "rmse_depth_m", "value": 0.02, "limit": 0.03, "comparator": "le", "unit": "m", "passed": True},
-    {"name": "roll", "metric": "rmse_roll_rad", "value": 0.007, "limit": 0.005, "comparator": "le", "unit": "rad", "passed": False},
-    {"name": "tries", "metric": "grasp_tries", "value": 2, "limit": [1, 6], "comparator": "in", "unit": "1", "passed": True},
+    {"name": "depth", "metric": "rmse_depth_m", "value": 0.02, "limit": 0.03, "comparator": "le", "unit": "m",
+     "passed": True},
+    {"name": "roll", "metric": "rmse_roll_rad", "value": 0.007, "limit": 0.005, "comparator": "le", "unit": "rad",
+     "passed": False},
+    {"name": "tries", "metric": "grasp_tries", "value": 2, "limit": [1, 6], "comparator": "in", "unit": "1",
+     "passed": True},
 ]
 
 
@@ -32,7 +35,8 @@ def test_every_case_has_value_limit_unit_time_and_the_seed():
 
 def test_an_aborted_run_skips_its_bounds():
     suite = build(summary(verdict="error", error="interrupted", sim_time_s=8.0)).getroot().find("testsuite")
-    assert (suite.get("tests"), suite.get("errors"), suite.get("failures"), suite.get("skipped")) == ("4", "1", "0", "3")
+    assert ((suite.get("tests"), suite.get("errors"), suite.get("failures"), suite.get("skipped"))
+            == ("4", "1", "0", "3"))
     skipped = [c.find("skipped").get("message") for c in suite.findall("testcase") if c.find("skipped") is not None]
     assert all(m.startswith("the run aborted at t = 8 s") for m in skipped)
 

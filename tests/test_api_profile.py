@@ -23,7 +23,8 @@ def view(t):
 
 def test_steps_hold_and_carry_missing_references_over(tmp_path):
     pilot = ProfilePilot(from_document(doc([{"time_s": 1.0, "depth_m": 1.0},
-                                            {"time_s": 3.0, "yaw_rad": 0.5, "gripper_close": True}]), tmp_path / "p.toml"))
+                                            {"time_s": 3.0, "yaw_rad": 0.5, "gripper_close": True}]),
+                                       tmp_path / "p.toml"))
     before = pilot.update(view(0.5))
     assert (before.depth_m, before.yaw_rad, before.gripper_close) == (0.5, 0.1, False)      # the start
     first = pilot.update(view(2.9))
@@ -82,7 +83,8 @@ def test_points_from_a_csv_next_to_the_scenario(tmp_path):
 
 def test_a_short_profile_run_steps_the_reference_and_reaches_its_last_stage(tmp_path, fmu_path):
     scenario = api.load("profiles/depth_steps", {
-        "scenario.duration_s": 8.0, "profile.points": [{"time_s": 0.0, "depth_m": 1.0}, {"time_s": 4.0, "depth_m": 1.3}],
+        "scenario.duration_s": 8.0,
+        "profile.points": [{"time_s": 0.0, "depth_m": 1.0}, {"time_s": 4.0, "depth_m": 1.3}],
         "bounds": []})
     result = api.run(scenario, out=tmp_path, report=False, fmu=fmu_path)
     assert result.verdict == "pass" and result.bound(LAST_STAGE_BOUND)["value"] == 2

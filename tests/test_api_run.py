@@ -42,6 +42,7 @@ def test_bench_run_exits_0_for_the_expected_failure_and_names_no_missing_report(
     assert "verdict: FAIL (expected fail)" in out
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["sim_time_s"] == pytest.approx(12.0)
-    assert (tmp_path / "bus.txt").read_text().splitlines()[0] == summary["bus"]          # written at start for can.viewer
+    # written at start for can.viewer
+    assert (tmp_path / "bus.txt").read_text().splitlines()[0] == summary["bus"]
     assert {"bus.txt", "depth.png", "report.html", "junit.xml", "bus.log"} <= set(summary["files"])
     assert all((tmp_path / rel).is_file() for rel in summary["files"].values())

@@ -83,7 +83,8 @@ def test_random_documents_raise_only_scenario_errors(scratch, doc):
 
 
 @settings(max_examples=600, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(data=st.data(), source=st.sampled_from(SOURCES), operation=st.sampled_from(["delete", "replace", "add", "section"]))
+@given(data=st.data(), source=st.sampled_from(SOURCES),
+       operation=st.sampled_from(["delete", "replace", "add", "section"]))
 def test_mutated_real_scenarios_raise_only_scenario_errors(scratch, data, source, operation):
     doc = tomllib.loads(source.read_text())
     section = data.draw(st.sampled_from(sorted(doc)))

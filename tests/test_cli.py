@@ -39,7 +39,8 @@ def test_missing_scenario_exits_2(tmp_path):
 
 
 def test_bad_bus_spec_exits_2(tmp_path):
-    result = bench("run", "ball", "--bus", "udp_multicast:[ff02::1]:43000", "--out", str(tmp_path / "run"))  # not ff11::/16: refused (a default bus keeps hop_limit=0)
+    # not ff11::/16: refused (a default bus keeps hop_limit=0)
+    result = bench("run", "ball", "--bus", "udp_multicast:[ff02::1]:43000", "--out", str(tmp_path / "run"))
     assert result.returncode == 2
     assert "ff02::1" in result.stderr
 
@@ -48,7 +49,8 @@ def test_controller_that_crashes_at_start_ends_the_run_with_status_3(tmp_path):
     short = tmp_path / "short.toml"
     short.write_text((ROOT / "scenarios" / "ball.toml").read_text().replace("duration_s = 480.0", "duration_s = 5.0"))
     out = tmp_path / "run"
-    result = bench("run", str(short), "--out", str(out), "-q", "--controller", f"{sys.executable} -c 'raise SystemExit(4)'")
+    result = bench("run", str(short), "--out", str(out), "-q",
+                   "--controller", f"{sys.executable} -c 'raise SystemExit(4)'")
     assert result.returncode == 3, result.stdout + result.stderr
     assert "exited with status 4" in result.stdout
     assert (out / "summary.json").exists() and (out / "report.html").exists()

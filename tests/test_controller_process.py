@@ -17,7 +17,8 @@ from support.controller import collect, publish_as_owner, sample_messages
 def test_controller_imports_nothing_of_the_plant():
     code = ("import sys, bench.controller, bench.controller.app, bench.controller.__main__; "
             "print(sorted(m for m in sys.modules if m.split('.')[:2] in "
-            "(['bench','fmu'],['bench','twin'],['bench','devices'],['bench','cosim']) or m == 'fmpy' or m.startswith('fmpy.')))")
+            "(['bench','fmu'],['bench','twin'],['bench','devices'],['bench','cosim']) "
+            "or m == 'fmpy' or m.startswith('fmpy.')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=60)
     assert out.stdout.strip() == "[]"
 

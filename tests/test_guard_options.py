@@ -93,7 +93,8 @@ def test_a_non_empty_out_is_refused_unless_overwrite_which_clears_it(tmp_path, s
 
 
 def test_the_run_prints_the_controller_command_it_executes(tmp_path, scenario):
-    run = bench(str(scenario), "-q", "--out", str(tmp_path / "run"), "--controller", f"{sys.executable} -m bench.controller")
+    run = bench(str(scenario), "-q", "--out", str(tmp_path / "run"),
+                "--controller", f"{sys.executable} -m bench.controller")
     assert run.returncode == 0, run.stderr
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert f"controller: {sys.executable} -m bench.controller --bus {summary['bus']}" in run.stdout

@@ -68,7 +68,8 @@ def test_the_plant_follows_the_rotor_speeds_the_real_escs_report(tmp_path, stand
         rpm = tel[f"rpm{i}"]
         assert 50 < np.abs(rpm).max() <= 3000 and np.all(rpm == np.round(rpm))   # as esc.Status reports them (int)
         thrust = tel[f"thrust{i}_N"]
-        assert np.all(thrust[rpm == 0] == 0) and np.all(np.sign(thrust[np.abs(rpm) > 200]) == np.sign(rpm[np.abs(rpm) > 200]))
+        assert (np.all(thrust[rpm == 0] == 0)
+                and np.all(np.sign(thrust[np.abs(rpm) > 200]) == np.sign(rpm[np.abs(rpm) > 200])))
     assert summary["realtime"]["steps"] == 400 and "jitter_p99_s" in summary["realtime"]
     assert [b for b in summary["bounds"] if b["name"] == "esc_health"][0]["passed"]
 

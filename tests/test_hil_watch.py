@@ -125,6 +125,8 @@ def test_the_report_shows_the_jitter_of_a_real_time_run_and_the_esc_telemetry():
     summary = {"verdict": "pass", "realtime": pacer.summary()}
     assert summary["realtime"]["missed_deadlines"] == 5
     page = html.render(summary, synthetic_telemetry(np.random.default_rng(0)), {})
-    assert "<h2>Real time</h2>" in page and page.count('title="') >= len(summary["realtime"]["jitter_histogram"]["counts"])
+    assert ("<h2>Real time</h2>" in page
+            and page.count('title="') >= len(summary["realtime"]["jitter_histogram"]["counts"]))
     assert "<th>missed deadlines</th><td>5</td>" in page
-    assert "<h2>Real time</h2>" not in html.render({"verdict": "pass"}, synthetic_telemetry(np.random.default_rng(0)), {})
+    assert "<h2>Real time</h2>" not in html.render({"verdict": "pass"}, synthetic_telemetry(np.random.default_rng(0)),
+                                                   {})

@@ -144,7 +144,10 @@ def test_the_cable_torque_drives_yaw_as_modelled(fmu_path):
 
     s, h, psi_ref = np.zeros(2), 1e-3, []
     for step in range(10000):
-        k1 = f(s); k2 = f(s + h / 2 * k1); k3 = f(s + h / 2 * k2); k4 = f(s + h * k3)
+        k1 = f(s)
+        k2 = f(s + h / 2 * k1)
+        k3 = f(s + h / 2 * k2)
+        k4 = f(s + h * k3)
         s = s + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         if step % 10 == 9:
             psi_ref.append(s[0])

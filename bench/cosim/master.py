@@ -156,7 +156,8 @@ class CoSimulation:
                                    rng, restbus.gripper.actuation_time_s)
                 if self.controller_argv is not None:
                     self.progress.note("starting the controller, waiting for its NodeStatus")
-                    controller = ControllerProcess(self.controller_argv, str(self.bus_spec), self.out / "controller.log",
+                    controller = ControllerProcess(self.controller_argv, str(self.bus_spec),
+                                                   self.out / "controller.log",
                                                    log_max_bytes=self.s.run.controller_log_max_bytes)
                     controller.start()
                     faults.controller = controller

@@ -211,7 +211,8 @@ class ScriptedPilot:
         elif self.phase is Phase.CARRY:
             self.depth_ref = p.release_depth_m
             target = self.hold_xy = (p.release_x_m, p.release_y_m)
-            if self._steady(v, target, max(self.POSITION_TOL_M, p.release_radius_m / 3)) or t - self.phase_start > 150.0:
+            if (self._steady(v, target, max(self.POSITION_TOL_M, p.release_radius_m / 3))
+                    or t - self.phase_start > 150.0):
                 self.close = False
                 self.hold_xy = (v.x_m, v.y_m)
                 self._goto(Phase.RELEASE, t)

@@ -62,7 +62,8 @@ def default_command() -> list[str]:
 
 
 def parse_command(text: str) -> list[str] | None:
-    """``"default"`` -> the bench's controller, ``"none"`` -> no process, else a command line (split, never run by a shell)."""
+    """``"default"`` -> the bench's controller, ``"none"`` -> no process, else a command line
+    (split, never run by a shell)."""
     if text == "none":
         return None
     if text == "default":

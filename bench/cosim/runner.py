@@ -195,7 +195,8 @@ def print_table(summary: dict, out: Path | None, stream=None) -> None:
         unit = "" if b["unit"] == "1" else f" {b['unit']}"
         value = "n/a" if b["value"] is None else f"{b['value']:.4g}{unit}"
         limit = b["limit"]
-        limit = f"[{limit[0]:g}, {limit[1]:g}]" if isinstance(limit, list) else f"{'<=' if b['comparator'] == 'le' else '>='} {limit:g}"
+        limit = (f"[{limit[0]:g}, {limit[1]:g}]" if isinstance(limit, list)
+                 else f"{'<=' if b['comparator'] == 'le' else '>='} {limit:g}")
         rows.append((b["name"], value, limit, "PASS" if b["passed"] else "FAIL"))
     widths = [max(len(r[i]) for r in rows) for i in range(4)]
     for i, r in enumerate(rows):

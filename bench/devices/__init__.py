@@ -1,6 +1,7 @@
 """Emulated restbus nodes of the bench: pure models on simulated time (see :mod:`bench.devices.base`).
 
-- :mod:`bench.devices.esc`            ``EscModel`` (T200 thruster ESC), ``RealEsc`` (a real ESC: its esc.Status, checked esc_index, health, silence)
+- :mod:`bench.devices.esc`            ``EscModel`` (T200 thruster ESC), ``RealEsc`` (a real ESC: its esc.Status,
+                                      checked esc_index, health, silence)
 - :mod:`bench.devices.gripper`        ``GripperModel``
 - :mod:`bench.devices.sensors`        ``ImuAhrsModel``, ``DepthSensorModel`` (``Sensor``: mode and bias)
 - :mod:`bench.devices.pilot_station`  ``PilotStation`` (udrobot.PilotSetpoint)

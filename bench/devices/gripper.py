@@ -30,7 +30,8 @@ class GripperModel(Device):
 
     def __init__(self, params: Mapping[str, float], *, status_rate_hz: float = 10.0) -> None:
         if "actuation_time" not in params or not params["actuation_time"] > 0:
-            raise ValueError(f"GripperModel: [gripper] actuation_time (s) must be > 0, got {params.get('actuation_time')!r}")
+            raise ValueError("GripperModel: [gripper] actuation_time (s) must be > 0, "
+                             f"got {params.get('actuation_time')!r}")
         super().__init__(ids.NodeId.GRIPPER)
         self.actuation_time_s = float(params["actuation_time"])
         self.position = 0.0                  #: 0 open .. 1 closed

@@ -123,7 +123,8 @@ class ImuAhrsModel(Sensor):
 
     def sense(self, y) -> None:
         b = self.bias
-        self.set_truth((y[I_PHI], y[I_THETA], y[I_PSI]), (y[I_P] + b, y[I_Q] + b, y[I_R] + b), (y[I_FX], y[I_FY], y[I_FZ]))
+        self.set_truth((y[I_PHI], y[I_THETA], y[I_PSI]), (y[I_P] + b, y[I_Q] + b, y[I_R] + b),
+                       (y[I_FX], y[I_FY], y[I_FZ]))
 
     def sent(self, payload) -> None:
         self.readout = (*euler_from_quaternion_xyzw(codec.values(payload.orientation_xyzw)),

@@ -199,7 +199,8 @@ def alerts(summary: Mapping, telemetry: Telemetry) -> str:
     if telemetry.truncated:
         parts.append('<div class="note">telemetry.csv ended in a partial row (the run aborted); it was left out.</div>')
     if summary.get("verdict") == "error":
-        parts.append('<div class="note">The run did not complete: telemetry and metrics cover it up to the fault.</div>')
+        parts.append('<div class="note">The run did not complete: telemetry and metrics cover it up to the fault.'
+                     '</div>')
     return "\n".join(parts)
 
 

@@ -35,7 +35,8 @@ class Info:
         "add the bound 'reached the last stage' (stages_reached >= 4 for the grasp procedure, >= 2 for a "
         "profile); default: true for a profile, false for the grasp procedure")))
     expect: str = field(default="pass", metadata=rule(str, choices=("pass", "fail", "error"),
-                                                      doc="the verdict this scenario should give (a fault scenario: fail)"))
+                                                      doc="the verdict this scenario should give "
+                                                          "(a fault scenario: fail)"))
 
 
 @dataclass(frozen=True)
@@ -56,7 +57,8 @@ class Run:
     startup_timeout_s: float = field(default=30.0, metadata=rule(float, "s", minimum=0.1, maximum=600.0))
     real_esc: bool = field(default=False, metadata=rule(bool, doc="true: all four ESCs are real hardware"))
     esc_timeout_s: float = field(default=0.3, metadata=rule(float, "s", minimum=0.01, maximum=60.0,
-                                                            doc="a real ESC silent this long (wall clock) ends the run"))
+                                                            doc="a real ESC silent this long (wall clock) "
+                                                                "ends the run"))
     controller_log_max_bytes: int = field(default=64 * 2**20, metadata=rule(int, "B", minimum=1024))
 
 
@@ -80,7 +82,8 @@ class Object:
     height_m: float = field(default=0.06, metadata=rule(float, "m", minimum=0.0, exclusive_minimum=True))
     added_mass_kg: float = field(default=0.0, metadata=rule(float, "kg", minimum=0.0))
     drag_Kq: float = field(default=0.0, metadata=rule(float, "N.s2/m2", minimum=0.0))
-    hang_m: float = field(default=0.0, metadata=rule(float, "m", minimum=0.0, doc="centre of the held object below the grasp point"))
+    hang_m: float = field(default=0.0, metadata=rule(float, "m", minimum=0.0,
+                                                     doc="centre of the held object below the grasp point"))
     capture_radius_m: float = field(default=0.05, metadata=rule(float, "m", minimum=0.0, exclusive_minimum=True))
 
 
@@ -89,7 +92,8 @@ class Sensors:
     ahrs_rate_hz: float = field(default=100.0, metadata=rule(float, "Hz", minimum=1.0))
     depth_rate_hz: float = field(default=50.0, metadata=rule(float, "Hz", minimum=1.0))
     noise_scale: float = field(default=1.0, metadata=rule(float, "1", minimum=0.0, maximum=100.0))
-    gyro_bias_radps: tuple[float, float, float] = field(default=(0.0, 0.0, 0.0), metadata=rule("vector", "rad/s", length=3))
+    gyro_bias_radps: tuple[float, float, float] = field(default=(0.0, 0.0, 0.0),
+                                                        metadata=rule("vector", "rad/s", length=3))
 
 
 @dataclass(frozen=True)
@@ -100,18 +104,25 @@ class Pilot:
     kind: str = field(default="grasp", metadata=rule(str, choices=("grasp", "profile"),
                                                      doc="the grasp procedure, or the [profile] references"))
 
-    approach_depth_m: float = field(default=1.0, metadata=rule(float, "m", minimum=0.0, doc="stage 1 hover depth above the object"))
-    aim_error_m: float = field(default=0.02, metadata=rule(float, "m", minimum=0.0, doc="1-sigma error of the pilot's aim at the first try (half of it after a miss: the gripper camera showed by how much)"))
+    approach_depth_m: float = field(default=1.0, metadata=rule(float, "m", minimum=0.0,
+                                                               doc="stage 1 hover depth above the object"))
+    aim_error_m: float = field(default=0.02, metadata=rule(float, "m", minimum=0.0, doc=(
+        "1-sigma error of the pilot's aim at the first try (half of it after a miss: the gripper camera "
+        "showed by how much)")))
     max_tries: int = field(default=6, metadata=rule(int, minimum=1, maximum=50))
     carry_depths_m: tuple[float, ...] = field(default=(1.3, 0.8, 1.3), metadata=rule("list", "m", minimum=0.0))
-    carry_yaws_rad: tuple[float, ...] = field(default=(0.0, 0.8, -0.6), metadata=rule("list", "rad", minimum=-math.pi, maximum=math.pi))
+    carry_yaws_rad: tuple[float, ...] = field(default=(0.0, 0.8, -0.6),
+                                              metadata=rule("list", "rad", minimum=-math.pi, maximum=math.pi))
     carry_hold_s: float = field(default=40.0, metadata=rule(float, "s", minimum=1.0))
     release_x_m: float = field(default=0.0, metadata=rule(float, "m"))
     release_y_m: float = field(default=0.0, metadata=rule(float, "m"))
     release_depth_m: float = field(default=1.2, metadata=rule(float, "m", minimum=0.0))
     release_radius_m: float = field(default=0.3, metadata=rule(float, "m", minimum=0.0, exclusive_minimum=True))
-    depth_rate_mps: float = field(default=0.15, metadata=rule(float, "m/s", minimum=0.0, exclusive_minimum=True, doc="how fast the pilot's joystick moves the depth reference"))
-    horizontal_gain: float = field(default=1.0, metadata=rule(float, "1", minimum=0.0, maximum=10.0, doc="scales the pilot's planar guidance"))
+    depth_rate_mps: float = field(default=0.15, metadata=rule(float, "m/s", minimum=0.0, exclusive_minimum=True,
+                                                              doc="how fast the pilot's joystick moves "
+                                                                  "the depth reference"))
+    horizontal_gain: float = field(default=1.0, metadata=rule(float, "1", minimum=0.0, maximum=10.0,
+                                                              doc="scales the pilot's planar guidance"))
     max_tilt_rad: float = field(default=0.25, metadata=rule(float, "rad", minimum=0.0, maximum=0.6))
 
 
@@ -239,7 +250,8 @@ def from_document(doc: Mapping[str, Any], path: str | Path, metric_units: Mappin
     path = Path(path)
     unknown = sorted(set(doc) - set(SECTIONS))
     if unknown:
-        raise ScenarioError(path, f"[{unknown[0]}]", "one of the sections " + ", ".join(SECTIONS) + " (unknown section)")
+        raise ScenarioError(path, f"[{unknown[0]}]",
+                            "one of the sections " + ", ".join(SECTIONS) + " (unknown section)")
     metric_parameters = None
     if metric_units is None:
         from ..report.metrics import metric_units as registered_units, parameters as metric_parameters
@@ -292,7 +304,8 @@ def _check_consistency(s: Scenario) -> None:
     if s.start.depth_m >= floor:
         raise ScenarioError(p, "[start].depth_m", f"a depth above the floor (< {floor:g} m)", s.start.depth_m)
     if s.object.height_m >= floor:
-        raise ScenarioError(p, "[object].height_m", f"an object that fits below the surface (< {floor:g} m)", s.object.height_m)
+        raise ScenarioError(p, "[object].height_m", f"an object that fits below the surface (< {floor:g} m)",
+                            s.object.height_m)
     for i, depth in enumerate(s.pilot.carry_depths_m):
         if depth >= floor:
             raise ScenarioError(p, f"[pilot].carry_depths_m[{i}]", f"a depth above the floor (< {floor:g} m)", depth)
@@ -301,17 +314,20 @@ def _check_consistency(s: Scenario) -> None:
             raise ScenarioError(p, f"[pilot].{key}", f"a depth above the floor (< {floor:g} m)", getattr(s.pilot, key))
     for i, point in enumerate(s.profile.points if s.profile else ()):
         if point.depth_m is not None and point.depth_m >= floor:
-            raise ScenarioError(p, f"[profile].points[{i}].depth_m", f"a depth above the floor (< {floor:g} m)", point.depth_m)
+            raise ScenarioError(p, f"[profile].points[{i}].depth_m", f"a depth above the floor (< {floor:g} m)",
+                                point.depth_m)
     if not s.pilot.carry_depths_m:
         raise ScenarioError(p, "[pilot].carry_depths_m", "at least one depth for stage 3")
     step_rate = 1.0 / s.info.step_s
     for key in ("ahrs_rate_hz", "depth_rate_hz"):
         rate = getattr(s.sensors, key)
         if rate > step_rate + 1e-9:
-            raise ScenarioError(p, f"[sensors].{key}", f"a rate <= the communication rate 1/step_s = {step_rate:g} Hz", rate)
+            raise ScenarioError(p, f"[sensors].{key}", f"a rate <= the communication rate 1/step_s = {step_rate:g} Hz",
+                                rate)
     for i, fault in enumerate(s.faults):
         if fault.start_s >= s.info.duration_s:
-            raise ScenarioError(p, f"[[faults]][{i}].start_s", f"a time before the end of the run ({s.info.duration_s:g} s)", fault.start_s)
+            raise ScenarioError(p, f"[[faults]][{i}].start_s",
+                                f"a time before the end of the run ({s.info.duration_s:g} s)", fault.start_s)
     names = [b.name for b in s.bounds]
     for i, name in enumerate(names):
         if name in names[:i]:

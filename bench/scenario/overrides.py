@@ -27,14 +27,16 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     return key, value
 
 
-def apply(doc: Mapping[str, Any], overrides: Mapping[str, Any] | Iterable[tuple[str, Any]], source: str) -> dict[str, Any]:
+def apply(doc: Mapping[str, Any], overrides: Mapping[str, Any] | Iterable[tuple[str, Any]],
+          source: str) -> dict[str, Any]:
     """A copy of ``doc`` with each dotted key set; ``source`` names the file in errors."""
     out = copy.deepcopy(dict(doc))
     items = overrides.items() if isinstance(overrides, Mapping) else overrides
     for key, value in items:
         parts = key.split(".")
         if not all(parts):
-            raise ScenarioError(source, f"--set {key}", "a dotted key SECTION.KEY (or a whole SECTION), e.g. scenario.duration_s")
+            raise ScenarioError(source, f"--set {key}",
+                                "a dotted key SECTION.KEY (or a whole SECTION), e.g. scenario.duration_s")
         node: Any = out
         for i, part in enumerate(parts[:-1]):
             node = _child(node, part, parts[i + 1], source, ".".join(parts[: i + 1]))

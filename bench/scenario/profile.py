@@ -41,7 +41,8 @@ class ProfilePoint:
 class Profile:
     interpolation: str = field(default="step", metadata=rule(str, choices=("step", "linear"),
                                                              doc="how references go from one point to the next"))
-    csv: str = field(default="", metadata=rule(str, doc="a CSV of points next to the scenario file (instead of points)"))
+    csv: str = field(default="", metadata=rule(str, doc="a CSV of points next to the scenario file "
+                                                        "(instead of points)"))
     points: tuple[ProfilePoint, ...] = ()
 
 

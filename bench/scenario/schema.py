@@ -114,7 +114,8 @@ def parse(cls: type, table: Any, path: Path | str, where: str, **extra: Any) -> 
     fields = {f.name: f for f in dataclasses.fields(cls) if "rule" in f.metadata}
     unknown = sorted(set(table) - set(fields))
     if unknown:
-        raise ScenarioError(path, f"{where}.{unknown[0]}", "one of the keys " + ", ".join(sorted(fields)) + " (unknown key)")
+        raise ScenarioError(path, f"{where}.{unknown[0]}",
+                            "one of the keys " + ", ".join(sorted(fields)) + " (unknown key)")
     values: dict[str, Any] = dict(extra)
     for name, f in fields.items():
         key = f"{where}.{name}"

@@ -106,7 +106,8 @@ def _margin(run: dict) -> float:
         value, limit = b["value"], b["limit"]
         if value is None:
             return math.inf
-        for side, lim in (("le", limit[1]), ("ge", limit[0])) if isinstance(limit, list) else ((b["comparator"], limit),):
+        for side, lim in ((("le", limit[1]), ("ge", limit[0])) if isinstance(limit, list)
+                          else ((b["comparator"], limit),)):
             excess = value - lim if side == "le" else lim - value
             worst = max(worst, excess / max(abs(lim), 1e-12))
     return worst
@@ -147,14 +148,17 @@ def _worst_table(runs: Sequence[dict]) -> str:
 def write_html(out: Path, header: Mapping, runs: Sequence[dict], requirements: Sequence[dict], sweep) -> Path:
     """report.html of the sweep in ``out``."""
     metrics = watched_metrics(runs, requirements)
-    req_rows = [[fmt(q["name"]), "PASS" if q["passed"] else "FAIL", html.escape(requirement_text(q))] for q in requirements]
+    req_rows = [[fmt(q["name"]), "PASS" if q["passed"] else "FAIL", html.escape(requirement_text(q))]
+                for q in requirements]
     body = [
         f"<h1>Sweep {html.escape(str(header['sweep']))}</h1>",
-        f"<p>{html.escape(str(header['file']))}: {len(runs)} of {header['planned']} runs, {html.escape(header['status'])}, "
+        f"<p>{html.escape(str(header['file']))}: {len(runs)} of {header['planned']} runs, "
+        f"{html.escape(header['status'])}, "
         f"on {html.escape(str(header['engine']))}; {header['wall_time_s']:.1f} s of wall time, "
         f"{header['runs_wall_time_s']:.1f} s in the runs.</p>",
         "<h2>Requirements</h2>",
-        _table(["requirement", "verdict", "value"], req_rows, ["pass" if q["passed"] else "fail" for q in requirements]),
+        _table(["requirement", "verdict", "value"], req_rows,
+               ["pass" if q["passed"] else "fail" for q in requirements]),
         "<h2>Pass rates</h2>", _pass_rates(runs) if runs else "<p>no runs</p>",
         "<h2>Worst runs</h2>", _worst_table(worst_runs(runs, sweep.header.worst)),
         "<h2>Distributions (ECDF) against the limits</h2>", ecdf_figure(runs, metrics, requirements),

@@ -162,7 +162,8 @@ def run_sweep(sweep: Sweep, options: SweepOptions = SweepOptions()) -> SweepOutc
             fmu_bytes = Path(fmu_path).read_bytes() if pool.ships_files and fmu_path else None
 
             def task(plan: RunPlan) -> Task:
-                return Task(plan.id, _scenario_text(sweep, plan), None if pool.ships_files else str(out / "runs" / plan.id),
+                return Task(plan.id, _scenario_text(sweep, plan),
+                            None if pool.ships_files else str(out / "runs" / plan.id),
                             reports=sweep.header.reports, spin_s=options.spin_s,
                             fmu_path=None if fmu_bytes is not None else (str(fmu_path) if fmu_path else None),
                             fmu_bytes=fmu_bytes)
@@ -184,7 +185,8 @@ def run_sweep(sweep: Sweep, options: SweepOptions = SweepOptions()) -> SweepOutc
     _print(state, requirements, status)
     if status != "complete":
         return SweepOutcome(EXIT_ABORTED, out, load_sweep_json(out) or {})
-    return SweepOutcome(EXIT_PASS if all(q["passed"] for q in requirements) else EXIT_FAIL, out, load_sweep_json(out) or {})
+    return SweepOutcome(EXIT_PASS if all(q["passed"] for q in requirements) else EXIT_FAIL, out,
+                        load_sweep_json(out) or {})
 
 
 def _prepare(state: _Sweep) -> list[RunPlan]:
@@ -246,5 +248,6 @@ def _print(state: _Sweep, requirements: list[dict], status: str, stream=None) ->
           f"{time.perf_counter() - state.wall0:.1f} s", file=stream)
     for q in requirements:
         print(f"  {'PASS' if q['passed'] else 'FAIL'}  {requirement_text(q)}", file=stream)
-    print(f"{status}: {state.out / 'sweep.json'}" + ("" if status != "complete" else f"  report: {state.out / 'report.html'}"),
+    print(f"{status}: {state.out / 'sweep.json'}"
+          + ("" if status != "complete" else f"  report: {state.out / 'report.html'}"),
           file=stream)
