@@ -105,9 +105,10 @@ def test_internal_step_above_one_millisecond_is_refused(fmu_path):
 
 
 def test_unknown_parameter_and_start_names_are_bad_input(fmu_path):
-    with pytest.raises(ValueError, match="'mass' is not a parameter"):
-        Plant(fmu_path, {"mass": 6.0})
-    with pytest.raises(ValueError, match="'depth' is not one of x, y, z"):
+    from bench.fmu import FmuError
+    with pytest.raises(FmuError, match=r"UDrobot.fmu: Plant parameters: 'mass' is not a parameter"):
+        Plant(fmu_path, {"mass": 6.0})                   # exit status 2 in bench run, naming the FMU and the key
+    with pytest.raises(FmuError, match="'depth' is not one of x, y, z"):
         Plant(fmu_path, start={"depth": 1.0})
 
 

@@ -80,21 +80,24 @@ class Plant:
         path = Path(fmu_path) if fmu_path is not None else ensure_built()
         self.model_description = md = _model_description(path)
         self._vr = {v.name: v.valueReference for v in md.modelVariables}
-        self._settings = self._initial_settings(parameters or {}, start or {})
+        try:
+            self._settings = self._initial_settings(parameters or {}, start or {})
+        except ValueError as exc:       # a [plant] key the FMU does not have: the FMU does not fit the scenario
+            raise FmuError(f"{path}: {exc}") from None
         self.start_time_s, self.stop_time_s = float(start_time_s), stop_time_s
         self.log: deque[str] = deque(maxlen=50)
+        self._four, self._n_out = ctypes.c_size_t(4), ctypes.c_size_t(len(OUTPUTS))
+        self._rotor_vr = self._vrs(ROTORS)              # before the extraction: nothing to clean up if these fail
+        self._rotor_buf = (ctypes.c_double * len(ROTORS))()
+        self._payload_vr = self._vrs(PAYLOAD)
+        self._disturbance_vr = None            # looked up on first use: an FMU may lack these inputs
+        self._out_vr = self._vrs(OUTPUTS)
         self._unzipdir = fmpy.extract(str(path))
         try:
             self._fmi = BINDINGS[md.fmiVersion](md, self._unzipdir, instance_name, self.log)
         except Exception as exc:
             shutil.rmtree(self._unzipdir, ignore_errors=True)
             raise FmuError(f"{path}: cannot load the binary for {fmpy.platform} ({exc})") from None
-        self._four, self._n_out = ctypes.c_size_t(4), ctypes.c_size_t(len(OUTPUTS))
-        self._rotor_vr = self._vrs(ROTORS)
-        self._rotor_buf = (ctypes.c_double * len(ROTORS))()
-        self._payload_vr = self._vrs(PAYLOAD)
-        self._disturbance_vr = None            # looked up on first use: an FMU may lack these inputs
-        self._out_vr = self._vrs(OUTPUTS)
         self._out_buf = (ctypes.c_double * len(OUTPUTS))()
         self._out = np.frombuffer(self._out_buf, dtype=np.float64)
         try:
