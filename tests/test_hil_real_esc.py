@@ -162,6 +162,7 @@ def test_a_controller_crash_in_real_time_ends_the_run_with_exit_3(tmp_path):
 
 
 def test_esc_check_spins_nothing_without_confirm(tmp_path):
+    # "udp_multicast": a fresh default bus, hop_limit=0
     result = subprocess.run([sys.executable, "-m", "bench.cli", "esc-check", "--bus", "udp_multicast"],
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 2 and "add --confirm" in result.stderr

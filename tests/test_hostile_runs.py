@@ -30,7 +30,7 @@ pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="Li
 HOSTILE = r"""
 import signal, socket, sys, time
 import can
-from can.interfaces.udp_multicast.utils import pack_message
+from can.interfaces.udp_multicast.utils import pack_message  # the hostile senders use hop_limit=0 too
 group, port, mode = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 stop = []
 signal.signal(signal.SIGTERM, lambda *_: stop.append(1))

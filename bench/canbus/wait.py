@@ -125,7 +125,7 @@ def recv(bus: can.BusABC, timeout: float | None, spin_s: float | None = None) ->
 
 def recv_counted(bus: can.BusABC, timeout: float | None, errors: collections.Counter,
                  spin_s: float | None = None) -> can.Message | None:
-    """:func:`recv`, but a datagram the interface cannot turn into a frame (udp_multicast:
+    """:func:`recv`, but a datagram the interface cannot turn into a frame (udp_multicast, hop_limit=0:
     "could not unpack received message") is counted in ``errors[BAD_DATAGRAM]``, logged
     once and skipped: the bus goes on.  Other bus errors are raised."""
     deadline = None if not timeout else time.monotonic() + timeout

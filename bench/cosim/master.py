@@ -85,6 +85,7 @@ class _Rig(NamedTuple):
 def viewer_command(spec: BusSpec) -> str:
     """A ``python -m can.viewer`` command line that attaches to the bus of ``spec``."""
     kwargs = " ".join(f"{k}={v}" for k, v in spec.options.items() if k != "fd")
+    # the spec comes from BusSpec, which keeps udp_multicast at hop_limit=0
     fd = " --fd" if spec.options.get("fd", spec.interface == "udp_multicast") else ""
     return (f"python -m can.viewer -i {spec.interface} -c {spec.channel}{fd}"
             + (f" --bus-kwargs {kwargs}" if kwargs else ""))
