@@ -54,9 +54,11 @@ def _overrides(args: argparse.Namespace) -> list[tuple[str, object]]:
     from .scenario.overrides import parse_assignment
 
     try:
-        return [parse_assignment(text) for text in args.set or ()]
+        sets = [parse_assignment(text) for text in args.set or ()]
     except ValueError as exc:
         raise BadInput(str(exc)) from None
+    profile = [("scenario.profile", args.profile)] if getattr(args, "profile", None) else []
+    return profile + sets
 
 
 def run_suite(args: argparse.Namespace) -> int:
@@ -173,6 +175,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--bus", help="bus spec, e.g. udp_multicast (a fresh local group, hop_limit=0), socketcan:vcan0, "
                      "config (overrides the scenario)")
     run.add_argument("--seed", type=int, help="random seed (overrides the scenario)")
+    run.add_argument("--profile", choices=("pool", "ideal"),
+                     help="pool: the scenario's [pool.*] models (default); ideal: all of them off")
     run.add_argument("--realtime", action="store_true", help="pace the loop by the wall clock (hardware in the loop)")
     run.add_argument("--real-esc", nargs="?", const=(1, 2, 3, 4), default=(), type=thruster_numbers, metavar="N,N",
                      help="real ESCs on the bus for these thrusters (1-4, e.g. 2 or 1,3; alone: all four); "

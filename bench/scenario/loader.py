@@ -17,6 +17,7 @@ from .. import params as robot_params
 from .bounds import Bound, parse_bound
 from .faults import Fault, parse_fault
 from .overrides import apply as apply_overrides
+from .pool import PROFILES, Pool, parse_pool
 from .profile import Profile, parse_profile
 from .schema import ScenarioError, check_value, parse, parse_list, rule
 
@@ -37,6 +38,9 @@ class Info:
     expect: str = field(default="pass", metadata=rule(str, choices=("pass", "fail", "error"),
                                                       doc="the verdict this scenario should give "
                                                           "(a fault scenario: fail)"))
+    profile: str = field(default="pool", metadata=rule(str, choices=PROFILES, doc=(
+        "which pool: 'pool' uses the [pool.*] models the scenario declares (the calibrated pool), "
+        "'ideal' switches them all off (controller regression tests); bench run --profile")))
 
 
 @dataclass(frozen=True)
@@ -141,6 +145,7 @@ class Scenario:
     faults: tuple[Fault, ...]
     bounds: tuple[Bound, ...]
     profile: Profile | None = None   # the references of [pilot] kind = "profile"
+    pool: Pool = Pool()              # the [pool.*] models and the profile of [scenario].profile
 
     @property
     def last_stage(self) -> int:
@@ -159,7 +164,8 @@ class Scenario:
         return replace(self, info=replace(self.info, seed=seed))
 
 
-SECTIONS = ("scenario", "run", "start", "object", "sensors", "pilot", "profile", "plant", "faults", "bounds")
+SECTIONS = ("scenario", "run", "start", "object", "sensors", "pilot", "profile", "pool", "plant", "faults",
+            "bounds")
 PROFILE_LAST_STAGE = 2      # a profile pilot: stage 1 following the points, stage 2 from the last point on
 #: The object of a profile scenario without [object]: a pebble in a corner of the floor, never in the way.
 NO_OBJECT = {"name": "none", "mass_kg": 1e-6, "volume_m3": 1e-9, "x_m": 1.9, "y_m": 0.9}
@@ -190,7 +196,24 @@ def key_reference() -> list[str]:
     lines += ["  [object] may be left out with [pilot] kind = \"profile\" (a 1 mg pebble in a corner of the floor)",
               "[plant]", "  any parameter of bench/udrobot.toml [plant], e.g. floor_depth = 1.8",
               "[[faults]]", "  kind, start_s, ... (see the fault kinds in README 'Scenarios')",
+              *_pool_reference(),
               "[[bounds]]", "  name, metric, unit, max | min | range, and the metric's parameters"]
+    return lines
+
+
+def _pool_reference() -> list[str]:
+    import dataclasses
+
+    from .pool import MODELS
+
+    lines = []
+    for name, cls in sorted(MODELS.items()):
+        lines.append(f"[pool.{name}]   # {(cls.__doc__ or '').strip().splitlines()[0] if cls.__doc__ else ''}")
+        for f in dataclasses.fields(cls):
+            r = f.metadata.get("rule")
+            if r is not None:
+                default = "(required)" if f.default is dataclasses.MISSING else f"= {_toml(f.default)}"
+                lines.append(f"  {f.name} {default}   {r.describe()}" + (f"  # {r.doc}" if r.doc else ""))
     return lines
 
 
@@ -283,6 +306,7 @@ def from_document(doc: Mapping[str, Any], path: str | Path, metric_units: Mappin
         faults=parse_list(Fault, doc.get("faults"), path, "[[faults]]", build=lambda t, k: parse_fault(t, path, k)),
         bounds=bounds,
         profile=parse_profile(doc["profile"], path) if "profile" in doc else None,
+        pool=parse_pool(doc.get("pool", {}), path, info.profile),
     )
     _check_consistency(scenario)
     return scenario
