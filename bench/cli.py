@@ -92,6 +92,21 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return run_sweep(sweep, options).exit_status
 
 
+def cmd_calibrate(args: argparse.Namespace) -> int:
+    from .calibration.run import CalibrationOptions, calibrate
+    from .sweep.runner import SweepOptions
+
+    if args.seeds < 1:
+        raise BadInput(f"--seeds {args.seeds}: expected a number of seeds >= 1")
+    sweep = SweepOptions(out_dir=Path(args.out) if args.out else None, workers=args.workers, cluster=args.cluster,
+                         resume=args.resume, fmu=Path(args.fmu) if args.fmu else None, progress=not args.quiet)
+    status, out, text = calibrate(CalibrationOptions(seeds=args.seeds, profile=args.profile, sweep=sweep,
+                                                     objects=tuple(args.objects), fixed=dict(_overrides(args))))
+    print(text)
+    print(f"calibration: {out / 'calibration.md'}")
+    return status
+
+
 def cmd_list(args: argparse.Namespace) -> int:
     from .scenario.loader import key_reference, load
 
@@ -199,6 +214,20 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--fmu", help="plant FMU to use (default: build fmus/UDrobot for this machine)")
     sweep.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     sweep.set_defaults(func=cmd_sweep)
+
+    cal = sub.add_parser("calibrate", help="ball, bottle and plant over N seeds against the paper's Section 6 "
+                         "(the 12 RMS cells and the described behaviours)")
+    cal.add_argument("--seeds", type=int, default=10, help="seeds per object (1..N, default 10)")
+    cal.add_argument("--profile", choices=("pool", "ideal"), default="pool", help="which pool (default pool)")
+    cal.add_argument("--objects", nargs="+", choices=("ball", "bottle", "plant"), default=["ball", "bottle", "plant"])
+    cal.add_argument("--workers", type=int, help="runs at once (default: one per core)")
+    cal.add_argument("--cluster", help="'local' (a Dask LocalCluster on 127.0.0.1) or tcp://HOST:PORT")
+    cal.add_argument("--out", help="folder (default runs/sweep-calibration-<time>)")
+    cal.add_argument("--resume", action="store_true", help="finish the calibration in --out")
+    cal.add_argument("--fmu", help="plant FMU to use")
+    cal.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    cal.add_argument("--set", action="append", metavar="KEY=VALUE", help="set a scenario key in every run")
+    cal.set_defaults(func=cmd_calibrate)
 
     listing = sub.add_parser("list", help="list the shipped scenarios (the fault and profile ones too)")
     listing.add_argument("--keys", action="store_true", help="every scenario key with its type, unit and default")

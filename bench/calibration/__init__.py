@@ -1,0 +1,1 @@
+"""The pool calibration: the simulated procedures against the paper's Section 6 (``bench calibrate``)."""

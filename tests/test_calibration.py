@@ -1,0 +1,106 @@
+"""The calibration's measurements and tables (bench/calibration), on synthetic recordings."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from bench.calibration import behaviours as bh
+from bench.calibration import paper
+from bench.calibration.run import tables
+from bench.report.telemetry import Telemetry
+
+H = 0.01
+
+
+def _recording(n: int, **columns) -> Telemetry:
+    t = np.arange(n) * H
+    base = dict(time_s=t, stage=np.full(n, 3.0), ref_depth_m=np.full(n, 1.0), sensor_depth_m=np.full(n, 1.0),
+                ahrs_roll_rad=np.zeros(n), ref_roll_rad=np.zeros(n), ahrs_pitch_rad=np.zeros(n),
+                ahrs_yaw_rad=np.zeros(n), ref_yaw_rad=np.zeros(n), payload_attached=np.zeros(n),
+                saturation=np.zeros(n))
+    base.update(columns)
+    return Telemetry.from_arrays(**base)
+
+
+def test_the_oscillation_at_constant_reference_is_the_peak_to_peak_after_settling():
+    n = 6000                                        # 60 s at one reference
+    t = np.arange(n) * H
+    z = 1.0 + 0.04 * np.sin(2 * np.pi * t / 8.0)   # 8 cm peak to peak
+    z[:500] += 0.5                                  # a transient in the first 5 s: inside the settling time
+    value = bh.depth_oscillation_m(_recording(n, sensor_depth_m=z), {})
+    assert value == pytest.approx(0.08, rel=0.02)
+
+
+def test_no_constant_reference_long_enough_gives_nan():
+    n = 3000
+    ref = np.where(np.arange(n) % 1500 < 750, 1.0, 1.5)     # changes every 7.5 s
+    assert math.isnan(bh.depth_oscillation_m(_recording(n, ref_depth_m=ref), {}))
+
+
+def test_the_roll_offset_counts_only_the_samples_with_the_object_held():
+    n = 1000
+    held = (np.arange(n) >= 500).astype(float)
+    roll = np.where(held > 0, -0.03, 0.02)
+    value = bh.roll_offset_held_rad(_recording(n, ahrs_roll_rad=roll, payload_attached=held), {})
+    assert value == pytest.approx(-0.03)
+    assert math.isnan(bh.roll_offset_held_rad(_recording(n), {}))
+
+
+def test_the_pitch_noise_is_what_a_one_second_mean_does_not_explain():
+    n = 20000
+    rng = np.random.default_rng(3)
+    slow = 0.2 * np.sin(2 * np.pi * np.arange(n) * H / 60.0)       # a slow manoeuvre is not noise
+    noise = rng.normal(0.0, 0.02, n)
+    value = bh.pitch_noise_rad(_recording(n, ahrs_pitch_rad=slow + noise), {})
+    assert 3.0 * 0.02 < value < 3.6 * 0.02              # 99.9th percentile of |N(0, s)| is 3.29 s
+    assert bh.pitch_noise_rad(_recording(n, ahrs_pitch_rad=slow), {}) < 0.001
+
+
+def test_the_overshoot_is_the_median_of_the_half_metre_steps():
+    steps = [{"size": 0.5, "overshoot_pct": 10.0}, {"size": -0.45, "overshoot_pct": 30.0},
+             {"size": 0.5, "overshoot_pct": 20.0}, {"size": 1.2, "overshoot_pct": 90.0}]
+    assert bh.depth_overshoot_pct(_recording(10), {"metrics": {"depth_steps": steps}}) == 20.0
+    assert math.isnan(bh.depth_overshoot_pct(_recording(10), {"metrics": {"depth_steps": []}}))
+
+
+def test_the_yaw_correlation_is_low_when_the_yaw_ignores_its_reference():
+    n = 10000
+    t = np.arange(n) * H
+    ref = np.where(t > 50, 0.6, 0.0)
+    follows = _recording(n, ref_yaw_rad=ref, ahrs_yaw_rad=ref + 0.01 * np.sin(t))
+    ignores = _recording(n, ref_yaw_rad=ref, ahrs_yaw_rad=0.4 * np.sin(2 * np.pi * t / 37.0))
+    assert bh.yaw_reference_correlation(follows, {}) > 0.9
+    assert abs(bh.yaw_reference_correlation(ignores, {})) < 0.5
+
+
+def test_take_off_saturation_is_the_fraction_of_stage_three():
+    n = 1000
+    stage = np.where(np.arange(n) < 500, 2.0, 3.0)
+    sat = np.where(np.arange(n) >= 900, 1.0, 0.0)
+    assert bh.takeoff_saturation(_recording(n, stage=stage, saturation=sat), {}) == pytest.approx(0.2)
+
+
+def _collected(scale: dict[str, float]) -> dict:
+    values = {}
+    for obj in paper.OBJECTS:
+        cells = {axis: [scale.get(obj, 1.0) * paper.RMS[obj][axis].value] * 5 for axis in paper.AXES}
+        cells.update({b.name: [math.nan] * 5 for b in bh.BEHAVIOURS})
+        values[obj] = cells
+    return {"values": values, "passed": {o: [True] * 5 for o in paper.OBJECTS}}
+
+
+def test_the_cells_are_judged_on_the_band_and_the_ranking_on_the_medians():
+    t = tables(_collected({"plant": 1.5}))
+    assert [c["in_band"] for c in t["cells"] if c["object"] != "plant"] == [True] * 8
+    assert not any(c["in_band"] for c in t["cells"] if c["object"] == "plant")
+    assert t["ranking"] == {"depth": True, "pitch": True}
+    assert not any(b["present"] for b in t["behaviours"])          # nan everywhere is never "present"
+    swapped = tables(_collected({"ball": 5.0}))                      # the ball worse than the bottle
+    assert swapped["ranking"] == {"depth": False, "pitch": False}
+
+
+def test_the_paper_table_is_section_six():
+    assert paper.RMS["ball"]["depth"].value == 0.0432 and paper.RMS["plant"]["yaw"].value == 0.5164
+    assert paper.bound_limit("ball", "depth") == round(1.3 * 0.0432, 4)
