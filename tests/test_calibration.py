@@ -104,3 +104,25 @@ def test_the_cells_are_judged_on_the_band_and_the_ranking_on_the_medians():
 def test_the_paper_table_is_section_six():
     assert paper.RMS["ball"]["depth"].value == 0.0432 and paper.RMS["plant"]["yaw"].value == 0.5164
     assert paper.bound_limit("ball", "depth") == round(1.3 * 0.0432, 4)
+
+
+def test_bench_calibrate_runs_the_seeds_as_a_sweep_and_reads_its_cells_from_the_recorded_bounds(tmp_path):
+    import json
+
+    from bench.calibration.run import CalibrationOptions, calibrate
+    from bench.sweep.runner import SweepOptions
+
+    out = tmp_path / "cal"
+    status, folder, text = calibrate(CalibrationOptions(
+        seeds=2, objects=("ball",), fixed={"scenario.duration_s": 20.0},
+        sweep=SweepOptions(out_dir=out, workers=2, progress=False)))
+    assert folder == out and (out / "calibration.md").read_text() == text
+    assert status == 1                       # 20 s of the ball is not the paper's test
+    doc = json.loads((out / "sweep.json").read_text())
+    assert sorted(r["seed"] for r in doc["runs"]) == [1, 2]
+    depth = [json.loads((out / r["dir"] / "summary.json").read_text()) for r in doc["runs"]]
+    recorded = sorted(next(b["value"] for b in s["bounds"] if b["metric"] == "rmse_depth_m") for s in depth)
+    cell = next(c for c in json.loads((out / "calibration.json").read_text())["cells"] if c["axis"] == "depth")
+    assert cell["median"] == pytest.approx(float(np.median(recorded)))
+    assert cell["p10"] <= cell["median"] <= cell["p90"]
+    assert "--set scenario.duration_s=20.0" in text and "| ball | depth | 0.0432 m |" in text
