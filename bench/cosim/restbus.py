@@ -22,6 +22,7 @@ from ..devices.base import Device
 from ..devices.esc import EscModel, RealEsc
 from ..devices.gripper import GripperModel
 from ..devices.pilot_station import PilotStation
+from ..devices.pool_sensing import attach as attach_pool
 from ..devices.sensors import DepthSensorModel, ImuAhrsModel
 from ..params import RobotParameters
 from ..scenario.loader import Scenario
@@ -61,17 +62,23 @@ def _sensor_parameters(scenario: Scenario, robot: RobotParameters) -> dict[str, 
     return sensors
 
 
+def _pool(sensor, scenario: Scenario, robot: RobotParameters):
+    """``sensor`` with the scenario's [pool.ahrs], [pool.depth_sensor], [pool.latency] that are on."""
+    plant = {**robot.values("plant"), **scenario.plant}
+    return attach_pool(sensor, scenario.pool, scenario.info.seed, scenario.info.step_s, plant)
+
+
 def _ahrs(scenario, robot, rng) -> ImuAhrsModel:
     ahrs = ImuAhrsModel(_sensor_parameters(scenario, robot), rng, scenario.sensors.ahrs_rate_hz)
     ahrs.gyro_bias = ahrs.gyro_bias + np.asarray(scenario.sensors.gyro_bias_radps)
-    return ahrs
+    return _pool(ahrs, scenario, robot)
 
 
 #: How each emulated node is made from (scenario, robot parameters, the run's generator).
 BUILDERS: dict[ids.NodeId, Callable[[Scenario, RobotParameters, np.random.Generator], Device]] = {
     ids.NodeId.PILOT: lambda s, robot, rng: PilotStation(SETPOINT_RATE_HZ),
-    ids.NodeId.DEPTH: lambda s, robot, rng: DepthSensorModel(_sensor_parameters(s, robot), rng,
-                                                             s.sensors.depth_rate_hz),
+    ids.NodeId.DEPTH: lambda s, robot, rng: _pool(DepthSensorModel(_sensor_parameters(s, robot), rng,
+                                                                   s.sensors.depth_rate_hz), s, robot),
     ids.NodeId.AHRS: _ahrs,
     **{node: (lambda s, robot, rng, i=i: EscModel(i, robot.values("esc"), status_rate_hz=ESC_STATUS_RATE_HZ))
        for i, node in enumerate(ids.ESC_NODES)},
@@ -138,6 +145,7 @@ class Restbus:
         pub = self.port.publish
         self.pilot_station.setpoint = sp
         for node in self._sensing:
+            node.rotor_rpm = self.rpm            # over [t_k-1, t_k]: what vibrates the sensors at t_k
             node.sense(y)
         sampled = 0
         for node in self._sampling:

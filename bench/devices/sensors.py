@@ -10,6 +10,14 @@ Both are :class:`Sensor` nodes, with the fault hooks :attr:`Sensor.mode`
 (:class:`SensorMode`: ok, dropout, freeze) and :attr:`Sensor.bias` (added to
 the truth: rad/s on every gyro axis, Pa on the pressure).  They publish in the
 first pass of a step (:meth:`Sensor.samples`): the controller answers them.
+
+The pool (:mod:`bench.devices.pool_sensing`, ``[pool.*]`` of the scenario) may
+add, per sensor, :attr:`Sensor.delay` (the readings are of the plant outputs and
+rotor speeds of ``latency_s`` ago) and ``pool`` (vibration and attitude drift on
+the AHRS; dynamic pressure, thruster wash and drift on the depth sensor).  Both
+are None unless the scenario has them on; then nothing differs from a sensor
+without a pool.  :attr:`Sensor.rotor_rpm` is set by the restbus before each
+:meth:`~bench.devices.base.Device.sense`: the rotor speeds over the last step.
 """
 from __future__ import annotations
 
@@ -51,6 +59,15 @@ class Sensor(Device):
         self.mode = SensorMode.OK
         self.bias = 0.0
         self._frozen: Outgoing | None = None
+        self.rotor_rpm: Sequence[float] = ()      # rotor speeds (rpm) over [t_k-1, t_k], set by the restbus
+        self.delay = None                         # [pool.latency]: a bench.devices.pool_sensing.Delay
+        self.pool = None                          # [pool.ahrs] / [pool.depth_sensor] runtime, or None
+
+    def history(self, y) -> tuple[Sequence[float], Sequence[float]]:
+        """The plant outputs and rotor speeds this reading is of: those of now, or of ``latency_s`` ago."""
+        if self.delay is None:
+            return y, self.rotor_rpm
+        return self.delay.push((y, self.rotor_rpm))
 
     def samples(self, t: float) -> list[Outgoing]:
         data = self.outputs(t)
@@ -115,6 +132,7 @@ class ImuAhrsModel(Sensor):
         self.gyro_bias = np.full(3, params["gyro_bias"])                        # rad/s
         self._sigma = [self.gyro_sigma] * 3 + [self.accel_sigma] * 3 + [self.attitude_sigma] * 3
         self._truth = AhrsSample((0.0,) * 3, (0.0,) * 3, (0.0,) * 3)
+        self._rpm: Sequence[float] = ()
 
     def set_truth(self, euler_rad: Sequence[float], omega_rad_s: Sequence[float],
                   specific_force_m_s2: Sequence[float]) -> None:
@@ -122,6 +140,7 @@ class ImuAhrsModel(Sensor):
         self._truth = AhrsSample(_vector3(euler_rad), _vector3(omega_rad_s), _vector3(specific_force_m_s2))
 
     def sense(self, y) -> None:
+        y, self._rpm = self.history(y)
         b = self.bias
         self.set_truth((y[I_PHI], y[I_THETA], y[I_PSI]), (y[I_P] + b, y[I_Q] + b, y[I_R] + b),
                        (y[I_FX], y[I_FY], y[I_FZ]))
@@ -135,9 +154,13 @@ class ImuAhrsModel(Sensor):
 
     def sample(self) -> AhrsSample:
         """A noisy reading of the truth (draws gyro, accelerometer, attitude noise in that order,
-        nine standard normals from one call, scaled: the numbers ``rng.normal(0, sigma)`` gives)."""
+        nine standard normals from one call, scaled: the numbers ``rng.normal(0, sigma)`` gives);
+        plus the pool's vibration and attitude drift at the rotor speeds of the reading, when on."""
         truth = self._truth
         n = [s * z for s, z in zip(self._sigma, self.rng.standard_normal(9).tolist())]
+        if self.pool is not None:
+            dw, df, de = self.pool.sample(self._rpm)
+            n = [a + b for a, b in zip(n, dw + df + de)]
         b = self.gyro_bias.tolist()
         w, f, e = truth.omega_rad_s, truth.specific_force_m_s2, truth.euler_rad
         return AhrsSample((e[0] + n[6], e[1] + n[7], e[2] + n[8]),
@@ -183,8 +206,11 @@ class DepthSensorModel(Sensor):
         self.variance_Pa2 = self.noise_Pa**2 + self.resolution_Pa**2 / 12
         self.pressure_Pa = 0.0
         self.reading_Pa = math.nan
+        self._y: Sequence[float] = ()
 
     def sense(self, y) -> None:
+        y, _ = self.history(y)
+        self._y = y
         self.set_truth(y[I_PRESSURE] + self.bias)
 
     def sent(self, payload) -> None:
@@ -198,8 +224,10 @@ class DepthSensorModel(Sensor):
         return self.rate.due(t)
 
     def reading(self) -> float:
-        """A noisy, quantised pressure reading (Pa)."""
-        noisy = self.pressure_Pa + self.rng.normal(0.0, self.noise_Pa)
+        """A noisy, quantised pressure reading (Pa); with the pool's error at the plant outputs of the
+        reading, when on (drawn from the pool's own generator, before the datasheet noise)."""
+        pressure = self.pressure_Pa if self.pool is None else self.pressure_Pa + self.pool.error_Pa(self._y)
+        noisy = pressure + self.rng.normal(0.0, self.noise_Pa)
         return round(noisy / self.resolution_Pa) * self.resolution_Pa
 
     def static_pressure(self) -> codec.Record:
