@@ -48,11 +48,13 @@ def test_rmse_counts_stages_1_to_4_only():
     assert evaluate(tel, "rmse_pitch_rad") == pytest.approx(0.1)
 
 
-def test_rmse_measured_uses_the_sensor_column():
+def test_rmse_sensed_uses_the_sensor_columns():
     n = 1000
-    tel = telemetry(n, depth_m=np.ones(n), sensor_depth_m=np.full(n, 1.3), ref_depth_m=np.ones(n))
+    port_z = load_parameters().values("plant")["sensor_z"]          # the port, above the body origin
+    tel = telemetry(n, depth_m=np.ones(n), sensor_depth_m=np.full(n, 1.3 + port_z), ref_depth_m=np.ones(n),
+                    ahrs_roll_rad=np.zeros(n), ahrs_pitch_rad=np.zeros(n))
     assert evaluate(tel, "rmse_depth_m") == pytest.approx(0.0)
-    assert evaluate(tel, "rmse_depth_m", measured=True) == pytest.approx(0.3)
+    assert evaluate(tel, "rmse_depth_m", signal="sensed") == pytest.approx(0.3)
 
 
 def test_yaw_error_wraps_around_pi():

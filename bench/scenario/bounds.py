@@ -1,17 +1,20 @@
 """Bounds declared in a scenario, OpenHTF-style: limits up front, checked when built.
 
 A bound names a metric (computed by ``bench.report.metrics`` from the recorded
-telemetry only), its unit, and a ``max`` and/or ``min``.  It is validated when
-the scenario loads; it is evaluated after the run into a :class:`BoundResult`.
+telemetry only), its unit, a ``max`` and/or ``min``, and the metric's parameters
+(``params = { signal = "sensed", until_release_plus_s = 20.0 }``).  It is
+validated when the scenario loads; it is evaluated after the run into a
+:class:`BoundResult`, whose text says what the metric was computed on (the
+values of the parameters that describe it: the signal, the window).
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import Any, Mapping
 
-from .schema import ScenarioError, check_value, parse, rule
+from .schema import Rule, ScenarioError, check_value, parse, rule
 
 
 @dataclass(frozen=True)
@@ -24,7 +27,9 @@ class Bound:
     max: float | None = field(default=None, metadata=rule(float))
     min: float | None = field(default=None, metadata=rule(float))
     doc: str = field(default="", metadata=rule(str))
-    params: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
+    params: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    #: What the metric is computed on, from the effective parameters: "signal = sensed, stages = [1, 2, 3, 4]".
+    about: str = ""
 
     @property
     def comparator(self) -> str:
@@ -62,9 +67,41 @@ class BoundResult:
     def as_dict(self) -> dict[str, Any]:
         b = self.bound
         value = None if self.value is None or math.isnan(self.value) else self.value
+        doc = f"{b.doc} [{b.about}]" if b.doc and b.about else b.doc or (f"[{b.about}]" if b.about else "")
         return {"name": b.name, "metric": b.metric, "value": value, "limit": b.limit,
-                "comparator": b.comparator, "unit": b.unit, "passed": self.passed, "doc": b.doc,
-                "params": dict(b.params)}
+                "comparator": b.comparator, "unit": b.unit, "passed": self.passed, "doc": doc,
+                "params": {k: list(v) if isinstance(v, tuple) else v for k, v in b.params.items()}}
+
+
+#: A bound parameter without a metric to check it against: a number, a string, true/false or a list of numbers.
+def _plain_parameter(value: Any, path: str, key: str) -> Any:
+    for kind in (float, str, bool, "list"):
+        try:
+            return check_value(value, Rule(kind), path, key)
+        except ScenarioError:
+            pass
+    raise ScenarioError(path, key, "a number, a string, true or false, or a list of numbers", value)
+
+
+def _metric_parameter(value: Any, p: Any, path: str, key: str) -> Any:
+    """``value`` checked against the metric's parameter ``p`` (a bench.report.metrics.Parameter)."""
+    checked = check_value(value, Rule(p.kind, p.unit, minimum=p.minimum, maximum=p.maximum, choices=p.choices),
+                          path, key)
+    if p.integers and any(v != int(v) for v in checked):
+        raise ScenarioError(path, key, "a list of whole numbers", value)
+    return tuple(int(v) for v in checked) if p.integers else checked
+
+
+def _about(accepted: Mapping[str, Any], params: Mapping[str, Any]) -> str:
+    """The effective values of the parameters that describe the metric (given, else their default)."""
+    parts = []
+    for name, p in accepted.items():
+        if getattr(p, "describes", False):
+            value = params.get(name, p.default)
+            if value is not None:
+                value = list(value) if isinstance(value, tuple) else value
+                parts.append(f"{name} = {value}")
+    return ", ".join(parts)
 
 
 def parse_bound(table: Any, path: str, where: str, metric_units: Mapping[str, str],
@@ -76,7 +113,7 @@ def parse_bound(table: Any, path: str, where: str, metric_units: Mapping[str, st
     params = table.get("params", {})
     if not isinstance(params, Mapping):
         raise ScenarioError(path, f"{where}.params", "a table of numbers", params)
-    checked = {k: check_value(v, rule(float)["rule"], path, f"{where}.params.{k}") for k, v in params.items()}
+    checked = {k: _plain_parameter(v, path, f"{where}.params.{k}") for k, v in params.items()}
     bound = parse(Bound, plain, path, where, params=MappingProxyType(checked))
     if bound.metric not in metric_units:
         raise ScenarioError(path, f"{where}.metric", "one of " + ", ".join(sorted(metric_units)), bound.metric)
@@ -89,6 +126,9 @@ def parse_bound(table: Any, path: str, where: str, metric_units: Mapping[str, st
             if key not in accepted:
                 raise ScenarioError(path, f"{where}.params.{key}",
                                     f"a parameter of {bound.metric}: {', '.join(accepted) or 'none'}")
+        if all(hasattr(p, "kind") for p in accepted.values()):
+            checked = {k: _metric_parameter(params[k], accepted[k], path, f"{where}.params.{k}") for k in params}
+            bound = replace(bound, params=MappingProxyType(checked), about=_about(accepted, checked))
     if bound.min is None and bound.max is None:
         raise ScenarioError(path, where, "a bound with max, min or both")
     if bound.min is not None and bound.max is not None and bound.min > bound.max:

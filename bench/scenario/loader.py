@@ -197,8 +197,15 @@ def key_reference() -> list[str]:
               "[plant]", "  any parameter of bench/udrobot.toml [plant], e.g. floor_depth = 1.8",
               "[[faults]]", "  kind, start_s, ... (see the fault kinds in README 'Scenarios')",
               *_pool_reference(),
-              "[[bounds]]", "  name, metric, unit, max | min | range, and the metric's parameters"]
+              "[[bounds]]", "  name, metric, unit, max | min | range, and params = { the metric's parameters }",
+              *_metric_reference()]
     return lines
+
+
+def _metric_reference() -> list[str]:
+    from ..report.metrics import metric_reference
+
+    return metric_reference()
 
 
 def _pool_reference() -> list[str]:

@@ -3,7 +3,8 @@
 Every value a scenario bound can ask for is a function
 ``f(telemetry, **params) -> float`` registered by name in :data:`METRICS`
 (see :mod:`.registry`); :func:`evaluate` looks one up and checks its
-parameters.  :mod:`.tracking` holds the depth and attitude metrics,
+parameters.  :mod:`.tracking` holds the depth and attitude metrics (each on
+the true or the sensed ``signal``, over a window of stages: :mod:`.signals`),
 :mod:`.procedure` those of the grasp procedure.  :func:`summary_metrics` is
 the ``metrics`` block of ``summary.json``.
 """
@@ -13,7 +14,10 @@ import math
 from dataclasses import asdict
 from typing import Mapping
 
-from bench.report.metrics.registry import METRICS, UNITS, evaluate, lookup, metric, metric_units, parameters
+from bench.report.metrics.registry import (
+    METRICS, UNITS, Parameter, declare, evaluate, lookup, metric, metric_reference, metric_units, parameters,
+)
+from bench.report.metrics.signals import SIGNALS, sensed_depth_m, window
 from bench.report.metrics.tracking import (
     TRACKED, ReferenceStep, StepResponse, Tracked, reference_steps, rmse, step_responses, tracked,
     tracking_error, wrap_angle,
@@ -24,7 +28,8 @@ from bench.report.metrics.procedure import (
 from bench.report.telemetry import Telemetry
 
 __all__ = [
-    "METRICS", "UNITS", "evaluate", "lookup", "metric", "metric_units", "parameters", "summary_metrics",
+    "METRICS", "UNITS", "Parameter", "declare", "evaluate", "lookup", "metric", "metric_reference", "metric_units",
+    "parameters", "summary_metrics", "SIGNALS", "sensed_depth_m", "window",
     "TRACKED", "Tracked", "tracked", "ReferenceStep", "StepResponse", "reference_steps", "rmse", "step_responses",
     "tracking_error", "wrap_angle", "downward_speed_mps", "first_grasp_index", "first_release_index",
     "floor_contact_force_N", "plant_values", "json_safe",
@@ -49,16 +54,26 @@ def json_safe(value):
     return value
 
 
+#: What each block of summary.json's metrics is computed on (the ``signal`` of the tracking metrics).
+#: The other metrics of the block are on the true state (their default ``signal``).
+SIGNAL_OF_BLOCKS = {"rmse": "true", "rmse_sensed": "sensed", "depth_steps": "true"}
+SENSED_COLUMNS = ("sensor_depth_m", "ahrs_roll_rad", "ahrs_pitch_rad", "ahrs_yaw_rad")
+
+
 def summary_metrics(telemetry: Telemetry, context: Mapping[str, float] | None = None) -> dict:
-    """The ``metrics`` block of summary.json: ``rmse`` per axis, the depth step responses and
-    every metric of :data:`SUMMARY_METRICS` with its default parameters.
+    """The ``metrics`` block of summary.json: ``rmse`` per axis on the true state, ``rmse_sensed`` on the
+    sensed signals (both stages 1-4), ``signals`` (what each block is computed on), the depth step
+    responses and every metric of :data:`SUMMARY_METRICS` with its default parameters.
 
     ``context``: the scenario's [plant] overrides (see :func:`evaluate`).  Ready
     for ``json.dumps(..., allow_nan=False)``: undefined values are None.
     """
+    axes = [TRACKED[axis].signal for axis in ("depth", "pitch", "roll", "yaw")]
     result: dict = {
-        "rmse": {TRACKED[axis].signal: evaluate(telemetry, f"rmse_{TRACKED[axis].signal}", context)
-                 for axis in ("depth", "pitch", "roll", "yaw")},
+        "rmse": {name: evaluate(telemetry, f"rmse_{name}", context) for name in axes},
+        "rmse_sensed": {name: evaluate(telemetry, f"rmse_{name}", context, signal="sensed")
+                        if telemetry.has(*SENSED_COLUMNS) else math.nan for name in axes},
+        "signals": dict(SIGNAL_OF_BLOCKS),
         "depth_steps": [asdict(step) for step in step_responses(telemetry, "depth")],
     }
     result.update({name: evaluate(telemetry, name, context) for name in SUMMARY_METRICS})

@@ -2,10 +2,12 @@
 
 Which samples count: the paper compares tests by the RMS error of the whole
 test (Section 6), so tracking metrics use every sample of stages 1-4
-(Section 5.1) and none of the pre-roll (stage 0).  ``exclude_after_step_s``
+(Section 5.1) and none of the pre-roll (stage 0) by default; ``stages`` and
+``until_release_plus_s`` choose another window, ``exclude_after_step_s``
 optionally leaves out that many seconds after each reference step.
-Tracking uses the true state of the plant (``depth_m``, ``roll_rad`` ...);
-``measured=True`` uses what the sensors reported instead.
+Tracking uses the true state of the plant (``depth_m``, ``roll_rad`` ...) by
+default; ``signal = "sensed"`` uses what the sensors reported instead, as the
+paper's Section 6 does (:mod:`.signals`).
 
 Undefined values are ``nan`` (e.g. the overshoot of a run without reference
 steps), so a bound on them fails rather than passing vacuously.
@@ -17,7 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bench.report.metrics.registry import metric
+from bench.report.metrics.registry import declare, metric
+from bench.report.metrics.signals import series, sensor_port, window
 from bench.report.telemetry import PROCEDURE, Telemetry
 
 
@@ -39,6 +42,8 @@ TRACKED = {
     "pitch": Tracked("pitch_rad", "ahrs_pitch_rad", "ref_pitch_rad", False, "rad"),
     "yaw": Tracked("yaw_rad", "ahrs_yaw_rad", "ref_yaw_rad", True, "rad"),
 }
+
+declare("axis", kind=str, choices=tuple(TRACKED), doc="the tracked degree of freedom")
 
 
 # ---------------------------------------------------------------- building blocks
@@ -69,26 +74,36 @@ def rmse(signal: np.ndarray, reference: np.ndarray, mask: np.ndarray | None = No
     return float(np.sqrt(np.mean(error**2))) if error.size else math.nan
 
 
+def signal_of(telemetry: Telemetry, axis: str, signal: str = "true",
+              port_b: tuple[float, float, float] | None = None) -> np.ndarray:
+    """The tracked signal of ``axis``: the true state, or the sensed one (:func:`.signals.series`)."""
+    dof = tracked(axis)
+    return series(telemetry, dof.signal, dof.measured, signal, port_b)
+
+
 def tracking_error(
     telemetry: Telemetry,
     axis: str,
     *,
-    measured: bool = False,
+    signal: str = "true",
     stages: tuple[int, ...] = PROCEDURE,
+    until_release_plus_s: float | None = None,
     exclude_after_step_s: float = 0.0,
     step_threshold: float = 0.0,
+    port_b: tuple[float, float, float] | None = None,
 ) -> np.ndarray:
     """Error signal minus reference of one axis of :data:`TRACKED` on the counted samples.
 
-    Samples count when recorded in ``stages``, and not within
-    ``exclude_after_step_s`` seconds after a reference change larger than
-    ``step_threshold`` (unit of the axis).  Angle errors of yaw are wrapped.
+    ``signal``: "true" or "sensed" (``port_b``: the depth sensor port in {b}, m, for the sensed depth).
+    Samples count when in the :func:`.signals.window` of ``stages`` and ``until_release_plus_s``, and not
+    within ``exclude_after_step_s`` seconds after a reference change larger than ``step_threshold``
+    (unit of the axis).  Angle errors of yaw are wrapped.
     """
     dof = tracked(axis)
-    error = telemetry[dof.measured if measured else dof.signal] - telemetry[dof.reference]
+    error = signal_of(telemetry, axis, signal, port_b) - telemetry[dof.reference]
     if dof.wraps:
         error = wrap_angle(error)
-    mask = telemetry.stage_mask(stages)
+    mask = window(telemetry, stages, until_release_plus_s)
     if exclude_after_step_s > 0.0:
         t = telemetry.time_s
         for step in reference_steps(telemetry, dof.reference, step_threshold, wraps=dof.wraps, stages=stages):
@@ -171,13 +186,15 @@ def step_responses(
     threshold: float = 0.2,
     merge_s: float = 1.0,
     band_fraction: float = 0.05,
-    measured: bool = False,
+    signal: str = "true",
     stages: tuple[int, ...] = PROCEDURE,
+    port_b: tuple[float, float, float] | None = None,
 ) -> list[StepResponse]:
-    """Overshoot and settling of every reference step of ``axis`` at least ``threshold`` large."""
+    """Overshoot and settling of every reference step of ``axis`` at least ``threshold`` large,
+    on the true or the sensed ``signal``."""
     dof = tracked(axis)
     t = telemetry.time_s
-    y = telemetry[dof.measured if measured else dof.signal]
+    y = signal_of(telemetry, axis, signal, port_b)
     responses = []
     for step in reference_steps(telemetry, dof.reference, threshold, merge_s=merge_s,
                                 wraps=dof.wraps, stages=stages):
@@ -201,58 +218,84 @@ def step_responses(
 
 
 # ---------------------------------------------------------------- tracking metrics
-@metric("rmse_depth_m", "m")
-def rmse_depth_m(telemetry: Telemetry, measured: bool = False, exclude_after_step_s: float = 0.0) -> float:
-    """RMS depth error (m) over stages 1-4: depth_m - ref_depth_m (paper: 0.0432 m for the ball).
+# Every tracking metric takes ``signal`` ("true" by default, "sensed": the paper's Section 6) and those on
+# the sensed depth the port position sensor_x/y/z (the scenario's [plant] by default); the RMS and largest
+# errors take the window ``stages`` (default 1-4) and ``until_release_plus_s`` (default: to the end).
+Stages = tuple[int, ...]
 
-    ``measured``: use the depth sensor instead; ``exclude_after_step_s``: leave out that many
-    seconds after each depth reference step of 0.2 m or more.
+
+@metric("rmse_depth_m", "m")
+def rmse_depth_m(telemetry: Telemetry, signal: str = "true", stages: Stages = PROCEDURE,
+                 until_release_plus_s: float | None = None, exclude_after_step_s: float = 0.0,
+                 sensor_x: float | None = None, sensor_y: float | None = None, sensor_z: float | None = None) -> float:
+    """RMS depth error (m), depth - ref_depth_m, over the window (paper, sensed: 0.0432 m for the ball).
+
+    ``signal``: the true depth or the sensed one (the body origin's, from the pressure and the sensed
+    attitude); ``exclude_after_step_s``: leave out that many seconds after each depth reference step of
+    0.2 m or more.
     """
-    return rmse(tracking_error(telemetry, "depth", measured=measured, exclude_after_step_s=exclude_after_step_s,
-                               step_threshold=0.2), 0.0)
+    return rmse(tracking_error(telemetry, "depth", signal=signal, stages=stages,
+                               until_release_plus_s=until_release_plus_s, exclude_after_step_s=exclude_after_step_s,
+                               step_threshold=0.2, port_b=sensor_port(sensor_x, sensor_y, sensor_z)), 0.0)
 
 
 @metric("rmse_roll_rad", "rad")
-def rmse_roll_rad(telemetry: Telemetry, measured: bool = False) -> float:
-    """RMS roll error phi - phi_ref (rad) over stages 1-4 (paper: 0.0407 rad for the ball)."""
-    return rmse(tracking_error(telemetry, "roll", measured=measured), 0.0)
+def rmse_roll_rad(telemetry: Telemetry, signal: str = "true", stages: Stages = PROCEDURE,
+                  until_release_plus_s: float | None = None) -> float:
+    """RMS roll error phi - phi_ref (rad) over the window (paper, sensed: 0.0407 rad for the ball)."""
+    return rmse(tracking_error(telemetry, "roll", signal=signal, stages=stages,
+                               until_release_plus_s=until_release_plus_s), 0.0)
 
 
 @metric("rmse_pitch_rad", "rad")
-def rmse_pitch_rad(telemetry: Telemetry, measured: bool = False) -> float:
-    """RMS pitch error theta - theta_ref (rad) over stages 1-4 (paper: 0.0133 rad for the ball)."""
-    return rmse(tracking_error(telemetry, "pitch", measured=measured), 0.0)
+def rmse_pitch_rad(telemetry: Telemetry, signal: str = "true", stages: Stages = PROCEDURE,
+                   until_release_plus_s: float | None = None) -> float:
+    """RMS pitch error theta - theta_ref (rad) over the window (paper, sensed: 0.0133 rad for the ball)."""
+    return rmse(tracking_error(telemetry, "pitch", signal=signal, stages=stages,
+                               until_release_plus_s=until_release_plus_s), 0.0)
 
 
 @metric("rmse_yaw_rad", "rad")
-def rmse_yaw_rad(telemetry: Telemetry, measured: bool = False) -> float:
-    """RMS yaw error psi - psi_ref wrapped into (-pi, pi] (rad) over stages 1-4."""
-    return rmse(tracking_error(telemetry, "yaw", measured=measured), 0.0)
+def rmse_yaw_rad(telemetry: Telemetry, signal: str = "true", stages: Stages = PROCEDURE,
+                 until_release_plus_s: float | None = None) -> float:
+    """RMS yaw error psi - psi_ref wrapped into (-pi, pi] (rad) over the window (paper, sensed: 0.3474 rad)."""
+    return rmse(tracking_error(telemetry, "yaw", signal=signal, stages=stages,
+                               until_release_plus_s=until_release_plus_s), 0.0)
 
 
 @metric("max_abs_depth_error_m", "m")
-def max_abs_depth_error_m(telemetry: Telemetry, exclude_after_step_s: float = 0.0) -> float:
-    """Largest |depth_m - ref_depth_m| (m) over stages 1-4, optionally leaving out
+def max_abs_depth_error_m(telemetry: Telemetry, signal: str = "true", stages: Stages = PROCEDURE,
+                          until_release_plus_s: float | None = None, exclude_after_step_s: float = 0.0,
+                          sensor_x: float | None = None, sensor_y: float | None = None,
+                          sensor_z: float | None = None) -> float:
+    """Largest |depth - ref_depth_m| (m) over the window, optionally leaving out
     ``exclude_after_step_s`` seconds after each depth step of 0.2 m or more; nan without samples."""
-    error = tracking_error(telemetry, "depth", exclude_after_step_s=exclude_after_step_s, step_threshold=0.2)
+    error = tracking_error(telemetry, "depth", signal=signal, stages=stages, until_release_plus_s=until_release_plus_s,
+                           exclude_after_step_s=exclude_after_step_s, step_threshold=0.2,
+                           port_b=sensor_port(sensor_x, sensor_y, sensor_z))
     return float(np.max(np.abs(error))) if error.size else math.nan
 
 
 @metric("max_overshoot_pct", "%")
 def max_overshoot_pct(telemetry: Telemetry, axis: str = "depth", threshold: float = 0.2,
-                      merge_s: float = 1.0) -> float:
+                      merge_s: float = 1.0, signal: str = "true", sensor_x: float | None = None,
+                      sensor_y: float | None = None, sensor_z: float | None = None) -> float:
     """Largest overshoot (% of the step size) over the reference steps of ``axis`` of at least
-    ``threshold`` (m or rad) in stages 1-4; nan without such a step (paper: about 20 % for 0.5 m)."""
-    steps = step_responses(telemetry, axis, threshold=threshold, merge_s=merge_s)
+    ``threshold`` (m or rad) in stages 1-4, on ``signal``; nan without such a step (paper: about 20 % for
+    0.5 m)."""
+    steps = step_responses(telemetry, axis, threshold=threshold, merge_s=merge_s, signal=signal,
+                           port_b=sensor_port(sensor_x, sensor_y, sensor_z))
     return max((s.overshoot_pct for s in steps), default=math.nan)
 
 
 @metric("max_settling_time_s", "s")
 def max_settling_time_s(telemetry: Telemetry, axis: str = "depth", threshold: float = 0.2,
-                        band_fraction: float = 0.05) -> float:
+                        band_fraction: float = 0.05, signal: str = "true", sensor_x: float | None = None,
+                        sensor_y: float | None = None, sensor_z: float | None = None) -> float:
     """Longest settling time (s) into +-band_fraction x step of the final value over the steps of
-    ``axis``; inf if one did not settle before the next step, nan without steps."""
-    steps = step_responses(telemetry, axis, threshold=threshold, band_fraction=band_fraction)
+    ``axis``, on ``signal``; inf if one did not settle before the next step, nan without steps."""
+    steps = step_responses(telemetry, axis, threshold=threshold, band_fraction=band_fraction, signal=signal,
+                           port_b=sensor_port(sensor_x, sensor_y, sensor_z))
     return max((s.settling_time_s for s in steps), default=math.nan)
 
 
