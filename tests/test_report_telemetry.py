@@ -20,9 +20,10 @@ def small() -> Telemetry:
 
 
 def test_columns_are_the_contract():
-    assert len(COLUMNS) == len(set(COLUMNS)) == 68
+    assert len(COLUMNS) == len(set(COLUMNS)) == 75
     assert COLUMNS[:3] == ("time_s", "stage", "try")
     assert {"cmd4", "rpm4", "thrust4_N", "controller_mode", "sensor_depth_m"} <= set(COLUMNS)
+    assert {"F_ext_z_N", "M_ext_z_Nm", "supply_voltage_V"} <= set(COLUMNS)          # what the pool applied
 
 
 def test_save_and_load_round_trip(tmp_path):

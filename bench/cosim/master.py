@@ -47,6 +47,7 @@ from ..canbus.log import SimTimeLogger
 from ..devices.esc import EscModel
 from ..fmu import INDEX, FmuError, Plant, PlantError, ensure_built
 from ..hil.watch import Pacer, Watch, await_escs
+from ..pool import Environment
 from ..scenario.bounds import Bound, BoundResult
 from ..scenario.loader import Scenario
 from .injector import FaultInjector
@@ -80,6 +81,7 @@ class _Rig(NamedTuple):
     pilot: ScriptedPilot
     obj: GraspObject
     gripper_b: tuple[float, float, float]     # the gripper's position in {b} (m)
+    pool: Environment                         # the [pool.*] models acting on the robot
 
 
 def viewer_command(spec: BusSpec) -> str:
@@ -130,6 +132,7 @@ class CoSimulation:
         wall0 = time.perf_counter()
         robot = robot_params.load()
         plant_values = {**robot.values("plant"), **self.s.plant}
+        pool = Environment(self.s, plant_values, robot.values("esc"))     # its own generators, not rng
         rng = np.random.default_rng(self.s.info.seed)
         (self.out / "bus.txt").write_text(f"{self.bus_spec}\n# listen: {viewer_command(self.bus_spec)}\n")
         self.progress.note(f"bus {self.bus_spec}  listen: {viewer_command(self.bus_spec)}")
@@ -140,7 +143,9 @@ class CoSimulation:
         logger = SimTimeLogger(self.out / "bus.log", clock=None)      # the port stamps frames with self.t
         controller = None
         try:
-            with open_bus(self.bus_spec) as bus, Plant(fmu_path, self._plant_parameters(), self._start()) as plant, \
+            with open_bus(self.bus_spec) as bus, \
+                    Plant(fmu_path, {**self._plant_parameters(), **pool.plant_parameters(plant_values)},
+                          self._start()) as plant, \
                     TelemetryRecorder(self.out / "telemetry.csv") as telemetry:
                 md = plant.model_description
                 rec.versions["fmu"] = f"{md.modelName} {md.version or ''} ({md.guid})".replace("  ", " ")
@@ -148,6 +153,7 @@ class CoSimulation:
                 port = BenchPort(bus, [*(n.node_id for n in nodes), ids.NodeId.BENCH], clock=lambda: self.t,
                                  listeners=[logger])
                 restbus = Restbus(nodes, port, plant_values)
+                pool.attach(restbus.rotors)
                 lockstep = Lockstep(self.s.run.sensor_timeout_s, self.s.run.lockstep_timeout_s)
                 lockstep.attach(port, rec.events)
                 faults = FaultInjector(self.s.faults, port, restbus, rng, events=rec.events, counters=rec.counters)
@@ -167,9 +173,11 @@ class CoSimulation:
                     await_escs(port, handshake, restbus.real_escs, self.s.run.startup_timeout_s)
                     await_controller(port, handshake, controller, self.s.run.startup_timeout_s)
                     rec.versions["controller"] = ask_node_info(port, handshake) or "unknown"
-                    self._loop(_Rig(plant, restbus, pilot, obj, gripper_b), port, telemetry, faults, lockstep,
+                    self._loop(_Rig(plant, restbus, pilot, obj, gripper_b, pool), port, telemetry, faults, lockstep,
                                controller)
                 finally:
+                    if pool.counters():
+                        rec.counters["pool"] = pool.counters()
                     port.flush_log()                # the last frames of the run, into the CAN log
                     rec.counters["socket"] = port.socket_counters()
                     rec.counters["node_id_conflicts"] = {str(n): c for n, c in sorted(lockstep.conflicts.items())}
@@ -226,7 +234,7 @@ class CoSimulation:
     def _steps(self, rig: _Rig, port, telemetry, faults, lockstep: Lockstep, controller, pacer, watch, ahead: bool,
                steps: int, y, sp) -> None:
         """The steps of the loop (see the module docstring); real time: paced and watched each step."""
-        h, restbus, pilot, obj = self.h, rig.restbus, rig.pilot, rig.obj
+        h, restbus, pilot, obj, pool = self.h, rig.restbus, rig.pilot, rig.obj, rig.pool
         row = RowBuilder().build
         for k in range(steps):
             self.t = t = k * h
@@ -251,7 +259,7 @@ class CoSimulation:
                 watch.check(t)                       # before the plant steps on what the ESCs last said
             if not ahead:
                 following = self._advance(rig, t, y, last)
-            telemetry.write(row(StepState(t, stage, try_number, sp, y, restbus, obj)))
+            telemetry.write(row(StepState(t, stage, try_number, sp, y, restbus, obj, pool)))
             self.progress.update(t, stage, try_number)
             if following is not None:
                 y, sp = following
@@ -285,9 +293,11 @@ class CoSimulation:
         return y, rig.pilot.update(view)
 
     def _physics(self, rig: _Rig, t: float, y) -> None:
-        """ESCs, gripper, grasp or release and the object over [t, t + h]; then the FMU steps."""
-        plant, restbus, obj, h = rig.plant, rig.restbus, rig.obj, self.h
+        """Supply, ESCs, gripper, grasp or release and the object over [t, t + h]; the pool's forces from
+        y(t) (bench.pool); then the FMU steps."""
+        plant, restbus, obj, h, pool = rig.plant, rig.restbus, rig.obj, self.h, rig.pool
         eta_2 = (y[I_PHI], y[I_THETA], y[I_PSI])
+        pool.supply(t, h)
         plant.set_rotor_speeds(restbus.step(t, h))
         gripper = restbus.gripper
         held_before = obj.held
@@ -295,13 +305,17 @@ class CoSimulation:
             if obj.try_capture((y[I_GX], y[I_GY], y[I_GZ]), rig.gripper_b, eta_2):
                 self.record.events.append({"time_s": t, "kind": "grasp", "detail": f"try {rig.pilot.try_number}"})
                 gripper.held_weight_N = obj.net_weight_N
+                pool.hold(obj, y)
         elif obj.held and gripper.open_enough:
             obj.release()
+            pool.release()
             gripper.held_weight_N = 0.0
             self.record.events.append({"time_s": t, "kind": "release", "detail": f"at x={y[I_X]:.2f} y={y[I_Y]:.2f}"})
         if obj.held != held_before:
             plant.set_payload(obj.payload())
         obj.update(h, (y[I_X], y[I_Y], y[I_Z]), eta_2)
+        if pool.acting:
+            plant.set_disturbance(*pool.step(t, h, y))
         plant.do_step(h)
 
     def _drain(self, port, deliver, t: float, watch: Watch | None) -> None:

@@ -29,10 +29,13 @@ class StepState(NamedTuple):
     y: Sequence[float]
     restbus: Any            # bench.cosim.restbus.Restbus, after the step
     obj: Any                # bench.cosim.world.GraspObject, after the step
+    pool: Any = None        # bench.pool.Environment: what the pool applied over the step
 
 
 AHRS_COLUMNS = ("ahrs_roll_rad", "ahrs_pitch_rad", "ahrs_yaw_rad", "gyro_p_radps", "gyro_q_radps", "gyro_r_radps",
                 "acc_x_mps2", "acc_y_mps2", "acc_z_mps2")
+
+POOL_COLUMNS = ("F_ext_x_N", "F_ext_y_N", "F_ext_z_N", "M_ext_x_Nm", "M_ext_y_Nm", "M_ext_z_Nm", "supply_voltage_V")
 
 ESC_COLUMNS = tuple(f"esc{i}_{what}" for i in range(1, 5)
                     for what in ("voltage_V", "current_A", "temperature_K", "error_count"))
@@ -56,6 +59,7 @@ GETTERS: dict[str | tuple[str, ...], Callable[[StepState], Any]] = {
     "payload_kg": lambda s: s.obj.spec.mass_kg if s.obj.held else 0.0,
     ("object_x_m", "object_y_m", "object_z_m"): lambda s: s.obj.position,
     "contact": lambda s: int(s.y[FMU_INDEX["contact"]] > 0.5),
+    POOL_COLUMNS: lambda s: s.pool.telemetry,
     "saturation": lambda s: s.restbus.controller.saturation,
     "controller_mode": lambda s: s.restbus.controller.mode,
 }

@@ -5,6 +5,7 @@ Every value here is computed from telemetry.csv as it is on disk, so that
 """
 from __future__ import annotations
 
+import dataclasses
 import enum
 import json
 import math
@@ -144,12 +145,20 @@ def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
         "plant": dict(record.scenario.plant),
         "target": {"x_m": pilot.release_x_m, "y_m": pilot.release_y_m, "radius_m": pilot.release_radius_m},
         "pool": {"x_m": [-POOL_LENGTH_M / 2, POOL_LENGTH_M / 2], "y_m": [-POOL_WIDTH_M / 2, POOL_WIDTH_M / 2]},
+        "pool_models": pool_models(record.scenario),
         "realtime": record.realtime,
         "counters": record.counters,
         "files": run_files(out),
     }
     _write_json(out / "summary.json", summary)
     return summary, status
+
+
+def pool_models(scenario: Scenario) -> dict[str, Any]:
+    """The pool that acted: the profile and every active ``[pool.*]`` model with its parameters and source
+    (what the run's counters.pool then says of it, e.g. the supply's lowest voltage)."""
+    return {"profile": scenario.pool.profile,
+            "active": {name: dataclasses.asdict(model) for name, model in scenario.pool.active().items()}}
 
 
 def run_files(out: Path) -> dict[str, str]:

@@ -3,9 +3,11 @@
 :class:`EscModel` turns ``esc.RawCommand`` into rotor speed: the T200 curve
 (:mod:`bench.t200`), a dead time, a first-order lag and AP_Periph's command
 timeout, and reports ``esc.Status``; its fault hooks are :meth:`EscModel.force_rpm`
-and :meth:`EscModel.set_error_rate`.  When a real ESC takes the place of an
-emulated one, :class:`RealEsc` reads its ``esc.Status`` to get the rotor speed
-that drives the plant and checks that it is the ESC it should be.
+and :meth:`EscModel.set_error_rate`.  Its supply voltage is ``[esc].voltage`` unless a supply
+model (``[pool.power]``, :mod:`bench.pool.power`) sets it each step (:meth:`EscModel.set_supply`).
+When a real ESC takes the place of an emulated one, :class:`RealEsc` reads its
+``esc.Status`` to get the rotor speed that drives the plant and checks that it is the
+ESC it should be.
 """
 from __future__ import annotations
 
@@ -40,6 +42,10 @@ class EscModel(Device):
 
     Fault hooks: :meth:`force_rpm` (a dead or stuck rotor), :meth:`set_error_rate`
     (a rising ``error_count``).
+
+    Supply: the T200 curve is the one at ``[esc].voltage``; :meth:`set_supply` gives another
+    voltage and the factor s(V) it scales the steady speed by (n_ss = s(V) curve(u)), and the
+    current becomes the same power at that voltage, I = current_max (|n|/n_max)^3 [esc].voltage / V.
     """
 
     accepts = frozenset({ids.DataTypeId.ESC_RAW_COMMAND})
@@ -65,6 +71,9 @@ class EscModel(Device):
         self._forced_rpm: float | None = None
         self._error_rate_per_s = 0.0
         self._errors_due = 0.0                # error_count not yet counted (fraction of one)
+        self.supply_V = float(self.params["voltage"])   #: supply voltage now (V), reported in esc.Status
+        self._speed_scale = 1.0               # s(V): the steady speed at a command over the curve's
+        self._current_scale = 1.0             # [esc].voltage / V: the current of the same power
 
     # ------------------------------------------------------------------ fault hooks
     def force_rpm(self, rpm: float | None) -> None:
@@ -83,6 +92,21 @@ class EscModel(Device):
     def set_error_rate(self, per_s: float) -> None:
         """Fault: ``error_count`` rises by ``per_s`` per second of simulated time (0: healthy)."""
         self._error_rate_per_s = per_s
+
+    # ------------------------------------------------------------------ supply
+    def set_supply(self, voltage_V: float, speed_scale: float) -> None:
+        """The supply voltage from now on (V, > 0) and s(V), the steady rotor speed at a command over
+        the curve's at ``[esc].voltage`` (1 there; the supply model knows how the T200 follows V)."""
+        self.supply_V = voltage_V
+        self._speed_scale = speed_scale
+        self._current_scale = self.params["voltage"] / voltage_V
+
+    def demand_rpm(self, t: float) -> float:
+        """The steady speed the command in effect asks for at ``[esc].voltage`` (rpm): 0 after the
+        command timeout, the forced speed while a fault forces one (what the supply model loads on)."""
+        if self._forced_rpm is not None:
+            return self._forced_rpm
+        return 0.0 if self.timed_out(t) else self._steady_rpm(self._unity)
 
     # ------------------------------------------------------------------ inputs
     def command(self, raw: int, t: float) -> None:
@@ -113,7 +137,7 @@ class EscModel(Device):
             nxt = pending[0][0] if pending and pending[0][0] < end - _TIME_TOL_S else end
             if s < stop_at < nxt:
                 nxt = stop_at
-            target = 0.0 if s >= stop_at else self._steady_rpm(self._unity)
+            target = 0.0 if s >= stop_at else self._steady_rpm(self._unity) * self._speed_scale
             self.rpm = target + (self.rpm - target) * self._decay(nxt - s)
             s = nxt
         if self._forced_rpm is not None:
@@ -145,22 +169,23 @@ class EscModel(Device):
     # ------------------------------------------------------------------ outputs
     @property
     def current(self) -> float:
-        """Supply current (A): current_max (|n|/n_max)^3."""
-        return self.params["current_max"] * min(abs(self.rpm) / self.params["n_max"], 1.0) ** 3
+        """Supply current (A): current_max (|n|/n_max)^3 [esc].voltage / V."""
+        return self.params["current_max"] * min(abs(self.rpm) / self.params["n_max"], 1.0) ** 3 * self._current_scale
 
     @property
     def telemetry(self) -> tuple[float, float, float, int]:
         """(voltage V, current A, temperature K, error_count), as its esc.Status reports them."""
-        return self.params["voltage"], self.current, self.params["temperature"], self.error_count
+        return self.supply_V, self.current, self.params["temperature"], self.error_count
 
     def status(self, t: float) -> codec.Record:
-        """esc.Status now: rpm, supply voltage, current I = current_max (|n|/n_max)^3, temperature (K)."""
+        """esc.Status now: rpm, supply voltage, current I = current_max (|n|/n_max)^3 [esc].voltage / V,
+        temperature (K)."""
         load = min(abs(self.rpm) / self.params["n_max"], 1.0) ** 3
         return codec.message(
             ids.DataTypeId.ESC_STATUS,
             error_count=self.error_count,
-            voltage=self.params["voltage"],
-            current=self.params["current_max"] * load,
+            voltage=self.supply_V,
+            current=self.params["current_max"] * load * self._current_scale,
             temperature=self.params["temperature"],
             rpm=int(round(self.rpm)),
             power_rating_pct=int(round(100 * load)),

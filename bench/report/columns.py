@@ -58,6 +58,12 @@ SCHEMA: tuple[Column, ...] = (
         Column(f"esc{i}_temperature_K", "K", "%.5g", "ESC: last esc.Status temperature"),
         Column(f"esc{i}_error_count", "", "%d", "ESC: last esc.Status error_count"))),
     *(_fmu(f"thrust{i}_N", "N", "%.6g", f"thrust{i}") for i in range(1, 5)),
+    *(Column(f"F_ext_{axis}_N", "N", "%.6g", "pool (bench.pool): the models' force in {n} at the body origin over "
+             "[t_k, t_k+1], the FMU's F_ext") for axis in "xyz"),
+    *(Column(f"M_ext_{axis}_Nm", "N.m", "%.6g", "pool (bench.pool): the models' moment in {b} over [t_k, t_k+1], "
+             "the FMU's M_ext") for axis in "xyz"),
+    Column("supply_voltage_V", "V", "%.5g", "pool.power: the supply's terminal voltage over [t_k, t_k+1] "
+           "([esc].voltage without [pool.power])"),
     Column("gripper_pos", "1", "%.4g", "gripper: 0 open .. 1 closed, after the step"),
     Column("payload_attached", "", "%d", "object held: 0/1"),
     Column("payload_kg", "kg", "%.6g", "mass of the held object"),

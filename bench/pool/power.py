@@ -1,0 +1,104 @@
+"""``[pool.power]``: the supply of the four ESCs through the power line, and the T200 at that voltage.
+
+T200 at a voltage V (Blue Robotics T200 data: 3.71 kgf of forward thrust at full command at
+12 V, 5.25 kgf at 16 V): thrust goes as n^2 (``K_f n |n|``), so the rotor speed at a command
+goes as s(V) = (V / V_0)^beta, V_0 = [esc].voltage (16 V, where the curve of bench/t200.py
+is), with beta = ln(3.71 / 5.25) / (2 ln(12 / 16)) = 0.6034 (speed proportional to voltage,
+beta = 1, would give 2.95 kgf at 12 V).  The electrical power at a speed is the propeller's,
+P = V_0 I_max (|n| / n_max)^3 ([esc].current_max at n_max), so at voltage V an ESC draws P / V.
+
+Supply: open-circuit voltage falling linearly with the charge used (by ``drop_V`` from
+``full_V`` over ``capacity_Ah``), a series resistance R (the source's and the line's), a
+current limit I_lim.  The ESCs' steady demand at V_0, I_0 = sum I_max (|n_cmd,i| / n_max)^3
+(the speed each command in effect asks for at V_0), draws I(V) = I_0 (V / V_0)^(3 beta - 1)
+at V, so the terminal voltage solves (quasi-static: the rotors' 70 ms lag is not in it)
+
+    V = V_oc(q) - R I(V),   and  V = V_0 (I_lim / I_0)^(1 / (3 beta - 1))  where I(V) > I_lim
+
+(a current-limited source sags to the voltage that gives its limit).  Each step, before
+the ESCs step: q grows by the current the ESCs drew over the last step, V is solved, and
+every emulated ESC gets V and s(V) (:meth:`bench.devices.esc.EscModel.set_supply`).  Real
+ESCs (``--real-esc``) have their own supply and are left alone.
+"""
+from __future__ import annotations
+
+from typing import Mapping, Sequence
+
+from ..devices.esc import EscModel
+from ..scenario.pool.water import Power
+
+
+def speed_scale(voltage_V: float, nominal_V: float, exponent: float) -> float:
+    """s(V) = (V / V_0)^beta: the steady rotor speed at a command over the one at V_0."""
+    return (voltage_V / nominal_V) ** exponent
+
+
+class Supply:
+    """The supply of one run: :meth:`apply` each step before the ESCs step; ``voltage_V`` the terminal voltage."""
+
+    name = "power"
+
+    def __init__(self, spec: Power, esc: Mapping[str, float], rotors: Sequence = ()):
+        self.spec = spec
+        self.nominal_V, self.n_max, self.current_max_A = esc["voltage"], esc["n_max"], esc["current_max"]
+        self.beta = spec.speed_exponent
+        self.e = 3.0 * spec.speed_exponent - 1.0            # I(V) ~ V^e at a command (> 0: beta > 1/3)
+        self.escs = [r for r in rotors if isinstance(r, EscModel)]
+        self.charge_Ah = 0.0
+        self.voltage_V = spec.full_V
+        self.limited = False
+        self.min_V, self.limited_s, self.max_current_A = spec.full_V, 0.0, 0.0
+
+    def open_circuit_V(self) -> float:
+        """V_oc(q): linear from full_V down by drop_V over the capacity, then full_V - drop_V."""
+        s = self.spec
+        used = self.charge_Ah / s.capacity_Ah
+        return max(s.full_V - s.drop_V * (used if used < 1.0 else 1.0), 1e-3)
+
+    def terminal_V(self, demand_A: float) -> tuple[float, bool]:
+        """(V, limited) for a steady demand I_0 (A at V_0): V = V_oc - R I(V), or the current limit's V."""
+        v_oc = self.open_circuit_V()
+        if demand_A <= 0.0:
+            return v_oc, False
+        v0, e, r = self.nominal_V, self.e, self.spec.resistance_ohm
+        v = v_oc
+        if r > 0.0:
+            for _ in range(4):                                # Newton on V + R I0 (V/V0)^e - V_oc (monotone)
+                x = (v / v0) ** e
+                step = (v + r * demand_A * x - v_oc) / (1.0 + r * demand_A * e * x / v)
+                v = max(v - step, 1e-3 * v_oc)
+                if abs(step) < 1e-9:
+                    break
+        if demand_A * (v / v0) ** e > self.spec.current_limit_A:
+            return v0 * (self.spec.current_limit_A / demand_A) ** (1.0 / e), True
+        return v, False
+
+    def demand_A(self, t: float) -> float:
+        """I_0: the current the commands in effect would draw at steady speed at V_0 (A)."""
+        n_max, total = self.n_max, 0.0
+        for esc in self.escs:
+            f = abs(esc.demand_rpm(t)) / n_max
+            total += f * f * f
+        return self.current_max_A * total
+
+    def apply(self, t: float, h: float) -> None:
+        """Before the ESCs step over [t, t + h]: count the charge of the last step, set V and s(V)."""
+        drawn = 0.0
+        for esc in self.escs:
+            drawn += esc.current
+        self.charge_Ah += drawn * h / 3600.0
+        self.max_current_A = max(self.max_current_A, drawn)
+        v, self.limited = self.terminal_V(self.demand_A(t))
+        self.voltage_V = v
+        scale = speed_scale(v, self.nominal_V, self.beta)
+        for esc in self.escs:
+            esc.set_supply(v, scale)
+        if v < self.min_V:
+            self.min_V = v
+        if self.limited:
+            self.limited_s += h
+
+    def counters(self) -> dict[str, float]:
+        """What summary.json records of the supply: its lowest voltage, the charge used, the time at its limit."""
+        return {"supply_min_V": round(self.min_V, 4), "charge_used_Ah": round(self.charge_Ah, 6),
+                "current_limited_s": round(self.limited_s, 3), "supply_max_current_A": round(self.max_current_A, 3)}

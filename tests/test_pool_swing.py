@@ -1,0 +1,122 @@
+"""[pool.swing]: the object on its rope is a submerged spherical pendulum about the grasp point."""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from bench.pool.frames import Motion
+from bench.pool.swing import SwingModel, period_s
+from bench.scenario.loader import Object
+from bench.scenario.pool.water import Swing
+from support.pool import PLANT, outputs
+
+H = 0.01
+RHO, G = PLANT["rho"], PLANT["g"]
+#: the bottle of Table 1 on its rope (bottle.toml), and the plant hanging at its stem (plant.toml)
+BOTTLE = Object(name="bottle", mass_kg=0.770, volume_m3=0.000750, x_m=0.0, y_m=0.0, added_mass_kg=0.375,
+                drag_Kq=3.0, hang_m=0.05)
+PLANT_OBJECT = Object(name="plant", mass_kg=0.31, volume_m3=0.000221, x_m=0.0, y_m=0.0, added_mass_kg=2.0,
+                      drag_Kq=50.0, hang_m=0.2)
+
+
+class Held:
+    """What the master hands the model at capture: the object's rigid position in {b}."""
+
+    def __init__(self, hang_m: float):
+        self.offset_b = (0.01, -0.02, 0.25 + hang_m)
+
+
+def released(obj: Object, angle: float, damping: float = 0.0, steps: int = 6000, axis: str = "theta"):
+    """Caught while the robot was tilted by ``angle``, then the robot is level and still: the
+    object swings freely.  Returns the angle series a (about y) and b (about x), rad."""
+    swing = SwingModel(Swing(source="assumed", damping_ratio=damping), obj, PLANT, H)
+    swing.hold(Held(obj.hang_m), Motion(outputs(z=1.0, **{axis: angle})))
+    level = Motion(outputs(z=1.0))
+    series = []
+    for k in range(steps):
+        swing.add(k * H, H, level, [0.0] * 6)
+        series.append(swing.state[:2])
+    return np.array(series)
+
+
+def measured_period(x: np.ndarray) -> float:
+    up = np.nonzero((x[:-1] < 0) & (x[1:] >= 0))[0]
+    frac = -x[up] / (x[up + 1] - x[up])                     # interpolated crossing
+    return float(np.diff(up + frac).mean() * H)
+
+
+@pytest.mark.parametrize("obj", [BOTTLE, PLANT_OBJECT], ids=["bottle", "plant"])
+def test_the_small_angle_period_is_the_submerged_pendulum_s(obj):
+    """T = 2 pi sqrt(L (m + m_a) / ((m - rho V) g)): 3.27 s for the bottle, 4.56 s for the plant."""
+    T = period_s(obj, RHO, G)
+    no_drag = replace(obj, drag_Kq=0.0)
+    a = released(no_drag, 0.03)[:, 0]
+    assert measured_period(a) == pytest.approx(T, rel=0.01)
+    assert np.abs(a).max() == pytest.approx(0.03, rel=0.01)            # undamped: it keeps its amplitude
+    assert T == pytest.approx({"bottle": 3.27, "plant": 4.56}[obj.name], abs=0.01)
+
+
+def test_a_released_swing_about_the_other_axis_has_the_same_period_and_damping_slows_it_down():
+    T = period_s(BOTTLE, RHO, G)
+    b = released(replace(BOTTLE, drag_Kq=0.0), 0.03, axis="phi")[:, 1]
+    assert measured_period(-b) == pytest.approx(T, rel=0.01)
+
+    def decay_rate(a):                              # from the peaks: |a| ~ exp(-rate t)
+        peaks = np.nonzero((a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:]))[0] + 1
+        return -np.polyfit(peaks * H, np.log(a[peaks]), 1)[0]
+
+    omega0 = 2 * math.pi / T
+    linear = released(replace(BOTTLE, drag_Kq=0.0), 0.05, damping=0.05)[:, 0]
+    assert decay_rate(linear) == pytest.approx(0.05 * omega0, rel=0.02)         # exp(-zeta omega_0 t)
+    # the object's own drag (the plant's leaves: K_q = 50 N s2/m2) damps it further
+    leaves = np.abs(released(PLANT_OBJECT, 0.1, damping=0.05)[-500:, 0]).max()
+    no_leaves = np.abs(released(replace(PLANT_OBJECT, drag_Kq=0.0), 0.1, damping=0.05)[-500:, 0]).max()
+    assert leaves < 0.5 * no_leaves
+
+
+def test_hanging_still_below_a_tilted_robot_it_gives_the_moment_of_its_weight_moved():
+    """The robot pitched by theta and still: the object settles under the pivot, not along {b} z.  The
+    extra moment is (r_swung - r_rigid) x W e_b = (0, L W sin(theta), 0), and no extra force."""
+    theta = 0.2
+    swing = SwingModel(Swing(source="assumed", damping_ratio=0.5), BOTTLE, PLANT, H)
+    tilted = Motion(outputs(z=1.0, theta=theta))
+    swing.hold(Held(BOTTLE.hang_m), Motion(outputs(z=1.0)))
+    for k in range(6000):
+        acc = [0.0] * 6
+        swing.add(k * H, H, tilted, acc)
+    W = (BOTTLE.mass_kg - RHO * BOTTLE.volume_m3) * G
+    np.testing.assert_allclose(acc[:3], 0.0, atol=1e-9)
+    np.testing.assert_allclose(acc[3:], [0.0, BOTTLE.hang_m * W * math.sin(theta), 0.0], rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(swing.direction_n(), [0.0, 0.0, 1.0], atol=1e-6)   # plumb
+
+
+def test_level_and_still_it_adds_nothing_and_a_pivot_that_accelerates_drives_it():
+    swing = SwingModel(Swing(source="assumed"), BOTTLE, PLANT, H)
+    swing.hold(Held(BOTTLE.hang_m), Motion(outputs(z=1.0)))
+    acc = [0.0] * 6
+    swing.add(0.0, H, Motion(outputs(z=1.0)), acc)
+    assert acc == [0.0] * 6
+    pushed = Motion(outputs(z=1.0, du=0.5))                          # the robot accelerates forward
+    for k in range(20):
+        acc = [0.0] * 6
+        swing.add(k * H, H, pushed, acc)
+    assert swing.state[0] < -1e-3                                    # the object lags behind (toward -x)
+    assert acc[0] > 0.0          # so the robot pushes less of its inertia than the rigid payload made it push
+    released_swing = swing.state is not None
+    swing.release()
+    assert released_swing and swing.state is None
+
+
+def test_a_floating_object_or_one_held_at_the_fingers_does_not_swing():
+    floats = replace(BOTTLE, mass_kg=0.5)                            # lighter than the water it displaces
+    at_fingers = replace(BOTTLE, hang_m=0.0)
+    for obj in (floats, at_fingers):
+        swing = SwingModel(Swing(source="assumed"), obj, PLANT, H)
+        swing.hold(Held(obj.hang_m), Motion(outputs(z=1.0, theta=0.2)))
+        acc = [0.0] * 6
+        swing.add(0.0, H, Motion(outputs(z=1.0)), acc)
+        assert not swing.swings and swing.state is None and acc == [0.0] * 6
+    assert period_s(floats, RHO, G) == math.inf
