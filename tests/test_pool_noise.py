@@ -59,3 +59,15 @@ def test_bad_parameters_are_refused():
         GaussMarkov(1.0, 0.0, H, stream(0, "x"))
     with pytest.raises(ValueError):
         GaussMarkov((1.0, 2.0), 1.0, H, stream(0, "x"), channels=3)
+
+
+def test_each_step_is_the_recursion_with_white_standard_normal_innovations():
+    """(x_{k+1} - a x_k) / (sigma sqrt(1 - a^2)) is N(0, 1) and white, across the blocks the values are
+    computed in."""
+    sigma, T = 0.7, 0.3
+    gm = GaussMarkov(sigma, T, H, stream(11, "test"))
+    x = gm.series(100_000)[:, 0]
+    a = math.exp(-H / T)
+    w = (x[1:] - a * x[:-1]) / (sigma * math.sqrt(1 - a * a))
+    assert w.mean() == pytest.approx(0.0, abs=0.01) and w.std() == pytest.approx(1.0, rel=0.01)
+    assert abs(autocorrelation(w, 1)) < 0.01 and abs(autocorrelation(w, 512)) < 0.01

@@ -106,7 +106,9 @@ class EscModel(Device):
         command timeout, the forced speed while a fault forces one (what the supply model loads on)."""
         if self._forced_rpm is not None:
             return self._forced_rpm
-        return 0.0 if self.timed_out(t) else self._steady_rpm(self._unity)
+        if t >= self._last_command_s + self.params["timeout"]:
+            return 0.0
+        return self._steady[1] if self._steady[0] == self._unity else self._steady_rpm(self._unity)
 
     # ------------------------------------------------------------------ inputs
     def command(self, raw: int, t: float) -> None:

@@ -42,6 +42,8 @@ class Environment:
         self.forces = [cls(spec, plant, seed, h) for name, cls in builders if (spec := pool.get(name))]
         if self.swing is not None and self.swing.swings:
             self.forces.append(self.swing)
+        #: True when a model applies a force or a moment (the master then sets the FMU's disturbance)
+        self.acting = bool(self.forces)
         self._power = pool.get("power")
         self._esc = esc
         self.power: Supply | None = None
@@ -75,10 +77,6 @@ class Environment:
         if self.swing is not None:
             self.swing.release()
 
-    @property
-    def acting(self) -> bool:
-        """True when a model applies a force or a moment (the master then sets the FMU's disturbance)."""
-        return bool(self.forces)
 
     def step(self, t: float, h: float, y: Sequence[float]) -> tuple[tuple[float, float, float],
                                                                     tuple[float, float, float]]:

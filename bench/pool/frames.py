@@ -12,10 +12,9 @@ from typing import Sequence
 
 from ..fmu.variables import INDEX
 
-_I_ETA = INDEX["x"]
-_I_NU = INDEX["u"]
 _I_NU_DOT = INDEX["du"]
 _I_THRUST = INDEX["thrust1"]
+assert tuple(INDEX[n] for n in ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")) == tuple(range(12))
 
 
 def cross(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float]:
@@ -26,19 +25,27 @@ def cross(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float]:
 class Motion:
     """eta, nu, nu' and the thrusts of one sample y(t_k) of the FMU outputs, with R_I^B of (1)."""
 
-    __slots__ = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "nu_dot", "thrust", "R")
+    __slots__ = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "R", "outputs")
 
     def __init__(self, y: Sequence[float]):
-        self.x, self.y, self.z, phi, theta, psi = y[_I_ETA:_I_ETA + 6]
+        self.outputs = y
+        (self.x, self.y, self.z, phi, theta, psi, self.u, self.v, self.w, self.p, self.q, self.r) = y[:12]
         self.phi, self.theta, self.psi = phi, theta, psi
-        self.u, self.v, self.w, self.p, self.q, self.r = y[_I_NU:_I_NU + 6]
-        self.nu_dot = y[_I_NU_DOT:_I_NU_DOT + 6]          # (u', v', w', p', q', r') in {b}
-        self.thrust = y[_I_THRUST:_I_THRUST + 4]          # N, thrusters 1-4
         cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
                                   math.cos(psi), math.sin(psi))
         self.R = (cp * ct, sp * ct, -st,                   # (1), rows: {n} -> {b}
                   -sp * cf + cp * st * sf, cp * cf + sp * st * sf, sf * ct,
                   sp * sf + cp * st * cf, -cp * sf + sp * st * cf, cf * ct)
+
+    @property
+    def nu_dot(self) -> Sequence[float]:
+        """(u', v', w', p', q', r') in {b} (m/s2, rad/s2)."""
+        return self.outputs[_I_NU_DOT:_I_NU_DOT + 6]
+
+    @property
+    def thrust(self) -> Sequence[float]:
+        """The four thrusts (N), thrusters 1-4."""
+        return self.outputs[_I_THRUST:_I_THRUST + 4]
 
     def to_b(self, a: Sequence[float]) -> tuple[float, float, float]:
         """A vector in {n} in {b} coordinates: R_I^B a."""

@@ -23,7 +23,7 @@ def stream(seed: int, model: str, channel: str = "") -> np.random.Generator:
 
 
 class GaussMarkov:
-    """First-order Gauss-Markov processes (``channels`` independent ones of the same sigma and time).
+    """First-order Gauss-Markov processes (``channels`` independent ones of the same time constant).
 
     Exact discretisation of dx = -x/T dt + sigma sqrt(2/T) dW over a step h (Fossen,
     *Handbook of Marine Craft Hydrodynamics*, 2011, models a slowly varying current speed
@@ -33,7 +33,9 @@ class GaussMarkov:
 
     started from its stationary law, x_0 ~ N(0, sigma^2): mean 0, standard deviation sigma
     at every step, autocorrelation exp(-|tau| / T).  ``sigma`` may be a number or one per
-    channel (in the unit of the quantity).
+    channel (in the unit of the quantity).  The values of a block of steps are computed at
+    once from that block's normal variates (the same recursion in closed form:
+    x_{k0+n} = a^n x_{k0} + b sum_j a^(n-1-j) w_j, a cumulative sum), so a step costs a lookup.
     """
 
     def __init__(self, sigma, time_s: float, h_s: float, rng: np.random.Generator, channels: int = 1):
@@ -44,25 +46,32 @@ class GaussMarkov:
             raise ValueError(f"GaussMarkov: expected {channels} sigma(s) >= 0, got {sigma!r}")
         self.sigma, self.time_s, self.h_s, self.channels = sigmas, float(time_s), float(h_s), channels
         self.a = math.exp(-h_s / time_s)
-        b = math.sqrt(1.0 - self.a * self.a)
-        self._b = [s * b for s in sigmas]
+        self._b = np.array(sigmas) * math.sqrt(1.0 - self.a * self.a)
+        #: steps per block: a^-n stays far from overflow (n h / T <= 300)
+        self._n = max(1, min(BLOCK, int(300.0 * time_s / h_s)))
+        n = np.arange(self._n)
+        self._decay = self.a ** (n + 1)                   # a^(n+1), n = 0 .. block-1
+        self._grow = self.a ** (-n.astype(float))         # a^-j
         self._rng = rng
-        self._block: list[list[float]] = []
+        self._last = np.array(sigmas) * rng.standard_normal(channels)     # x_0: the stationary start
+        self.x: list[float] = self._last.tolist()
+        self._rows: list[list[float]] = []
         self._i = 0
-        self.x = [s * w for s, w in zip(sigmas, self._next())]     # the stationary start
 
-    def _next(self) -> list[float]:
-        if self._i >= len(self._block):
-            self._block = self._rng.standard_normal((BLOCK, self.channels)).tolist()
-            self._i = 0
-        row = self._block[self._i]
-        self._i += 1
-        return row
+    def _refill(self) -> None:
+        w = self._rng.standard_normal((self._n, self.channels)) * self._b
+        partial = np.cumsum(w * self._grow[:, None], axis=0)              # sum_{j<=n} a^-j b w_j
+        block = self._decay[:, None] * (self._last[None, :] + partial / self.a)
+        self._last = block[-1]
+        self._rows = block.tolist()
+        self._i = 0
 
     def step(self) -> list[float]:
         """Advance one step of ``h_s``; the new values (a list, one per channel)."""
-        a, w = self.a, self._next()
-        self.x = x = [a * xi + bi * wi for xi, bi, wi in zip(self.x, self._b, w)]
+        if self._i >= len(self._rows):
+            self._refill()
+        self.x = x = self._rows[self._i]
+        self._i += 1
         return x
 
     def series(self, steps: int) -> np.ndarray:

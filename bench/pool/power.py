@@ -55,19 +55,24 @@ class Supply:
         used = self.charge_Ah / s.capacity_Ah
         return max(s.full_V - s.drop_V * (used if used < 1.0 else 1.0), 1e-3)
 
-    def terminal_V(self, demand_A: float) -> tuple[float, bool]:
-        """(V, limited) for a steady demand I_0 (A at V_0): V = V_oc - R I(V), or the current limit's V."""
+    def terminal_V(self, demand_A: float, guess_V: float | None = None) -> tuple[float, bool]:
+        """(V, limited) for a steady demand I_0 (A at V_0): V = V_oc - R I(V), or the current limit's V.
+
+        Newton on g(V) = V + R I_0 (V / V_0)^e - V_oc (increasing in V: one root below V_oc), from
+        ``guess_V`` (the last step's voltage: one or two iterations) or V_oc, to 0.1 uV."""
         v_oc = self.open_circuit_V()
         if demand_A <= 0.0:
             return v_oc, False
         v0, e, r = self.nominal_V, self.e, self.spec.resistance_ohm
         v = v_oc
         if r > 0.0:
-            for _ in range(4):                                # Newton on V + R I0 (V/V0)^e - V_oc (monotone)
+            if guess_V is not None and 0.0 < guess_V < v_oc:
+                v = guess_V
+            for _ in range(8):
                 x = (v / v0) ** e
                 step = (v + r * demand_A * x - v_oc) / (1.0 + r * demand_A * e * x / v)
                 v = max(v - step, 1e-3 * v_oc)
-                if abs(step) < 1e-9:
+                if -1e-7 < step < 1e-7:
                     break
         if demand_A * (v / v0) ** e > self.spec.current_limit_A:
             return v0 * (self.spec.current_limit_A / demand_A) ** (1.0 / e), True
@@ -87,14 +92,16 @@ class Supply:
         for esc in self.escs:
             drawn += esc.current
         self.charge_Ah += drawn * h / 3600.0
-        self.max_current_A = max(self.max_current_A, drawn)
-        v, self.limited = self.terminal_V(self.demand_A(t))
-        self.voltage_V = v
-        scale = speed_scale(v, self.nominal_V, self.beta)
-        for esc in self.escs:
-            esc.set_supply(v, scale)
-        if v < self.min_V:
-            self.min_V = v
+        if drawn > self.max_current_A:
+            self.max_current_A = drawn
+        v, self.limited = self.terminal_V(self.demand_A(t), None if self.limited else self.voltage_V)
+        if v != self.voltage_V:
+            self.voltage_V = v
+            scale = speed_scale(v, self.nominal_V, self.beta)
+            for esc in self.escs:
+                esc.set_supply(v, scale)
+            if v < self.min_V:
+                self.min_V = v
         if self.limited:
             self.limited_s += h
 

@@ -21,7 +21,7 @@ import math
 from typing import Mapping
 
 from ..scenario.pool.water import Tether
-from .frames import Motion, add_at
+from .frames import Motion
 from .noise import GaussMarkov, stream
 
 
@@ -48,15 +48,24 @@ class TetherModel:
     def pull_n(self, m: Motion) -> tuple[float, float, float]:
         """The cables' force on the robot at the attachment point, in {n} (N)."""
         length = self.length_m(m)
-        vx, vy, _ = m.velocity_n()
+        R, u, v, w = m.R, m.u, m.v, m.w
+        vx = R[0] * u + R[3] * v + R[6] * w                 # eta_1' = (R_I^B)^T nu_1, horizontal part
+        vy = R[1] * u + R[4] * v + R[7] * w
         c = -self.drag_per_m * length * math.sqrt(vx * vx + vy * vy)
         return (c * vx, c * vy, self.weight_N_per_m * length)
 
     def add(self, t: float, h: float, m: Motion, acc: list[float]) -> None:
-        add_at(acc, m, self.pull_n(m), self.r_b)
+        fx, fy, fz = self.pull_n(m)
+        R = m.R
+        bx = R[0] * fx + R[1] * fy + R[2] * fz             # R_I^B F_n
+        by = R[3] * fx + R[4] * fy + R[5] * fz
+        bz = R[6] * fx + R[7] * fy + R[8] * fz
+        r0, r1, r2 = self.r_b
         tau = self.spec.twist_bias_Nm + (self.twist.step()[0] if self.twist is not None else 0.0)
         self.twist_Nm = tau
-        R = m.R                                     # (0, 0, tau) in {n}, about the vertical, into {b}
-        acc[3] += tau * R[2]
-        acc[4] += tau * R[5]
-        acc[5] += tau * R[8]
+        acc[0] += fx
+        acc[1] += fy
+        acc[2] += fz
+        acc[3] += r1 * bz - r2 * by + tau * R[2]            # r_a x F_b, and (0, 0, tau) of {n} in {b}
+        acc[4] += r2 * bx - r0 * bz + tau * R[5]
+        acc[5] += r0 * by - r1 * bx + tau * R[8]

@@ -53,18 +53,21 @@ class WavesModel:
         return math.exp(-self.k * depth_m) if depth_m > 0.0 else 1.0
 
     def add(self, t: float, h: float, m: Motion, acc: list[float]) -> None:
-        decay = self.decay(m.z)
-        theta = self.k * (self.d[0] * m.x + self.d[1] * m.y) - self.omega * (t + 0.5 * h) + self.phase0
-        s, c = math.sin(theta), math.cos(theta)
+        decay = math.exp(-self.k * m.z) if m.z > 0.0 else 1.0
+        d0, d1 = self.d
+        theta = self.k * (d0 * m.x + d1 * m.y) - self.omega * (t + 0.5 * h) + self.phase0
+        s = math.sin(theta)
         a = self.accel_mps2 * decay
-        a_b = m.to_b((a * s * self.d[0], a * s * self.d[1], a * c))
-        mb = self.mass_b_kg
-        F_n = m.to_n((mb[0] * a_b[0], mb[1] * a_b[1], mb[2] * a_b[2]))
-        acc[0] += F_n[0]
-        acc[1] += F_n[1]
-        acc[2] += F_n[2]
-        moment = -self.moment_Nm * decay * s
-        M_b = m.to_b((moment * self.axis_n[0], moment * self.axis_n[1], 0.0))
-        acc[3] += M_b[0]
-        acc[4] += M_b[1]
-        acc[5] += M_b[2]
+        ax, ay, az = a * s * d0, a * s * d1, a * math.cos(theta)        # a_n
+        R, (mx, my, mz) = m.R, self.mass_b_kg
+        bx = mx * (R[0] * ax + R[1] * ay + R[2] * az)                   # (rho V + M_A) R_I^B a_n
+        by = my * (R[3] * ax + R[4] * ay + R[5] * az)
+        bz = mz * (R[6] * ax + R[7] * ay + R[8] * az)
+        acc[0] += R[0] * bx + R[3] * by + R[6] * bz                      # back to {n}
+        acc[1] += R[1] * bx + R[4] * by + R[7] * bz
+        acc[2] += R[2] * bx + R[5] * by + R[8] * bz
+        moment = -self.moment_Nm * decay * s                             # M_n = moment (d x e_z)
+        nx, ny = moment * self.axis_n[0], moment * self.axis_n[1]
+        acc[3] += R[0] * nx + R[1] * ny                                  # R_I^B M_n
+        acc[4] += R[3] * nx + R[4] * ny
+        acc[5] += R[6] * nx + R[7] * ny
