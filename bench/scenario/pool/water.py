@@ -32,8 +32,8 @@ class Tether(PoolModel):
         "vector", "m", length=3, doc="where the cables leave the robot, in {b} (z up is negative: the top)"))
     lines: int = field(default=2, metadata=rule(int, "1", minimum=1, maximum=10, doc="cables (paper: two)"))
     diameter_m: float = field(default=0.008, metadata=rule(float, "m", minimum=0.0, doc="diameter of one cable"))
-    wet_weight_N_per_m: float = field(default=0.1, metadata=rule(float, "N/m", doc=(
-        "weight in water of one metre of one cable (negative: it floats)")))
+    wet_weight_N_per_m: float = field(default=0.02, metadata=rule(float, "N/m", doc=(
+        "weight in water of one metre of one cable (negative: it floats); 0.02: near-neutral cables")))
     drag_coefficient: float = field(default=1.2, metadata=rule(float, "1", minimum=0.0, doc=(
         "Cd of a cable across the flow (a cylinder at Re 1e3-1e4)")))
     slack_m: float = field(default=1.0, metadata=rule(float, "m", minimum=0.0, doc=(
@@ -45,10 +45,11 @@ class Current(PoolModel):
     """Low-frequency forces in {n} from the pool's recirculation, and the robot's own thruster wash
     reflected by the floor and the walls (growing near them)."""
 
-    north_std_N: float = field(default=0.15, metadata=rule(float, "N", minimum=0.0, doc=(
-        "standard deviation of the recirculation force along {n} x (the pool's 4 m length)")))
-    east_std_N: float = field(default=0.05, metadata=rule(float, "N", minimum=0.0, doc="along {n} y (2 m width)"))
-    down_std_N: float = field(default=0.15, metadata=rule(float, "N", minimum=0.0, doc="along {n} z (heave)"))
+    north_std_N: float = field(default=0.02, metadata=rule(float, "N", minimum=0.0, doc=(
+        "standard deviation of the recirculation force along {n} x (the pool's 4 m length); 0.02 N is the "
+        "robot's drag in a drift of about 1 cm/s")))
+    east_std_N: float = field(default=0.01, metadata=rule(float, "N", minimum=0.0, doc="along {n} y (2 m width)"))
+    down_std_N: float = field(default=0.05, metadata=rule(float, "N", minimum=0.0, doc="along {n} z (heave)"))
     time_s: float = field(default=20.0, metadata=rule(float, "s", minimum=0.0, exclusive_minimum=True, doc=(
         "correlation time of the recirculation")))
     wash_fraction: float = field(default=0.05, metadata=rule(float, "1", minimum=0.0, maximum=1.0, doc=(
