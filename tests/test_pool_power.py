@@ -113,3 +113,22 @@ def test_in_the_environment_only_emulated_escs_get_the_supply_and_off_it_is_the_
     off.attach(escs())
     off.supply(0.0, H)
     assert off.power is None and off.telemetry[-1] == ESC["voltage"]
+
+
+def test_the_sag_follows_the_rotors_spin_up_not_the_command():
+    """A step of command: the supply sags as the rotors spin up (their lag tau), not at once."""
+    rotors = escs()
+    supply = Supply(Power(source="assumed", resistance_ohm=0.2, current_limit_A=1e6), ESC, rotors)
+    sag = []
+    for k in range(100):
+        t = k * H
+        for esc in rotors:
+            esc.command(int(0.6 * FULL), t)
+        supply.apply(t, H)
+        sag.append(supply.open_circuit_V() - supply.voltage_V)
+        for esc in rotors:
+            esc.step(t, H)
+    start = round(ESC["dead_time"] / H)                       # the first step the command is in effect
+    final = sag[-1]
+    assert sag[start - 1] == 0.0 and 0.0 < sag[start] < 0.2 * final
+    assert sag[start + round(5 * ESC["tau"] / H)] == pytest.approx(final, rel=0.02)

@@ -9,9 +9,10 @@ P = V_0 I_max (|n| / n_max)^3 ([esc].current_max at n_max), so at voltage V an E
 
 Supply: open-circuit voltage falling linearly with the charge used (by ``drop_V`` from
 ``full_V`` over ``capacity_Ah``), a series resistance R (the source's and the line's), a
-current limit I_lim.  The ESCs' steady demand at V_0, I_0 = sum I_max (|n_cmd,i| / n_max)^3
-(the speed each command in effect asks for at V_0), draws I(V) = I_0 (V / V_0)^(3 beta - 1)
-at V, so the terminal voltage solves (quasi-static: the rotors' 70 ms lag is not in it)
+current limit I_lim.  The ESCs' steady demand at V_0, sum I_max (|n_cmd,i| / n_max)^3 (the
+speed each command in effect asks for at V_0), followed with the rotors' lag ([esc].tau: a
+first-order filter, exact for piecewise-constant commands), is I_0; it draws
+I(V) = I_0 (V / V_0)^(3 beta - 1) at V, so the terminal voltage solves (quasi-static)
 
     V = V_oc(q) - R I(V),   and  V = V_0 (I_lim / I_0)^(1 / (3 beta - 1))  where I(V) > I_lim
 
@@ -22,6 +23,7 @@ ESCs (``--real-esc``) have their own supply and are left alone.
 """
 from __future__ import annotations
 
+import math
 from typing import Mapping, Sequence
 
 from ..devices.esc import EscModel
@@ -44,6 +46,10 @@ class Supply:
         self.beta = spec.speed_exponent
         self.e = 3.0 * spec.speed_exponent - 1.0            # I(V) ~ V^e at a command (> 0: beta > 1/3)
         self.escs = [r for r in rotors if isinstance(r, EscModel)]
+        self.lag = 0.0                                       # exp(-h / tau), set on the first step
+        self._lag_h = None
+        self.demand_lagged_A = 0.0                           # I_0 (A at V_0)
+        self.tau_s = esc["tau"]
         self.charge_Ah = 0.0
         self.voltage_V = spec.full_V
         self.limited = False
@@ -94,7 +100,11 @@ class Supply:
         self.charge_Ah += drawn * h / 3600.0
         if drawn > self.max_current_A:
             self.max_current_A = drawn
-        v, self.limited = self.terminal_V(self.demand_A(t), None if self.limited else self.voltage_V)
+        if h != self._lag_h:
+            self._lag_h, self.lag = h, (math.exp(-h / self.tau_s) if self.tau_s > 0 else 0.0)
+        demand = self.demand_A(t)
+        self.demand_lagged_A = demand + (self.demand_lagged_A - demand) * self.lag
+        v, self.limited = self.terminal_V(self.demand_lagged_A, None if self.limited else self.voltage_V)
         if v != self.voltage_V:
             self.voltage_V = v
             scale = speed_scale(v, self.nominal_V, self.beta)
