@@ -1,0 +1,79 @@
+"""Random processes of the pool models: each from its own generator, drawn in blocks, in a fixed order.
+
+Every process gets a generator of its own, seeded from the run's seed and the name of its
+model and channel (:func:`stream`), never the run's shared generator: a model that is off
+draws nothing and shifts nobody's series, and the draws of one model do not depend on the
+others being on.  Normal variates are drawn in blocks (one numpy call per ``BLOCK`` steps)
+and used one by one, so a step costs a few float operations.
+"""
+from __future__ import annotations
+
+import math
+import zlib
+
+import numpy as np
+
+#: Steps of normal variates drawn per numpy call.
+BLOCK = 512
+
+
+def stream(seed: int, model: str, channel: str = "") -> np.random.Generator:
+    """The generator of one process: ``default_rng([seed, crc32(model), crc32(channel)])``."""
+    return np.random.default_rng([int(seed), zlib.crc32(model.encode()), zlib.crc32(channel.encode())])
+
+
+class GaussMarkov:
+    """First-order Gauss-Markov processes (``channels`` independent ones of the same time constant).
+
+    Exact discretisation of dx = -x/T dt + sigma sqrt(2/T) dW over a step h (Fossen,
+    *Handbook of Marine Craft Hydrodynamics*, 2011, models a slowly varying current speed
+    the same way; that the pool's disturbances behave so is assumed):
+
+        x_{k+1} = a x_k + sigma sqrt(1 - a^2) w_k,   a = exp(-h / T),   w_k ~ N(0, 1),
+
+    started from its stationary law, x_0 ~ N(0, sigma^2): mean 0, standard deviation sigma
+    at every step, autocorrelation exp(-|tau| / T).  ``sigma`` may be a number or one per
+    channel (in the unit of the quantity).  The values of a block of steps are computed at
+    once from that block's normal variates (the same recursion in closed form:
+    x_{k0+n} = a^n x_{k0} + b sum_j a^(n-1-j) w_j, a cumulative sum), so a step costs a lookup.
+    """
+
+    def __init__(self, sigma, time_s: float, h_s: float, rng: np.random.Generator, channels: int = 1):
+        if time_s <= 0 or h_s <= 0:
+            raise ValueError(f"GaussMarkov: expected time_s > 0 and h_s > 0, got {time_s}, {h_s}")
+        sigmas = [float(sigma)] * channels if np.ndim(sigma) == 0 else [float(s) for s in sigma]
+        if len(sigmas) != channels or min(sigmas) < 0:
+            raise ValueError(f"GaussMarkov: expected {channels} sigma(s) >= 0, got {sigma!r}")
+        self.sigma, self.time_s, self.h_s, self.channels = sigmas, float(time_s), float(h_s), channels
+        self.a = math.exp(-h_s / time_s)
+        self._b = np.array(sigmas) * math.sqrt(1.0 - self.a * self.a)
+        #: steps per block: a^-n stays far from overflow (n h / T <= 300)
+        self._n = max(1, min(BLOCK, int(300.0 * time_s / h_s)))
+        n = np.arange(self._n)
+        self._decay = self.a ** (n + 1)                   # a^(n+1), n = 0 .. block-1
+        self._grow = self.a ** (-n.astype(float))         # a^-j
+        self._rng = rng
+        self._last = np.array(sigmas) * rng.standard_normal(channels)     # x_0: the stationary start
+        self.x: list[float] = self._last.tolist()
+        self._rows: list[list[float]] = []
+        self._i = 0
+
+    def _refill(self) -> None:
+        w = self._rng.standard_normal((self._n, self.channels)) * self._b
+        partial = np.cumsum(w * self._grow[:, None], axis=0)              # sum_{j<=n} a^-j b w_j
+        block = self._decay[:, None] * (self._last[None, :] + partial / self.a)
+        self._last = block[-1]
+        self._rows = block.tolist()
+        self._i = 0
+
+    def step(self) -> list[float]:
+        """Advance one step of ``h_s``; the new values (a list, one per channel)."""
+        if self._i >= len(self._rows):
+            self._refill()
+        self.x = x = self._rows[self._i]
+        self._i += 1
+        return x
+
+    def series(self, steps: int) -> np.ndarray:
+        """The next ``steps`` values, shape (steps, channels) (for tests and plots)."""
+        return np.array([self.step() for _ in range(steps)])
