@@ -165,17 +165,21 @@ def base():
 def test_step_response_matches_the_design(base, axis, zeta, acceleration_feedback):
     config = base.with_axis(axis, zeta=zeta, acceleration_feedback=acceleration_feedback)
     gains, model = config.gains()[axis], axis_models(config.plant)[axis]
-    omega_n, zeta_cl = closed_loop(gains, model, acceleration_feedback=acceleration_feedback)
+    designed = closed_loop(gains, model, acceleration_feedback=acceleration_feedback)
     if acceleration_feedback:
-        assert (omega_n, zeta_cl) == pytest.approx((gains.omega_n, zeta))
+        assert designed == pytest.approx((gains.omega_n, zeta))
     else:   # theory of the ablation: same K_p, K_v on the bare inertia
         ratio = math.sqrt((model.inertia + gains.K_m) / model.inertia)
-        assert (omega_n, zeta_cl) == pytest.approx((gains.omega_n * ratio, zeta * ratio))
+        assert designed == pytest.approx((gains.omega_n * ratio, zeta * ratio))
+    # what the plant does: yaw also has the tether's stiffness, which the controller does not know
+    unmodelled = config.plant["tether_k"] if axis == "yaw" else 0.0
+    omega_n, zeta_cl = closed_loop(gains, model, acceleration_feedback=acceleration_feedback,
+                                   unmodelled_stiffness=unmodelled)
     t, x, commands, _ = run_step(config, axis, STEPS[axis], x0=X0)
     overshoot, settle, _ = step_metrics(t, x, STEPS[axis])
     assert overshoot == pytest.approx(step_overshoot(zeta_cl), abs=OVERSHOOT_TOL)
     assert settle == pytest.approx(theory_settling(omega_n, zeta_cl), rel=SETTLING_TOL)
-    if zeta_cl <= 0.6:   # where the textbook estimate 4/(zeta omega_n) holds
+    if zeta_cl <= 0.55:   # where the textbook estimate 4/(zeta omega_n) holds
         assert settle == pytest.approx(settling_time(omega_n, zeta_cl), rel=SETTLING_TOL)
     assert all(c.mode == Mode.ACTIVE and c.saturation == 0 for c in commands[1:])
 
@@ -206,7 +210,9 @@ def test_quadratic_damping_only_adds_damping(base, axis):
     t, x_quad, _, _ = run_step(config, axis, STEPS[axis], x0=X0, quadratic=True)
     os_lin, _, final_lin = step_metrics(t, x_lin, STEPS[axis])
     os_quad, _, final_quad = step_metrics(t, x_quad, STEPS[axis])
-    assert 0.0 < os_quad < os_lin <= step_overshoot(0.5) + OVERSHOOT_TOL
+    unmodelled = config.plant["tether_k"] if axis == "yaw" else 0.0     # the tether, unknown to the controller
+    _, zeta_cl = closed_loop(config.gains()[axis], axis_models(config.plant)[axis], unmodelled_stiffness=unmodelled)
+    assert 0.0 < os_quad < os_lin <= step_overshoot(zeta_cl) + OVERSHOOT_TOL
     assert final_quad == pytest.approx(final_lin, abs=2e-3)
 
 

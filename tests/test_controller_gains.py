@@ -38,7 +38,24 @@ def test_axis_models_from_robot_parameters():
     assert models["depth"].added == p["Z_wdot"] and models["depth"].stiffness == 0.0
     assert models["roll"].inertia == pytest.approx(2 * p["Ixx"]) and models["roll"].added == p["Ixx"]
     assert models["pitch"].stiffness == pytest.approx(p["m"] * p["g"] * (p["r_com_z"] - p["r_cob_z"]))
-    assert models["yaw"].stiffness == p["tether_k"] and models["yaw"].linear_damping == p["K_lr"]
+    assert models["yaw"].stiffness == 0.0 and models["yaw"].linear_damping == p["K_lr"]
+
+
+def test_the_yaw_design_knows_no_cable():
+    """The paper's controller has no cable model ((20): tau_cable "is unknown"; Sec. 7.2): yaw's K of
+    Algorithm 1 line 3 is 0, the feedforward k is 0, and the gains do not move with tether_k."""
+    p = params.load().values("plant")
+    g = algorithm1(1.5, 0.8, axis_models(p)["yaw"])
+    assert g.k == 0.0 and g.K_p == pytest.approx((2 * p["Izz"] + p["Izz"]) * g.omega_n**2)
+    assert algorithm1(1.5, 0.8, axis_models({**p, "tether_k": 5.0, "tether_bias": 1.0})["yaw"]) == g
+
+
+def test_a_stiffness_the_controller_does_not_know_stiffens_the_loop():
+    model = AxisModel("yaw", 0.2, 0.1, 0.0, 0.03, 0.5)
+    g = algorithm1(1.5, 0.8, model)
+    wn, z = closed_loop(g, model, unmodelled_stiffness=0.05)
+    assert wn == pytest.approx(math.sqrt((g.K_p + 0.05) / 0.3))
+    assert z == pytest.approx((g.K_v + 0.03) / (2 * math.sqrt((g.K_p + 0.05) * 0.3)))
 
 
 def test_closed_loop_design_and_ablation():

@@ -18,6 +18,7 @@ options override them.  File layout (every key optional)::
     zeta = 0.8                                  # relative damping
     acceleration_feedback = true                # the -K_m e'' term of (21)
     reference_omega = 2.0                       # reference model (rad/s); absent: steps
+    damping_scale = 1.0                         # K_v times this after Algorithm 1 (a degraded controller)
 
     [controller.estimator]
     depth_rate_cutoff_hz = 1.0
@@ -55,12 +56,17 @@ class ConfigError(BadInput, ValueError):
 
 @dataclass(frozen=True)
 class AxisConfig:
-    """Design of one subsystem: bandwidth omega_b (rad/s), damping zeta, options."""
+    """Design of one subsystem: bandwidth omega_b (rad/s), damping zeta, options.
+
+    ``damping_scale`` multiplies the K_v that Algorithm 1 gives, K_p and K_m unchanged: a
+    degraded controller (0.5: the damping gain halved), not a design (the design is zeta).
+    """
 
     omega_b: float
     zeta: float
     acceleration_feedback: bool = True
     reference_omega: float | None = None
+    damping_scale: float = 1.0
 
 
 #: Default designs, checked in closed loop with the default plant and the T200 limits.
@@ -96,9 +102,10 @@ class ControllerConfig:
         """Algorithm 1 gains of the four subsystems for the configured designs."""
         models = axis_models(self.plant)
         try:
-            return {axis: algorithm1(self.axes[axis].omega_b, self.axes[axis].zeta, models[axis]) for axis in AXES}
+            designed = {axis: algorithm1(self.axes[axis].omega_b, self.axes[axis].zeta, models[axis]) for axis in AXES}
         except ValueError as exc:
             raise ConfigError(f"controller gains: {exc}") from None
+        return {axis: dataclasses.replace(g, K_v=g.K_v * self.axes[axis].damping_scale) for axis, g in designed.items()}
 
     def replace(self, **changes: Any) -> "ControllerConfig":
         return dataclasses.replace(self, **changes)
@@ -255,6 +262,7 @@ def _check(config: ControllerConfig, where) -> None:
     for axis, design in config.axes.items():
         positive[f"{axis}.omega_b"] = design.omega_b
         positive[f"{axis}.zeta"] = design.zeta
+        positive[f"{axis}.damping_scale"] = design.damping_scale
         if design.reference_omega is not None:
             positive[f"{axis}.reference_omega"] = design.reference_omega
     for name in ("depth_rate_cutoff_hz", "linear_accel_cutoff_hz", "angular_accel_cutoff_hz"):

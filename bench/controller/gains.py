@@ -32,9 +32,11 @@ Our reading of Algorithm 1 (stated here and in the README):
   analogue is the added mass Z_wdot.  Both keep K_m / m < 1, so the acceleration
   loop has loop gain below one and stays stable whatever the actuator delay
   (small-gain argument), as the ESC lag and dead time of the bench require.
-- Line 3's ``K`` is the linear restoring stiffness of the subsystem: roll and pitch
-  m g (r_com_z - r_cob_z) (the metacentric term of (14) for small angles), yaw the
-  tether twist stiffness of tau_cable (20), depth 0.
+- Line 3's ``K`` is the linear restoring stiffness the controller's model has: roll and
+  pitch m g (r_com_z - r_cob_z) (the metacentric term of (14) for small angles), depth 0,
+  and yaw 0: the paper's controller has no cable model ("the value for the tau_cable is
+  unknown", (20); "the cable torque that is not measured", Sec. 6, 7.2), so the tether's
+  twist stiffness of the plant (``tether_k``) is a disturbance to it, never a gain.
 - Line 4 subtracts the plant's damping ``K_qi``.  A quadratic coefficient
   (N s^2/m^2) cannot enter a linear gain (N s/m); the damping of D(nu) (11)
   linearised at zero velocity is the LINEAR coefficient K_l, which we use, keeping
@@ -123,21 +125,25 @@ def axis_models(plant: Mapping[str, float]) -> dict[str, AxisModel]:
             "roll": AxisModel("roll", 2 * plant["Ixx"], plant["Ixx"], bg_w, plant["K_lp"], plant["K_qp"]),
             # (17): 2 I_yy theta'' ... ; restoring m g BG.
             "pitch": AxisModel("pitch", 2 * plant["Iyy"], plant["Iyy"], bg_w, plant["K_lq"], plant["K_qq"]),
-            # (20): 2 I_zz psi'' ... - tau_cable; tether twist stiffness.
-            "yaw": AxisModel("yaw", 2 * plant["Izz"], plant["Izz"], plant["tether_k"], plant["K_lr"], plant["K_qr"]),
+            # (20): 2 I_zz psi'' ... - tau_cable; tau_cable unknown to the controller: no stiffness.
+            "yaw": AxisModel("yaw", 2 * plant["Izz"], plant["Izz"], 0.0, plant["K_lr"], plant["K_qr"]),
         }
     except KeyError as exc:
         raise ValueError(f"robot parameters: [plant] lacks {exc.args[0]!r}, needed by the controller's model") from None
 
 
-def closed_loop(gains: Gains, model: AxisModel, *, acceleration_feedback: bool = True) -> tuple[float, float]:
+def closed_loop(gains: Gains, model: AxisModel, *, acceleration_feedback: bool = True,
+                unmodelled_stiffness: float = 0.0) -> tuple[float, float]:
     """(omega_n in rad/s, zeta) of the linear closed loop, with or without the K_m term.
 
     Without acceleration feedback the same K_p, K_v act on the bare inertia m:
     omega_n' = omega_n sqrt((m + K_m)/m), zeta' = zeta sqrt((m + K_m)/m).
+    ``unmodelled_stiffness`` (N/m or N m/rad) is a restoring stiffness the plant has and the
+    controller's model lacks (the tether's ``tether_k`` for yaw): it stiffens the loop and, as
+    the feedforward k does not know it, leaves the DC gain K_p/(K_p + it) below one.
     """
     m_eff = model.inertia + (gains.K_m if acceleration_feedback else 0.0)
-    stiffness = gains.K_p + model.stiffness
+    stiffness = gains.K_p + model.stiffness + unmodelled_stiffness
     omega_n = math.sqrt(stiffness / m_eff)
     zeta = (gains.K_v + model.linear_damping) / (2.0 * math.sqrt(stiffness * m_eff))
     return omega_n, zeta
