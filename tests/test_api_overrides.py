@@ -58,8 +58,8 @@ def test_the_exit_status_of_bench_run_honours_expect(verdict, expect, status):
 def test_list_keys_prints_every_key_with_its_default():
     text = "\n".join(key_reference())
     for f in dataclasses.fields(Pilot):
-        assert f"  {f.name} = " in text
-    assert "depth_rate_mps = 0.15" in text and "carry_yaws_rad = [0, 0.8, -0.6]" in text
+        assert f"  {f.name} = " in text or f"  {f.name} (unset)" in text
+    assert "depth_rate_mps = 1   " in text and "carry_yaws_rad = [0, 0.8, -0.6]" in text
     assert "  name (required)" in text
 
 

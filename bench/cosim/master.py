@@ -154,7 +154,7 @@ class CoSimulation:
                 obj = GraspObject(self.s.object, plant_values["floor_depth"], plant_values["rho"], plant_values["g"])
                 gripper_b = (plant_values["gripper_x"], plant_values["gripper_y"], plant_values["gripper_z"])
                 pilot = make_pilot(self.s, gripper_b[2], planar_effectiveness(plant_values, obj),
-                                   rng, restbus.gripper.actuation_time_s)
+                                   restbus.gripper.actuation_time_s)
                 if self.controller_argv is not None:
                     self.progress.note("starting the controller, waiting for its NodeStatus")
                     controller = ControllerProcess(self.controller_argv, str(self.bus_spec),

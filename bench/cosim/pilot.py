@@ -1,24 +1,37 @@
-"""The scripted pilot: the four stages of the paper's procedure (Section 5.1).
+"""The scripted pilot: a teleoperation pilot flying the four stages of the paper's procedure (Section 5.1).
 
-The pilot sees what a pilot at the pool side sees (the robot's true position
-from camera and sonar, whether the object is in the gripper) and commands what
-the paper's pilot commanded: depth, roll, pitch and yaw references and the
-gripper.  Planar motion is drone-style: the pilot tilts the robot (roll and
-pitch references) so that the thrust of the depth loop pushes it sideways.
+The pilot sees what a pilot at the pool side sees (the robot's position on the camera and
+the sonar, whether the object is in the gripper) and commands what the paper's pilot
+commanded: depth, roll, pitch and yaw references and the gripper.  Planar motion is
+drone-style: the pilot tilts the robot (roll and pitch references) so that the thrust of
+the depth loop pushes it sideways.  The depth reference moves as a joystick moves it: a
+change is a step for the depth loop, and the pilot re-commands when he sees an overshoot
+(:mod:`bench.cosim.pilot_stick`).
 
-Stages: 1 descend and approach the object; 2 grasp, retrying after a miss;
-3 take off to several depths while turning with yaw references, carrying the
-object; 4 carry it to the release point and open the gripper.
+Stages: 1 dive to the approach depth, search the object with the camera and the sonar
+(:mod:`bench.cosim.pilot_search`), line up over it and go down; 2 close, look, and after a
+miss back off and aim again (the aim error shrinks with what the camera showed of the
+miss: the number of tries follows from the aim error against what the gripper can catch);
+3 take off to several depths while turning with yaw references, carrying the object; 4
+carry it to the release point and open the gripper.  Every number is a ``[pilot]`` key
+(bench/scenario/pilot.py); the pilot's random draws (aim, sonar) come from streams of
+their own, derived from the scenario's seed.
 """
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
 from enum import Enum, auto
+from typing import NamedTuple
 
 import numpy as np
 
 from ..scenario.loader import Scenario
+from .pilot_search import Eyes
+from .pilot_stick import DepthStick
+
+#: Keys of the pilot's own random streams, ``np.random.default_rng([seed, KEY])``: the aim and
+#: the sonar draw apart, so that a sonar scan more or less never moves an aim (and nothing else's).
+AIM_STREAM, SONAR_STREAM = 0x50494C41, 0x50494C53
 
 
 class Setpoint(NamedTuple):
@@ -49,16 +62,19 @@ class View(NamedTuple):
 
 
 class Phase(Enum):
-    APPROACH = auto()     # stage 1, at approach depth, move over the object
-    DESCEND = auto()      # stage 1, down to the object
+    DIVE = auto()         # stage 1, down to the approach depth
+    SEARCH = auto()       # stage 1, camera, sonar scans, fly to the fix
+    APPROACH = auto()     # stage 1 (2 after a miss), line up over the aim
+    DESCEND = auto()      # stage 1 (2 after a miss), down onto the object
     CLOSE = auto()        # stage 2, close and look
-    BACK_OFF = auto()     # stage 2, missed: open, rise, aim again
+    BACK_OFF = auto()     # stage 2, missed: open, rise, pause
     TAKE_OFF = auto()     # stage 3
     CARRY = auto()        # stage 4, move to the release point
     RELEASE = auto()      # stage 4, open and watch
     DONE = auto()
 
-STAGE = {Phase.APPROACH: 1, Phase.DESCEND: 1, Phase.CLOSE: 2, Phase.BACK_OFF: 2,
+
+STAGE = {Phase.DIVE: 1, Phase.SEARCH: 1, Phase.APPROACH: 1, Phase.DESCEND: 1, Phase.CLOSE: 2, Phase.BACK_OFF: 2,
          Phase.TAKE_OFF: 3, Phase.CARRY: 4, Phase.RELEASE: 4, Phase.DONE: 4}
 
 
@@ -69,159 +85,218 @@ def _clip(value: float, limit: float) -> float:
 class ScriptedPilot:
     """Deterministic pilot; ``update(view)`` once per step returns the setpoint."""
 
-    VIEW_TAU_S = 1.0        # how the pilot's eye smooths the robot's speed on the sonar (s)
-    STICK_TAU_S = 1.0       # how smoothly the pilot moves the roll/pitch stick (s)
     MIN_EFFECT = 0.05       # N/rad: below this a tilt does not move the robot; the pilot does not try
-    LEVEL_TOL_RAD = 0.04    # the pilot closes the gripper only with the robot about level
-    SETTLE_S = 3.0          # how long the pilot waits for the robot to be steady
-    POSITION_TOL_M = 0.04   # horizontal aim tolerance before going down
-    DEPTH_TOL_M = 0.06
-    RETRY_AIM_FACTOR = 0.5  # after a miss the pilot re-aims by what the gripper camera showed of it
+    KP, KD = 0.8, 4.0       # N/m, N s/m: the pilot's planar guidance at horizontal_gain 1
 
-    def __init__(self, scenario: Scenario, gripper_z_m: float, planar_effectiveness, rng: np.random.Generator,
-                 gripper_time_s: float):
+    def __init__(self, scenario: Scenario, gripper_z_m: float, planar_effectiveness, gripper_time_s: float):
         """``planar_effectiveness(holding) -> (N/rad for pitch -> x_body, N/rad for roll -> y_body)``."""
         self.s = scenario
-        self.p = scenario.pilot
-        self.rng = rng
+        self.p = p = scenario.pilot
+        seed = scenario.info.seed
+        self.rng = np.random.default_rng([seed, AIM_STREAM])
         self.effectiveness = planar_effectiveness
         self.gripper_time_s = gripper_time_s
         obj = scenario.object
         floor = scenario.floor_depth_m
         self.object_xy = (obj.x_m, obj.y_m)
+        self.eyes = Eyes(p, self.object_xy, floor - obj.height_m, np.random.default_rng([seed, SONAR_STREAM]))
         #: depth of the body origin that puts the gripper at the object's grasp point
         self.grasp_depth_m = floor - obj.height_m / 2 - obj.hang_m - gripper_z_m
-        #: how close to the aim the pilot brings the gripper before closing it: within what it can catch
-        self.grasp_tol_m = min(self.POSITION_TOL_M, obj.capture_radius_m)
-        self.phase = Phase.APPROACH
+        #: how close to the aim the pilot brings the gripper before closing it: well within what it can catch
+        self.grasp_tol_m = min(p.position_tol_m, obj.capture_radius_m / 2)
+        self.phase = Phase.DIVE
         self.phase_start = 0.0
         self.try_number = 0
         self.tries_at_capture = 0
-        self.aim = self._new_aim()
-        self.hold_xy = self.object_xy
+        self.aim = self.object_xy
+        self.aim_depth_m = p.approach_depth_m        # where the pilot lines up from
+        self.hold_xy = (scenario.start.x_m, scenario.start.y_m)
+        self.fix: tuple[float, float] | None = None   # the last sonar fix, while flying to it
+        self._scan_from: float | None = None           # when the sonar scan under way began
+        self.search_s: float | None = None             # how long the search took, once found
         self.carry_index = 0
+        self.carry_hold_s = p.carry_hold_s
         self.yaw_ref = scenario.start.yaw_rad
-        self.depth_ref = self.p.approach_depth_m      # where the pilot wants the robot
-        self.depth_cmd = scenario.start.depth_m       # what the pilot sends: ramps toward depth_ref
+        self.stick = DepthStick(p, scenario.start.depth_m)
+        self.stick.set_goal(p.approach_depth_m)
         self._t_last: float | None = None
         self.close = False
         self._steady_since: float | None = None
-        self._last_xy = (scenario.start.x_m, scenario.start.y_m)
+        self._last_xy = self.hold_xy
         self._vxy = (0.0, 0.0)
         self._roll = self._pitch = 0.0
 
     # -------------------------------------------------------------- helpers
     @property
     def stage(self) -> int:
+        if self.phase in (Phase.APPROACH, Phase.DESCEND) and self.try_number > 1:
+            return 2
         return STAGE[self.phase]
 
     def _new_aim(self) -> tuple[float, float]:
-        """Where the pilot aims the gripper: the object, with an error of ``aim_error_m`` (1 sigma)
-        at the first try, RETRY_AIM_FACTOR of it after a miss."""
-        sigma = self.p.aim_error_m * (self.RETRY_AIM_FACTOR if self.try_number > 1 else 1.0)
+        """Where the pilot aims the gripper: the object, with an error of ``aim_error_m`` (1 sigma per
+        axis) at the first try, ``retry_aim_factor`` times the one before after each miss."""
+        sigma = self.p.aim_error_m * self.p.retry_aim_factor ** max(self.try_number - 1, 0)
         dx, dy = self.rng.normal(0.0, sigma, 2)
         return self.object_xy[0] + dx, self.object_xy[1] + dy
 
     def _goto(self, phase: Phase, t: float) -> None:
         self.phase, self.phase_start, self._steady_since = phase, t, None
 
-    def _steady(self, v: View, target_xy, tol_xy: float, gripper: bool = False) -> bool:
+    def _steady(self, v: View, target_xy, tol_xy: float | None, gripper: bool = False) -> bool:
         """True once the robot (or, ``gripper``, its gripper, with the robot level) has been within
-        tolerance for SETTLE_S."""
+        tolerance (``tol_xy`` None: depth only) for ``settle_s``."""
+        p = self.p
         x, y = (v.gripper_x_m, v.gripper_y_m) if gripper else (v.x_m, v.y_m)
-        level = not gripper or max(abs(v.roll_rad), abs(v.pitch_rad)) < self.LEVEL_TOL_RAD
-        ok = (level and math.hypot(x - target_xy[0], y - target_xy[1]) < tol_xy
-              and self.depth_cmd == self.depth_ref and abs(v.depth_m - self.depth_ref) < self.DEPTH_TOL_M)
+        level = not gripper or max(abs(v.roll_rad), abs(v.pitch_rad)) < p.level_tol_rad
+        near = tol_xy is None or math.hypot(x - target_xy[0], y - target_xy[1]) < tol_xy
+        ok = level and near and self.stick.settled and abs(v.depth_m - self.stick.wanted) < p.depth_tol_m
         if not ok:
             self._steady_since = None
             return False
         if self._steady_since is None:
             self._steady_since = v.t
-        return v.t - self._steady_since >= self.SETTLE_S
+        return v.t - self._steady_since >= p.settle_s
 
     def _tilt(self, v: View, target_xy, dt: float) -> tuple[float, float]:
         """Planar guidance as a pilot flies it: PD on the horizontal error in {n} (the velocity seen
         on the sonar: a low-passed derivative of the position), turned into roll and pitch
         references through what a tilt buys, and moved smoothly (the stick has a time constant)."""
+        p = self.p
         if dt > 0:
-            a = dt / (self.VIEW_TAU_S + dt)
+            a = dt / (p.view_tau_s + dt)
             (vx, vy), (x0, y0) = self._vxy, self._last_xy
             self._vxy = (vx + a * ((v.x_m - x0) / dt - vx), vy + a * ((v.y_m - y0) / dt - vy))
         self._last_xy = (v.x_m, v.y_m)
-        kp, kd = 0.8 * self.p.horizontal_gain, 4.0 * self.p.horizontal_gain   # N/m, N s/m
+        kp, kd = self.KP * p.horizontal_gain, self.KD * p.horizontal_gain   # N/m, N s/m
         fx = kp * (target_xy[0] - v.x_m) - kd * self._vxy[0]
         fy = kp * (target_xy[1] - v.y_m) - kd * self._vxy[1]
         c, s = math.cos(v.yaw_rad), math.sin(v.yaw_rad)
         fxb, fyb = c * fx + s * fy, -s * fx + c * fy          # the wanted force in {b}
         g_pitch, g_roll = self.effectiveness(v.holding)
-        lim = self.p.max_tilt_rad
+        lim = p.max_tilt_rad
         want_pitch = _clip(fxb / g_pitch, lim) if abs(g_pitch) > self.MIN_EFFECT else 0.0
         want_roll = _clip(fyb / g_roll, lim) if abs(g_roll) > self.MIN_EFFECT else 0.0
-        b = dt / (self.STICK_TAU_S + dt) if dt > 0 else 1.0
+        b = dt / (p.stick_tau_s + dt) if dt > 0 else 1.0
         self._roll += b * (want_roll - self._roll)
         self._pitch += b * (want_pitch - self._pitch)
         return self._roll, self._pitch
 
     # -------------------------------------------------------------- the script
     def update(self, v: View) -> Setpoint:
-        t, p = v.t, self.p
-        target = self.hold_xy
-        if self.phase is Phase.APPROACH:
-            self.depth_ref, target = p.approach_depth_m, self.aim
-            if self._steady(v, target, self.POSITION_TOL_M):
-                self.try_number = max(self.try_number, 1)
-                self.depth_ref = self.grasp_depth_m
-                self._goto(Phase.DESCEND, t)
-        elif self.phase is Phase.DESCEND:
-            self.depth_ref, target = self.grasp_depth_m, self.aim
-            if self._steady(v, target, self.grasp_tol_m, gripper=True) or t - self.phase_start > 60.0:
-                self.close = True
-                self._goto(Phase.CLOSE, t)
-        elif self.phase is Phase.CLOSE:
-            target = self.aim
-            if t - self.phase_start >= self.gripper_time_s + 1.0:
-                if v.holding:
-                    self.tries_at_capture = self.try_number
-                    self.hold_xy = (v.x_m, v.y_m)
-                    self._goto(Phase.TAKE_OFF, t)
-                elif self.try_number >= p.max_tries:
-                    self.close = False
-                    self.hold_xy = (v.x_m, v.y_m)
-                    self._goto(Phase.TAKE_OFF, t)
-                else:
-                    self.close = False
-                    self.depth_ref = self.grasp_depth_m - 0.3
-                    self._goto(Phase.BACK_OFF, t)
-        elif self.phase is Phase.BACK_OFF:
-            target = self.aim
-            if t - self.phase_start > 6.0:
-                self.try_number += 1
-                self.aim = self._new_aim()
-                self.depth_ref = self.grasp_depth_m
-                self._goto(Phase.DESCEND, t)
-        elif self.phase is Phase.TAKE_OFF:
-            n = len(p.carry_depths_m)
-            self.carry_index = min(int((t - self.phase_start) // p.carry_hold_s), n)
-            if self.carry_index >= n:
-                self._goto(Phase.CARRY, t)
-            else:
-                self.depth_ref = p.carry_depths_m[self.carry_index]
-                if p.carry_yaws_rad:
-                    self.yaw_ref = p.carry_yaws_rad[self.carry_index % len(p.carry_yaws_rad)]
-        elif self.phase is Phase.CARRY:
-            self.depth_ref = p.release_depth_m
-            target = self.hold_xy = (p.release_x_m, p.release_y_m)
-            if (self._steady(v, target, max(self.POSITION_TOL_M, p.release_radius_m / 3))
-                    or t - self.phase_start > 150.0):
-                self.close = False
-                self.hold_xy = (v.x_m, v.y_m)
-                self._goto(Phase.RELEASE, t)
-        elif self.phase is Phase.RELEASE:
-            if t - self.phase_start > 10.0:
-                self._goto(Phase.DONE, t)
+        t = v.t
+        target = getattr(self, "_" + self.phase.name.lower())(v)      # the phase's step of the script
         dt = 0.0 if self._t_last is None else t - self._t_last
         self._t_last = t
         roll, pitch = self._tilt(v, target, dt)
-        step = p.depth_rate_mps * dt                  # the joystick moves the depth target at a rate
-        self.depth_cmd = min(max(self.depth_ref, self.depth_cmd - step), self.depth_cmd + step)
-        return Setpoint(self.depth_cmd, roll, pitch, self.yaw_ref, self.close)
+        depth = self.stick.update(t, v.depth_m, dt)
+        return Setpoint(depth, roll, pitch, self.yaw_ref, self.close)
+
+    def _dive(self, v: View):
+        """Stage 1: down to the approach depth, holding the start position; the search begins on arrival."""
+        if self.stick.settled and abs(v.depth_m - self.stick.wanted) < self.p.depth_tol_m:
+            self.hold_xy = (v.x_m, v.y_m)
+            self._goto(Phase.SEARCH, v.t)
+        return self.hold_xy
+
+    def _search(self, v: View):
+        """Stage 1: the camera shows the object, or a sonar scan (hovering) and a flight to its fix."""
+        if self.eyes.sees(v.x_m, v.y_m, v.depth_m):
+            self.search_s = v.t - self.phase_start
+            self.try_number = 1
+            self.aim = self._new_aim()
+            self._goto(Phase.APPROACH, v.t)
+            return self.aim
+        if self.fix is None:                                   # scanning, hovering where the scan began
+            if self._scan_from is None:
+                self._scan_from = v.t
+            if v.t - self._scan_from >= self.p.sonar_sweep_s:
+                self.fix, self._scan_from = self.eyes.sonar_fix(v.x_m, v.y_m), None
+            return self.hold_xy
+        if math.hypot(v.x_m - self.fix[0], v.y_m - self.fix[1]) < self.p.position_tol_m:
+            self.fix, self.hold_xy = None, (v.x_m, v.y_m)      # there, and not in view: scan again
+            return self.hold_xy
+        return self.fix
+
+    def _approach(self, v: View):
+        """Line up over the aim at the aiming depth (the approach depth, or backed off after a miss)."""
+        self.stick.set_goal(self.aim_depth_m)
+        if self._steady(v, self.aim, self.p.position_tol_m):
+            self.stick.set_goal(self.grasp_depth_m, self.p.grasp_descent_rate_mps)
+            self._goto(Phase.DESCEND, v.t)
+        return self.aim
+
+    def _descend(self, v: View):
+        """Down onto the object, slowly; close with the gripper over the aim, the robot level."""
+        lined_up = self._steady(v, self.aim, self.grasp_tol_m, gripper=True)
+        if lined_up or v.t - self.phase_start > self.p.descend_timeout_s:
+            self.close = True
+            self._goto(Phase.CLOSE, v.t)
+        return self.aim
+
+    def _close(self, v: View):
+        """Stage 2: the fingers close, the pilot looks: held, missed (back off), or given up."""
+        p = self.p
+        if v.t - self.phase_start >= self.gripper_time_s + p.inspect_s:
+            if v.holding:
+                self.tries_at_capture = self.try_number
+                self.hold_xy = (v.x_m, v.y_m)
+                self._start_take_off(v.t)
+            elif self.try_number >= p.max_tries:
+                self.close = False
+                self.hold_xy = (v.x_m, v.y_m)
+                self._start_take_off(v.t)
+            else:
+                self.close = False
+                self.aim_depth_m = max(self.grasp_depth_m - p.back_off_m, 0.0)
+                self.stick.set_goal(self.aim_depth_m)
+                self._goto(Phase.BACK_OFF, v.t)
+        return self.aim
+
+    def _back_off(self, v: View):
+        """Missed: risen, the pilot pauses, then aims again, closer (what the camera showed of the miss)."""
+        if v.t - self.phase_start >= self.p.retry_pause_s:
+            self.try_number += 1
+            self.aim = self._new_aim()
+            self._goto(Phase.APPROACH, v.t)
+        return self.aim
+
+    def _start_take_off(self, t: float) -> None:
+        """Stage 3: the holds of the carry depths, shared out of the time the pilot has left."""
+        p, n = self.p, len(self.p.carry_depths_m)
+        if p.release_at_s is not None:
+            self.carry_hold_s = max(p.carry_hold_min_s, (p.release_at_s - p.carry_allow_s - t) / n)
+        self._goto(Phase.TAKE_OFF, t)
+
+    def _take_off(self, v: View):
+        p = self.p
+        n = len(p.carry_depths_m)
+        self.carry_index = min(int((v.t - self.phase_start) // self.carry_hold_s), n)
+        if self.carry_index >= n:
+            self._goto(Phase.CARRY, v.t)
+        else:
+            self.stick.set_goal(p.carry_depths_m[self.carry_index])
+            if p.carry_yaws_rad:
+                self.yaw_ref = p.carry_yaws_rad[self.carry_index % len(p.carry_yaws_rad)]
+        return self.hold_xy
+
+    def _carry(self, v: View):
+        """Stage 4: to the release point; open there, steady, once the planned time has come."""
+        p = self.p
+        self.stick.set_goal(p.release_depth_m)
+        self.hold_xy = (p.release_x_m, p.release_y_m)
+        steady = self._steady(v, self.hold_xy, max(p.position_tol_m, p.release_radius_m / 3))
+        due = p.release_at_s is None or v.t >= p.release_at_s
+        if (steady and due) or v.t - self.phase_start > p.carry_timeout_s:
+            self.close = False
+            self.hold_xy = (v.x_m, v.y_m)
+            self._goto(Phase.RELEASE, v.t)
+        return self.hold_xy
+
+    def _release(self, v: View):
+        if v.t - self.phase_start > self.p.release_watch_s:
+            self._goto(Phase.DONE, v.t)
+        return self.hold_xy
+
+    def _done(self, v: View):
+        return self.hold_xy

@@ -17,6 +17,7 @@ from .. import params as robot_params
 from .bounds import Bound, parse_bound
 from .faults import Fault, parse_fault
 from .overrides import apply as apply_overrides
+from .pilot import Pilot
 from .pool import PROFILES, Pool, parse_pool
 from .profile import Profile, parse_profile
 from .schema import ScenarioError, check_value, parse, parse_list, rule
@@ -98,36 +99,6 @@ class Sensors:
     noise_scale: float = field(default=1.0, metadata=rule(float, "1", minimum=0.0, maximum=100.0))
     gyro_bias_radps: tuple[float, float, float] = field(default=(0.0, 0.0, 0.0),
                                                         metadata=rule("vector", "rad/s", length=3))
-
-
-@dataclass(frozen=True)
-class Pilot:
-    """The scripted pilot of the four stages (Section 5.1), or ``kind = "profile"``: the references
-    of the [profile] section (bench/scenario/profile.py); the other keys are the grasp pilot's."""
-
-    kind: str = field(default="grasp", metadata=rule(str, choices=("grasp", "profile"),
-                                                     doc="the grasp procedure, or the [profile] references"))
-
-    approach_depth_m: float = field(default=1.0, metadata=rule(float, "m", minimum=0.0,
-                                                               doc="stage 1 hover depth above the object"))
-    aim_error_m: float = field(default=0.02, metadata=rule(float, "m", minimum=0.0, doc=(
-        "1-sigma error of the pilot's aim at the first try (half of it after a miss: the gripper camera "
-        "showed by how much)")))
-    max_tries: int = field(default=6, metadata=rule(int, minimum=1, maximum=50))
-    carry_depths_m: tuple[float, ...] = field(default=(1.3, 0.8, 1.3), metadata=rule("list", "m", minimum=0.0))
-    carry_yaws_rad: tuple[float, ...] = field(default=(0.0, 0.8, -0.6),
-                                              metadata=rule("list", "rad", minimum=-math.pi, maximum=math.pi))
-    carry_hold_s: float = field(default=40.0, metadata=rule(float, "s", minimum=1.0))
-    release_x_m: float = field(default=0.0, metadata=rule(float, "m"))
-    release_y_m: float = field(default=0.0, metadata=rule(float, "m"))
-    release_depth_m: float = field(default=1.2, metadata=rule(float, "m", minimum=0.0))
-    release_radius_m: float = field(default=0.3, metadata=rule(float, "m", minimum=0.0, exclusive_minimum=True))
-    depth_rate_mps: float = field(default=0.15, metadata=rule(float, "m/s", minimum=0.0, exclusive_minimum=True,
-                                                              doc="how fast the pilot's joystick moves "
-                                                                  "the depth reference"))
-    horizontal_gain: float = field(default=1.0, metadata=rule(float, "1", minimum=0.0, maximum=10.0,
-                                                              doc="scales the pilot's planar guidance"))
-    max_tilt_rad: float = field(default=0.25, metadata=rule(float, "rad", minimum=0.0, maximum=0.6))
 
 
 @dataclass(frozen=True)

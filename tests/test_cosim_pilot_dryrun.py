@@ -1,0 +1,94 @@
+"""The pilot alone against a stand-in closed loop (bench.cosim.pilot_dryrun): how many tries the seeds
+take and why, and the shipped procedures' timelines (Section 6) at their own seeds.  No FMU, no bus:
+a run takes a fraction of a second."""
+from __future__ import annotations
+
+import collections
+import functools
+
+import pytest
+
+from bench.controller.config import default_config
+from bench.cosim.pilot_dryrun import rehearse
+from bench.scenario import scenarios_dir
+from bench.scenario.loader import load
+
+DEPTH = default_config().gains()["depth"]          # the shipped controller's depth design
+#: Tries do not depend on the pilot's tempo: a quick pilot, long enough to grasp at the last try.
+QUICK = {"pilot.retry_pause_s": 2.0, "pilot.inspect_s": 1.0, "scenario.duration_s": 250.0}
+SEEDS = range(30)
+
+
+def dry(name: str, seed: int | None = None, overrides=None, h: float = 0.05, **kw):
+    s = load(scenarios_dir() / f"{name}.toml", overrides=overrides or {})
+    return rehearse(s if seed is None else s.with_seed(seed), DEPTH.omega_n, DEPTH.zeta, h=h, **kw)
+
+
+def tries(name: str, **overrides) -> collections.Counter:
+    return _tries(name, tuple(sorted(overrides.items())))
+
+
+@functools.lru_cache(maxsize=None)
+def _tries(name: str, overrides: tuple) -> collections.Counter:
+    return collections.Counter(dry(name, seed, {**QUICK, **dict(overrides)}, h=0.1).tries for seed in SEEDS)
+
+
+@pytest.mark.parametrize("name", ["bottle", "plant"])
+def test_the_bottle_and_the_plant_take_about_four_tries(name):
+    """Sec. 6.2, 6.3: "Four tries were necessary".  The aim error against what the fingers can catch
+    (the rope, the stem under the leaves) gives 4 as the commonest count, and never more than allowed."""
+    count = tries(name)
+    mean = sum(k * n for k, n in count.items()) / len(SEEDS)
+    assert 0 not in count                                          # every seed grasps
+    assert max(count) <= load(scenarios_dir() / f"{name}.toml").pilot.max_tries
+    assert count.most_common(1)[0][0] == 4 and 3.0 <= mean <= 4.5, count
+
+
+def test_the_ball_is_mostly_grasped_at_the_first_try():
+    count = tries("ball")
+    assert count[1] >= 0.85 * len(SEEDS) and max(count) <= 2, count
+
+
+def test_the_tries_come_from_the_aim_error_against_the_capture_radius():
+    """The physical cause, not a counter: a wider catch or a better aim takes fewer tries."""
+    def mean(count):
+        return sum(k * n for k, n in count.items()) / sum(count.values())
+    rope = mean(tries("bottle"))
+    assert mean(tries("bottle", **{"object.capture_radius_m": 0.06})) < rope - 1.0
+    assert mean(tries("bottle", **{"pilot.aim_error_m": 0.03})) < rope - 1.0
+    assert tries("bottle", **{"pilot.aim_error_m": 0.0}) == {1: len(SEEDS)}
+
+
+def test_the_same_seed_flies_the_same_procedure():
+    a, b = dry("bottle", 4, QUICK, h=0.1), dry("bottle", 4, QUICK, h=0.1)
+    assert a.phases == b.phases and a.tries == b.tries and a.grasp_s == b.grasp_s
+
+
+@pytest.mark.parametrize("name, tries_, grasp_s, release_s", [
+    ("ball", None, (90.0, 120.0), 460.0),        # "Before the 120 s mark", "Around 460 s ... released"
+    ("bottle", 4, (650.0, 750.0), 900.0),        # four tries, "took the bottle in approximately 700 s"
+    ("plant", 4, (580.0, 680.0), 940.0),         # four tries, "From the 630 s mark", "over 900 s"
+])
+def test_the_shipped_procedures_follow_the_papers_timeline(name, tries_, grasp_s, release_s):
+    scenario = load(scenarios_dir() / f"{name}.toml")
+    r = dry(name)
+    assert tries_ is None or r.tries == tries_
+    assert grasp_s[0] <= r.grasp_s <= grasp_s[1]
+    assert r.release_s == pytest.approx(release_s, abs=1.0)
+    done, = r.phase_times("DONE")
+    assert done < scenario.info.duration_s <= done + 15.0       # the run ends soon after the procedure
+    search_end, = r.phase_times("APPROACH")[:1]
+    assert r.search_s > scenario.pilot.sonar_sweep_s and r.sonar_fixes >= 1   # searched before going down
+    assert search_end < r.phase_times("DESCEND")[0]
+
+
+def test_the_carry_holds_share_the_time_left_before_the_planned_release():
+    """Stage 3: a late grasp shortens the holds (down to carry_hold_min_s), an early one lengthens them."""
+    s = load(scenarios_dir() / "bottle.toml")
+    p = s.pilot
+    for seed in (2, 3):                                        # 1 try and 4 tries in the dry run
+        r = dry("bottle", seed)
+        take_off, = r.phase_times("TAKE_OFF")
+        carry, = r.phase_times("CARRY")
+        hold = max(p.carry_hold_min_s, (p.release_at_s - p.carry_allow_s - take_off) / len(p.carry_depths_m))
+        assert carry - take_off == pytest.approx(len(p.carry_depths_m) * hold, abs=0.2)
