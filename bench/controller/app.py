@@ -307,8 +307,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"udrobot-controller: error: cannot open bus {spec}: {exc}", file=sys.stderr)
         return 1
     with Node(bus, config.node_id) as node:
-        log.info("node %d on %s; receive buffer %s bytes; gains %s", config.node_id, spec, receive_buffer_bytes(bus),
-                 {axis: {k: round(v, 4) for k, v in vars(g).items()} for axis, g in controller.gains.items()})
+        log.info("node %d on %s; receive buffer %s bytes; gains %s; designs %s", config.node_id, spec,
+                 receive_buffer_bytes(bus),
+                 {axis: {k: round(v, 4) for k, v in vars(g).items()} for axis, g in controller.gains.items()},
+                 {axis: vars(d) for axis, d in config.axes.items()})
         try:
             ControllerNode(node, controller).run(stop.is_set)
         except can.CanError as exc:

@@ -1,0 +1,76 @@
+"""Degraded controllers as a user swaps them in: a --config file for the shipped controller, run by the
+bench through [run].controller; and the shipped controller knows only what the paper's knew."""
+from __future__ import annotations
+
+import ast
+import os
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+from bench import api
+from bench.controller.config import default_config, load_config
+from bench.controller.core import Controller
+from bench.controller.gains import AXES, axis_models, closed_loop, step_overshoot
+
+DATA = Path(__file__).resolve().parent / "data" / "controllers"
+NO_ACCEL, HALF_DAMPING = DATA / "no_accel_feedback.toml", DATA / "half_depth_damping.toml"
+
+
+def test_no_acceleration_feedback_keeps_the_gains_and_drops_the_inner_loop():
+    base, degraded = default_config(), load_config(NO_ACCEL)
+    assert degraded.gains() == base.gains()                        # K_p, K_v, K_m, k as designed
+    laws = Controller(degraded).laws
+    assert all(not degraded.axes[a].acceleration_feedback and not laws[a].acceleration_feedback for a in AXES)
+    assert all(law.acceleration_feedback for law in Controller(base).laws.values())
+
+
+def test_half_depth_damping_halves_the_depth_damping_gain_only():
+    base, degraded = default_config().gains(), load_config(HALF_DAMPING).gains()
+    assert degraded["depth"].K_v == pytest.approx(0.5 * base["depth"].K_v)
+    assert (degraded["depth"].K_p, degraded["depth"].K_m, degraded["depth"].k) == (
+        base["depth"].K_p, base["depth"].K_m, base["depth"].k)
+    assert all(degraded[a] == base[a] for a in AXES if a != "depth")
+    model = axis_models(default_config().plant)["depth"]
+    _, zeta = closed_loop(degraded["depth"], model)
+    assert zeta == pytest.approx(0.42, abs=0.01) and step_overshoot(zeta) == pytest.approx(0.23, abs=0.01)
+
+
+def test_the_shipped_controller_has_no_cable_model_and_no_disturbance_feedforward():
+    """Yaw's K is 0 whatever the tether (the paper's controller has no cable model); no bias on any
+    axis (no buoyancy or tether feedforward) by default; the controller never reads tether_bias."""
+    config = default_config()
+    assert config.buoyancy_feedforward is False
+    assert all(law.bias == 0.0 for law in Controller(config).laws.values())
+    assert config.gains()["yaw"].k == 0.0
+    other_tether = load_config(overrides=["model.tether_k=0.5", "model.tether_bias=2.0"])
+    assert other_tether.gains() == config.gains()
+    package = Path(sys.modules["bench.controller"].__file__).parent
+    names = {node.value for path in package.glob("*.py") for node in ast.walk(ast.parse(path.read_text()))
+             if isinstance(node, ast.Constant) and isinstance(node.value, str)}
+    assert not {"tether_k", "tether_bias", "tether_psi0"} & names
+
+
+def run_depth_step(tmp_path: Path, config: Path, monkeypatch):
+    """The 0.5 m depth step of profiles/depth_steps (at 20 s) with the shipped controller and ``config``,
+    as a user writes it in [run].controller."""
+    monkeypatch.setenv("PATH", f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
+    scenario = api.load("profiles/depth_steps", {"scenario.duration_s": 35.0, "bounds": [],
+                                                 "run.controller": f"udrobot-controller --config {config}"})
+    result = api.run(scenario, out=tmp_path / config.stem, report=False)
+    assert result.summary["error"] is None, result.summary["error"]
+    log = (result.out_dir / "controller.log").read_text()
+    designs = ast.literal_eval(re.search(r"designs (\{.*\})", log).group(1))
+    step, = result.summary["metrics"]["depth_steps"]
+    return designs, step
+
+
+def test_the_bench_runs_the_degraded_controllers_as_configured(tmp_path, monkeypatch):
+    designs, step = run_depth_step(tmp_path, HALF_DAMPING, monkeypatch)
+    assert designs["depth"]["damping_scale"] == 0.5
+    assert step["overshoot_pct"] > 10.0      # linear theory 23 %, the quadratic drag takes some (14.7 %); design 1.5 %
+    designs, step = run_depth_step(tmp_path, NO_ACCEL, monkeypatch)
+    assert not any(designs[a]["acceleration_feedback"] for a in AXES)
+    assert step["overshoot_pct"] < 5.0                        # zeta 1.0 without K_m: no overshoot
