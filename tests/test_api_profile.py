@@ -47,8 +47,9 @@ def test_a_profile_needs_no_object_and_gets_the_last_stage_bound(tmp_path):
     assert (bound.name, bound.metric, bound.min) == (LAST_STAGE_BOUND, "stages_reached", 2)
     off = from_document(doc([{"time_s": 0.0}], require_last_stage=False), tmp_path / "p.toml")
     assert off.bounds == ()
-    assert api.load("ball").bounds[-1].name != LAST_STAGE_BOUND                      # opt-in for the grasp
-    assert api.load("ball", {"scenario.require_last_stage": True}).bounds[-1].min == 4
+    assert api.load("faults/esc_dead").bounds[-1].name != LAST_STAGE_BOUND          # opt-in for the grasp
+    assert api.load("faults/esc_dead", {"scenario.require_last_stage": True}).bounds[-1].min == 4
+    assert api.load("ball").bounds[-1].name == LAST_STAGE_BOUND          # the shipped procedures opt in
 
 
 @pytest.mark.parametrize("points, key", [

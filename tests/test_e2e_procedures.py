@@ -54,12 +54,10 @@ def test_procedure_meets_its_bounds(tmp_path, name):
 
 @pytest.mark.parametrize("seed", [1, 5, 6])     # the old pilot missed the bottle at all eight tries at these
 def test_the_bottle_is_grasped_at_other_seeds(tmp_path, seed):
-    """The grasp does not hang on the scenario's own seed: the first 260 s (approach and grasp)."""
-    text = (scenarios_dir() / "bottle.toml").read_text().replace("duration_s = 660.0", "duration_s = 260.0")
-    assert "duration_s = 260.0" in text
-    path = tmp_path / "bottle260.toml"
-    path.write_text(text)
-    scenario = load(path)
+    """The grasp does not hang on the scenario's own seed: the first 260 s (approach and grasp) with a
+    quick pilot (the pilot's pauses do not change his aims, which decide the tries)."""
+    scenario = load(scenarios_dir() / "bottle.toml", overrides={
+        "scenario.duration_s": 260.0, "pilot.retry_pause_s": 2.0, "pilot.inspect_s": 1.0})
     outcome = run_scenario(scenario, RunOptions(out_dir=tmp_path / "run", seed=seed, progress=False, report=False))
     assert outcome.summary["error"] is None and outcome.summary["seed"] == seed
     telemetry = Telemetry.load(tmp_path / "run" / "telemetry.csv")
