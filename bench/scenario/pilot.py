@@ -106,9 +106,9 @@ class Pilot:
 
     # ---- the joystick: depth reference, planar guidance
     depth_rate_mps: float = field(default=1.0, metadata=rule(float, "m/s", minimum=0.0, exclusive_minimum=True, doc=(
-        "how fast the pilot's stick moves the depth reference (but onto the object); 1 m/s makes a 0.5 m "
-        "change a step for a depth loop of about 1.5 s rise time, as the paper's 20 % overshoots show "
-        "(Sec. 6.1.1)")))
+        "how fast the pilot's stick moves the depth reference (onto the object: grasp_descent_rate_mps); "
+        "1 m/s makes a 0.5 m change a step for a depth loop of about 1.5 s rise time, as the paper's 20 % "
+        "overshoots on such changes show (Sec. 6.1.1)")))
     horizontal_gain: float = field(default=1.0, metadata=rule(float, "1", minimum=0.0, maximum=10.0,
                                                               doc="scales the pilot's planar guidance"))
     max_tilt_rad: float = field(default=0.25, metadata=rule(float, "rad", minimum=0.0, maximum=0.6, doc=(
