@@ -126,3 +126,12 @@ def test_bench_calibrate_runs_the_seeds_as_a_sweep_and_reads_its_cells_from_the_
     assert cell["median"] == pytest.approx(float(np.median(recorded)))
     assert cell["p10"] <= cell["median"] <= cell["p90"]
     assert "--set scenario.duration_s=20.0" in text and "| ball | depth | 0.0432 m |" in text
+
+
+def test_a_sweep_reads_a_metric_as_the_run_s_bound_computed_it():
+    from bench.sweep.results import flat_metrics
+
+    summary = {"metrics": {"rmse": {"depth_m": 0.03}, "rmse_sensed": {"depth_m": 0.05}, "grasp_tries": 2},
+               "bounds": [{"metric": "rmse_depth_m", "value": 0.06}]}     # e.g. signal = "sensed", a window
+    flat = flat_metrics(summary)
+    assert flat["rmse_depth_m"] == 0.06 and flat["rmse_sensed_depth_m"] == 0.05 and flat["grasp_tries"] == 2

@@ -23,17 +23,23 @@ SWEEP_FORMAT = 1
 
 
 def flat_metrics(summary: Mapping | None) -> dict[str, float | None]:
-    """summary.json's metrics as ``name -> value`` with the names bounds use (``rmse_depth_m``, ...)."""
+    """summary.json's metrics as ``name -> value`` with the names bounds use (``rmse_depth_m``, ...).
+
+    A metric that a bound of the run measured has the bound's value: the bound says how the
+    scenario computes it (e.g. ``signal = "sensed"`` over the paper's window); ``rmse_sensed_*``
+    are the RMS errors on the sensed signals over every stage."""
     if not summary:
         return {}
     out: dict[str, Any] = {}
     for name, value in (summary.get("metrics") or {}).items():
         if name == "rmse" and isinstance(value, Mapping):
             out.update({f"rmse_{k}": v for k, v in value.items()})
+        elif name == "rmse_sensed" and isinstance(value, Mapping):
+            out.update({f"rmse_sensed_{k}": v for k, v in value.items()})
         elif isinstance(value, (int, float)) and not isinstance(value, bool) or value is None:
             out[name] = value
     for bound in summary.get("bounds") or ():
-        out.setdefault(bound["metric"], bound.get("value"))
+        out[bound["metric"]] = bound.get("value")
     return out
 
 
