@@ -60,7 +60,8 @@ def test_html_is_self_contained_with_verdict_bounds_and_images(run):
     images = re.findall(r'src="data:image/png;base64,([A-Za-z0-9+/=]+)"', page)
     assert len(images) == len(PLOT_FILES)
     assert all(png_size(base64.b64decode(img)) for img in images)
-    assert "http://" not in page and "https://" not in page and "<script" not in page
+    assert "http://" not in page and "https://" not in page and not re.search(r"<script[^>]*\bsrc=", page)
+    assert page.count('<script type="application/json" id="tsplot-data">') == 1    # the zoomable panels
     for name in ("telemetry.csv", "summary.json", "junit.xml", "depth.png"):
         assert f'href="{name}"' in page
     assert "Depth reference steps" in page and "grasp try 2" in page

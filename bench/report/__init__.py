@@ -19,11 +19,11 @@ from typing import Callable, Mapping, Sequence
 from bench.errors import BadInput
 from bench.report.html import write_html
 from bench.report.junit import write_junit
-from bench.report.plots import PLOTS, FaultWindow, PlotOptions, Zone, write_plots
+from bench.report.plots import PLOTS, PlotOptions, Zone, fault_windows, write_plots
 from bench.report.telemetry import Telemetry, TelemetryError
 
-__all__ = ["OUTPUTS", "Output", "ReportError", "load_summary", "plot_options", "write_report", "Telemetry",
-           "TelemetryError"]
+__all__ = ["OUTPUTS", "Output", "ReportError", "fault_windows", "load_summary", "plot_options", "write_report",
+           "Telemetry", "TelemetryError"]
 
 SUMMARY = "summary.json"
 TELEMETRY = "telemetry.csv"
@@ -70,23 +70,6 @@ def _target(summary: Mapping) -> Zone | None:
             radius = params.get("radius_m", bound.get("limit") if bound.get("metric") == "release_distance_m" else 0.0)
             return Zone(float(params["target_x_m"]), float(params["target_y_m"]), float(radius or 0.0))
     return None
-
-
-def fault_windows(summary: Mapping) -> tuple[FaultWindow, ...]:
-    """The faults of a run from its ``fault_start`` / ``fault_end`` events (a fault still
-    active when the run ended lasts to its end)."""
-    events = [e for e in summary.get("events") or [] if isinstance(e, Mapping)]
-    end_of_run = float(summary.get("sim_time_s") or 0.0)
-    windows, open_ = [], {}
-    for e in events:
-        if e.get("kind") == "fault_start":
-            open_.setdefault(e.get("detail", ""), []).append(float(e["time_s"]))
-        elif e.get("kind") == "fault_end" and open_.get(e.get("detail", "")):
-            start = open_[e["detail"]].pop(0)
-            windows.append(FaultWindow(start, float(e["time_s"]), str(e["detail"]).split(" from ")[0]))
-    for detail, starts in open_.items():
-        windows.extend(FaultWindow(start, end_of_run, str(detail).split(" from ")[0]) for start in starts)
-    return tuple(sorted(windows, key=lambda w: w.start_s))
 
 
 def plot_options(summary: Mapping) -> PlotOptions:

@@ -1,9 +1,12 @@
 """The self-contained ``report.html`` of a run.
 
 One file, no network: the plots are embedded as base64 ``data:`` URIs, the
-CSS is inline, there is no JavaScript.  The page is the packaged template
+CSS is inline, and the zoomable panels (:mod:`bench.report.interactive`) are the
+decimated telemetry as inline JSON drawn by an inline script (``tsplot.js``), no
+library and no external reference.  The page is the packaged template
 ``report.html`` (``string.Template``) filled with HTML fragments built here;
-every text from the run is escaped with :func:`html.escape`.
+every text from the run is escaped with :func:`html.escape` (in the JSON, as
+unicode escapes).
 """
 from __future__ import annotations
 
@@ -18,6 +21,7 @@ from typing import Iterable, Mapping, Sequence
 from urllib.parse import quote
 
 from bench import __version__
+from bench.report import interactive
 from bench.report.metrics import StepResponse, step_responses
 from bench.report.plots import PLOTS
 from bench.report.telemetry import Telemetry
@@ -227,6 +231,7 @@ def render(summary: Mapping, telemetry: Telemetry, images: Mapping[str, bytes],
         steps_table=steps_table(steps),
         stages_table=stages_table(summary, telemetry),
         events_table=events_table(summary, telemetry),
+        interactive=interactive.section(summary, telemetry),
         figures=figures(images),
         files_list=files_list(files),
         bench_version=html.escape(__version__),

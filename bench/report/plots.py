@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Mapping
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -49,6 +49,23 @@ class FaultWindow:
     start_s: float
     end_s: float
     label: str
+
+
+def fault_windows(summary: Mapping) -> tuple[FaultWindow, ...]:
+    """The faults of a run from its ``fault_start`` / ``fault_end`` events (a fault still
+    active when the run ended lasts to its end)."""
+    events = [e for e in summary.get("events") or [] if isinstance(e, Mapping)]
+    end_of_run = float(summary.get("sim_time_s") or 0.0)
+    windows, open_ = [], {}
+    for e in events:
+        if e.get("kind") == "fault_start":
+            open_.setdefault(e.get("detail", ""), []).append(float(e["time_s"]))
+        elif e.get("kind") == "fault_end" and open_.get(e.get("detail", "")):
+            start = open_[e["detail"]].pop(0)
+            windows.append(FaultWindow(start, float(e["time_s"]), str(e["detail"]).split(" from ")[0]))
+    for detail, starts in open_.items():
+        windows.extend(FaultWindow(start, end_of_run, str(detail).split(" from ")[0]) for start in starts)
+    return tuple(sorted(windows, key=lambda w: w.start_s))
 
 
 @dataclass(frozen=True)
