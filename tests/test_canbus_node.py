@@ -133,3 +133,27 @@ def test_node_monitor_offline_after_three_seconds_of_silence():
     monitor.handle(status(NodeId.ESC1), 4.5)
     assert monitor.offline(6.4) == set() and monitor.offline(6.6) == {NodeId.GRIPPER}
     assert monitor.health(NodeId.DEPTH) is None
+
+
+def test_service_requests_count_per_destination_and_answers_echo_as_own(spec):
+    """Node.request counts transfer ids per (service, destination); the echo of a node's own
+    request or response is its own frame, not a node-id conflict (the controller once counted its
+    GetNodeInfo answer as one)."""
+    import dronecan
+
+    request = dronecan.uavcan.protocol.GetNodeInfo.Request
+    with Node(open_bus(spec), NodeId.BENCH) as bench, Node(open_bus(spec), NodeId.CONTROLLER) as ctrl:
+        sent = [bench.request(NodeId.CONTROLLER, request()), bench.request(NodeId.CONTROLLER, request()),
+                bench.request(NodeId.ESC1, request())]
+        assert sent == [0, 1, 0]
+        asked = [ctrl.receive(1.0) for _ in range(3)]
+        assert [(t.request, t.dest_node_id, t.transfer_id) for t in asked] == [
+            (True, NodeId.CONTROLLER, 0), (True, NodeId.CONTROLLER, 1), (True, NodeId.ESC1, 0)]
+        response = dronecan.uavcan.protocol.GetNodeInfo.Response()
+        response.name = "udrobot-controller"
+        ctrl.respond(asked[1], response)
+        got = bench.receive(1.0)
+        assert got.request is False and got.transfer_id == 1 and bytes(got.payload.name) == b"udrobot-controller"
+        assert ctrl.receive(0.2) is None               # its own answer came back and was skipped ...
+        assert bench.receive(0.1) is None
+        assert not ctrl.errors and not bench.errors    # ... as its own, not as a conflict

@@ -63,3 +63,35 @@ def test_a_frame_with_our_node_id_that_we_did_not_send_is_a_conflict():
         assert port.errors["own_id_conflict"] == 1
         port.flush_log()
         assert len(log.frames) == 2                    # ours (at send time) and the impostor's
+
+
+def test_get_node_info_to_a_bench_node_is_answered_as_that_node_with_its_last_status():
+    import dronecan
+
+    from bench import __version__
+    from bench.canbus.node import Node
+
+    with can.Bus(interface="virtual", channel="port-info", receive_own_messages=True) as bench_bus, \
+            Node(can.Bus(interface="virtual", channel="port-info", receive_own_messages=True), 101) as asker:
+        clock = [7.25]
+        port = BenchPort(bench_bus, [NodeId.ESC1, NodeId.GRIPPER, NodeId.BENCH], clock=lambda: clock[0])
+        port.publish(NodeId.ESC1, codec.message(DataTypeId.NODE_STATUS, uptime_sec=7, health=1), 24)   # WARNING
+        silenced = NodeId.GRIPPER
+        port.tx_filters.append(lambda t, node, frames: [] if node == silenced else frames)
+        for node in (NodeId.ESC1, NodeId.GRIPPER, NodeId.BENCH, NodeId.CONTROLLER):
+            asker.request(node, dronecan.uavcan.protocol.GetNodeInfo.Request())
+        got = port.receive(0.5)                        # the request to the controller is not the bench's
+        assert got is not None and got.request and got.dest_node_id == NodeId.CONTROLLER
+        assert port.receive(0.1) is None               # the other three were answered, not returned
+        answers = {t.source_node_id: t for t in asker.drain()}
+        assert set(answers) == {NodeId.ESC1, NodeId.BENCH}          # the silenced gripper says nothing
+        esc = answers[NodeId.ESC1]
+        assert esc.request is False and esc.dest_node_id == 101 and esc.transfer_id == 0
+        major, minor = (int(x) for x in __version__.split(".")[:2])
+        assert bytes(esc.payload.name).decode() == "udrobot.bench.esc1"
+        assert (esc.payload.software_version.major, esc.payload.software_version.minor) == (major, minor)
+        assert (esc.payload.status.health, esc.payload.status.uptime_sec) == (1, 7)
+        assert bytes(answers[NodeId.BENCH].payload.name).decode() == "udrobot.bench"
+        assert answers[NodeId.BENCH].payload.status.health == 0
+        assert port.errors == {"unknown_node": 4}      # node 101 is not a node of ids.NodeId: counted, served
+        assert not asker.errors                        # the asker's own requests echo back as its own

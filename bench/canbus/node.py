@@ -27,6 +27,7 @@ import can
 import dronecan
 from dronecan.transport import get_dronecan_data_type
 
+from bench import __version__
 from bench.canbus import codec, ids, wait
 from bench.canbus.bus import carries_fd
 from bench.canbus.clock import RateClock
@@ -49,6 +50,24 @@ def service_frames(payload: Any, *, source_node_id: int, dest_node_id: int, tran
             for f in transfer.to_frames()]
 
 
+def software_version() -> tuple[int, int]:
+    """The bench's version as GetNodeInfo's software_version (major, minor)."""
+    major, minor = (int(part) for part in (__version__.split(".") + ["0"])[:2])
+    return major, minor
+
+
+def node_info(name: str, *, uptime_s: float = 0.0, health: int = 0, mode: int = 0, vendor_status: int = 0):
+    """A uavcan.protocol.GetNodeInfo response: ``name``, the bench's software version (major.minor)
+    and the node's status (NodeStatus fields: uptime in whole seconds, health, mode)."""
+    response = dronecan.uavcan.protocol.GetNodeInfo.Response()
+    response.name = name
+    response.software_version.major, response.software_version.minor = software_version()
+    response.status.uptime_sec = int(uptime_s)
+    response.status.health, response.status.mode = health, mode
+    response.status.vendor_specific_status_code = vendor_status
+    return response
+
+
 class Node:
     """One node id on one bus (a context manager that shuts the bus down)."""
 
@@ -65,6 +84,7 @@ class Node:
         self.errors = self._reassembler.errors
         self._sent = SentFrames()
         self._transfer_ids: dict[int, int] = {}
+        self._request_ids: dict[tuple[int, int], int] = {}
         #: CAN FD frames if the bus was opened for FD, else classic ones.
         self.fd = carries_fd(bus)
 
@@ -87,6 +107,19 @@ class Node:
                                     transfer_id=request.transfer_id, priority=request.priority, request=False,
                                     fd=self.fd):
             self.bus.send(frame)
+            self._sent.add(frame)               # its echo is ours, not a node-id conflict
+
+    def request(self, dest_node_id: int, payload: Any, *, priority: int = ids.PRIORITY_LOW) -> int:
+        """Send a service request (a dronecan ``...Request()`` value) to ``dest_node_id``; returns its
+        transfer id (counted per service type and destination, mod 32)."""
+        key = (get_dronecan_data_type(payload).default_dtid, int(dest_node_id))
+        transfer_id = self._request_ids.get(key, 0)
+        self._request_ids[key] = (transfer_id + 1) & 0x1F
+        for frame in service_frames(payload, source_node_id=self.node_id, dest_node_id=int(dest_node_id),
+                                    transfer_id=transfer_id, priority=priority, request=True, fd=self.fd):
+            self.bus.send(frame)
+            self._sent.add(frame)
+        return transfer_id
 
     # ------------------------------------------------------------------ receiving
     def receive(self, timeout: float | None = None) -> codec.Transfer | None:

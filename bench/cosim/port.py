@@ -16,6 +16,13 @@ another bench on the group) is logged, counted in ``errors["own_id_conflict"]``,
 reported to the ``on_conflict`` callbacks ``f(node_id, what)`` and ignored.  Transfers from
 other nodes come out of :meth:`BenchPort.receive`.
 
+A uavcan.protocol.GetNodeInfo request addressed to one of the bench's node ids is
+answered here, for the node it asks (:meth:`BenchPort.receive` does not return it):
+the name :func:`bench.devices.base.info_name` (``udrobot.bench.esc1``), the bench's
+software version, and the status of that node's last NodeStatus (uptime: now); the
+answer goes through the ``tx_filters`` as that node's own traffic (a silenced node does
+not answer).  Other service requests to the bench are not for any of its nodes: dropped.
+
 Outgoing frames pass through ``tx_filters`` (bus faults: drop, delay,
 corrupt, silence), each ``f(t, node_id, frames) -> frames``; every transfer that
 goes out (its frames, the simulated time it is stamped with, and whether it is
@@ -33,9 +40,12 @@ import can
 from ..canbus import ids, wait
 from ..canbus.bus import carries_fd, kernel_drops, receive_buffer_bytes
 from ..canbus.codec import Reassembler, Transfer, encode, get_dronecan_data_type
+from ..canbus.node import node_info, service_frames
+from ..devices.base import info_name
 
 log = logging.getLogger(__name__)
 _KNOWN_NODES = frozenset(int(n) for n in ids.NodeId)
+_NODE_STATUS = int(ids.DataTypeId.NODE_STATUS)
 
 TxFilter = Callable[[float, int, list], list]
 OnSent = Callable[[list, float, bool], None]
@@ -66,6 +76,7 @@ class BenchPort:
         self.fd = carries_fd(bus)
         self._echoes: collections.deque = collections.deque(maxlen=self.ECHOES_KEPT)
         self._unlogged: list[can.Message] = []      # stamped with simulated time, not yet logged
+        self._node_status: dict[int, object] = {}   # node id -> the last NodeStatus it published
 
     @property
     def errors(self):
@@ -77,7 +88,13 @@ class BenchPort:
         key = (node_id, dtid)
         tid = self._transfer_ids.get(key, 0)
         self._transfer_ids[key] = (tid + 1) & 0x1F
-        frames = encode(payload, source_node_id=node_id, transfer_id=tid, priority=priority, fd=self.fd)
+        if dtid == _NODE_STATUS:
+            self._node_status[node_id] = payload
+        return self._send(node_id, encode(payload, source_node_id=node_id, transfer_id=tid, priority=priority,
+                                          fd=self.fd))
+
+    def _send(self, node_id: int, frames: list[can.Message]) -> bool:
+        """Send one transfer of ``node_id`` through the tx filters; True if it went out untouched."""
         if not self.tx_filters:
             self.send_raw(frames)
             return True
@@ -145,7 +162,22 @@ class BenchPort:
             if transfer is not None:
                 if transfer.source_node_id not in _KNOWN_NODES:
                     self._unknown(transfer)
+                if transfer.request and transfer.dest_node_id in own:
+                    self._serve(transfer)                # a service request to one of our nodes
+                    continue
                 return transfer
+
+    def _serve(self, request: Transfer) -> None:
+        """Answer a GetNodeInfo request to one of the bench's nodes as that node (see the module doc)."""
+        if request.data_type_id != ids.ServiceTypeId.GET_NODE_INFO:
+            return
+        node_id = request.dest_node_id
+        status = self._node_status.get(node_id)
+        health, mode, vendor = (status.health, status.mode, status.vendor_specific_status_code) if status else (0, 0, 0)
+        info = node_info(info_name(node_id), uptime_s=self.clock(), health=health, mode=mode, vendor_status=vendor)
+        self._send(node_id, service_frames(info, source_node_id=node_id, dest_node_id=request.source_node_id,
+                                           transfer_id=request.transfer_id, priority=request.priority,
+                                           request=False, fd=self.fd))
 
     def echoed_through(self) -> int | None:
         """How many of the frames sent have come back (or were passed by a later echo, or forgotten):

@@ -14,6 +14,10 @@ holds a list of devices and, per communication step at t_k:
    once per second of simulated time, as every DroneCAN node sends it);
 3. ``step(t_k, h)``: physics from t_k to t_k + h (s), while the controller computes;
 4. ``handle(transfer, t_k)`` for what arrives of a data type in ``accepts``.
+
+Every emulated node answers uavcan.protocol.GetNodeInfo: the bench's port does it for
+them (:class:`bench.cosim.port.BenchPort`), with the name :func:`info_name` and the
+status of the node's last NodeStatus.
 """
 from __future__ import annotations
 
@@ -26,6 +30,17 @@ HEALTH_OK = 0
 HEALTH_WARNING = 1
 HEALTH_ERROR = 2
 MODE_OPERATIONAL = 0
+#: What the bench's nodes call themselves in GetNodeInfo: ``udrobot.bench.esc1``, ...
+INFO_NAME_PREFIX = "udrobot.bench"
+
+
+def info_name(node_id: int) -> str:
+    """The GetNodeInfo name of an emulated node (``udrobot.bench.esc1``; the bench's own node
+    id, ``ids.NodeId.BENCH``, is ``udrobot.bench``)."""
+    if node_id == ids.NodeId.BENCH:
+        return INFO_NAME_PREFIX
+    known = int(node_id) in ids.NodeId._value2member_map_
+    return f"{INFO_NAME_PREFIX}.{ids.node_name(node_id) if known else f'node{int(node_id)}'}"
 
 
 class Outgoing(NamedTuple):
