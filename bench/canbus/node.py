@@ -13,12 +13,13 @@ node records the whole bus in bus order.  The node itself ignores its own
 transfers, recognised by the source node id in the CAN id without decoding; a
 frame with its node id that it did not send (another node on the bus uses the
 same id: a node-id conflict, which DroneCAN asks every node to detect) is
-counted in ``errors["own_id_conflict"]``, logged once and ignored.  A datagram
+counted in ``errors["own_id_conflict"]``, logged once and ignored.  Transfer ids
+and the own-frame check are :class:`bench.canbus.identity.NodeIdentity`, shared
+with the bench's port.  A datagram
 that is not a CAN frame is counted too (:func:`bench.canbus.wait.recv_counted`).
 """
 from __future__ import annotations
 
-import collections
 import logging
 import time
 from typing import Any, Iterable, Sequence
@@ -31,6 +32,7 @@ from bench import __version__
 from bench.canbus import codec, ids, wait
 from bench.canbus.bus import carries_fd
 from bench.canbus.clock import RateClock
+from bench.canbus.identity import NodeIdentity
 
 log = logging.getLogger(__name__)
 
@@ -82,9 +84,7 @@ class Node:
         #: from node ids not in ``ids.NodeId`` (delivered all the same), ``own_id_conflict``
         #: and ``bad_datagram`` (see the module doc).
         self.errors = self._reassembler.errors
-        self._sent = SentFrames()
-        self._transfer_ids: dict[int, int] = {}
-        self._request_ids: dict[tuple[int, int], int] = {}
+        self.identity = NodeIdentity([self.node_id])
         #: CAN FD frames if the bus was opened for FD, else classic ones.
         self.fd = carries_fd(bus)
 
@@ -93,13 +93,11 @@ class Node:
         """Broadcast one message (transfer id counted per data type, mod 32; a given
         ``transfer_id`` is used as it is and leaves the count alone)."""
         if transfer_id is None:
-            dtid = get_dronecan_data_type(payload).default_dtid
-            transfer_id = self._transfer_ids.get(dtid, 0)
-            self._transfer_ids[dtid] = (transfer_id + 1) & 0x1F
+            transfer_id = self.identity.next_transfer_id(self.node_id, get_dronecan_data_type(payload).default_dtid)
         for frame in codec.encode(payload, source_node_id=self.node_id, transfer_id=transfer_id, priority=priority,
                                   fd=self.fd):
             self.bus.send(frame)
-            self._sent.add(frame)
+            self.identity.sent(frame)
 
     def respond(self, request: codec.Transfer, payload: Any) -> None:
         """Answer a service request addressed to this node (same transfer id and priority)."""
@@ -107,18 +105,18 @@ class Node:
                                     transfer_id=request.transfer_id, priority=request.priority, request=False,
                                     fd=self.fd):
             self.bus.send(frame)
-            self._sent.add(frame)               # its echo is ours, not a node-id conflict
+            self.identity.sent(frame)           # its echo is ours, not a node-id conflict
 
     def request(self, dest_node_id: int, payload: Any, *, priority: int = ids.PRIORITY_LOW) -> int:
         """Send a service request (a dronecan ``...Request()`` value) to ``dest_node_id``; returns its
         transfer id (counted per service type and destination, mod 32)."""
-        key = (get_dronecan_data_type(payload).default_dtid, int(dest_node_id))
-        transfer_id = self._request_ids.get(key, 0)
-        self._request_ids[key] = (transfer_id + 1) & 0x1F
-        for frame in service_frames(payload, source_node_id=self.node_id, dest_node_id=int(dest_node_id),
+        dest_node_id = int(dest_node_id)
+        transfer_id = self.identity.next_transfer_id(self.node_id, get_dronecan_data_type(payload).default_dtid,
+                                                     dest_node_id)
+        for frame in service_frames(payload, source_node_id=self.node_id, dest_node_id=dest_node_id,
                                     transfer_id=transfer_id, priority=priority, request=True, fd=self.fd):
             self.bus.send(frame)
-            self._sent.add(frame)
+            self.identity.sent(frame)
         return transfer_id
 
     # ------------------------------------------------------------------ receiving
@@ -143,8 +141,8 @@ class Node:
         """Process one frame read from the bus: listeners, own-frame filter, reassembly."""
         for listener in self.listeners:
             listener.on_message_received(frame)
-        if frame.is_extended_id and (frame.arbitration_id & 0x7F) == self.node_id:
-            if not self._sent.is_echo(frame):
+        if self.identity.claims(frame):
+            if not self.identity.is_echo(frame):
                 self._conflict(frame)
             return None
         transfer = self._reassembler.feed(frame)
@@ -178,33 +176,6 @@ class Node:
 
     def __exit__(self, *exc_info: object) -> None:
         self.close()
-
-
-class SentFrames:
-    """The frames a node sent, until their echo comes back, to tell its own echoes from
-    another node's frames with the same source id (a bus that echoes nothing forgets them)."""
-
-    KEPT = 4096
-    #: Echoes of frames sent before the one that came back are taken as lost after this many.
-    LOOK_AHEAD = 64
-
-    def __init__(self) -> None:
-        self._frames: collections.deque = collections.deque(maxlen=self.KEPT)
-
-    def add(self, frame: can.Message) -> None:
-        self._frames.append((frame.arbitration_id, bytes(frame.data)))
-
-    def is_echo(self, frame: can.Message) -> bool:
-        """Whether ``frame`` is one of the next frames sent (those sent before it lost their echo)."""
-        key, frames = (frame.arbitration_id, bytes(frame.data)), self._frames
-        for index, sent in enumerate(frames):
-            if sent == key:
-                for _ in range(index + 1):
-                    frames.popleft()
-                return True
-            if index >= self.LOOK_AHEAD:
-                break
-        return False
 
 
 class NodeStatusClock:

@@ -10,11 +10,13 @@ next :meth:`receive` call (or :meth:`flush_log`), i.e. while the bench waits for
 the controller: logging costs nothing between a sample and its answer.
 
 Echoes are recognised as the frames sent, in order (``frames_echoed`` counts the
-frames sent whose echo came back, or was passed by a later one); a frame with one
-of the bench's node ids that it did not send (a node-id conflict on a real bus,
-another bench on the group) is logged, counted in ``errors["own_id_conflict"]``,
-reported to the ``on_conflict`` callbacks ``f(node_id, what)`` and ignored.  Transfers from
-other nodes come out of :meth:`BenchPort.receive`.
+frames sent whose echo came back, or was passed by a later one; transfer ids and
+this check are :class:`bench.canbus.identity.NodeIdentity`, shared with
+:class:`bench.canbus.node.Node`); a frame with one of the bench's node ids that it
+did not send (a node-id conflict on a real bus, another bench on the group) is
+logged, counted in ``errors["own_id_conflict"]``, reported to the ``on_conflict``
+callbacks ``f(node_id, what)`` and ignored.  Transfers from other nodes come out of
+:meth:`BenchPort.receive`.
 
 A uavcan.protocol.GetNodeInfo request addressed to one of the bench's node ids is
 answered here, for the node it asks (:meth:`BenchPort.receive` does not return it):
@@ -30,7 +32,6 @@ as encoded) is reported to the ``on_sent`` callbacks (the lockstep's answer book
 """
 from __future__ import annotations
 
-import collections
 import logging
 import time
 from typing import Callable, Iterable, Sequence
@@ -40,6 +41,7 @@ import can
 from ..canbus import ids, wait
 from ..canbus.bus import carries_fd, kernel_drops, receive_buffer_bytes
 from ..canbus.codec import Reassembler, Transfer, encode, get_dronecan_data_type
+from ..canbus.identity import NodeIdentity
 from ..canbus.node import node_info, service_frames
 from ..devices.base import info_name
 
@@ -55,26 +57,22 @@ OnConflict = Callable[[int, str], None]
 class BenchPort:
     """Publish as any bench node, receive what the others say."""
 
-    #: Sent frames remembered until their echo comes back (a bus that echoes nothing forgets them).
-    ECHOES_KEPT = 4096
-
     def __init__(self, bus: can.BusABC, own_node_ids: Iterable[int], clock: Callable[[], float],
                  listeners: Sequence[can.Listener] = ()):
         self.bus = bus
-        self.own = frozenset(int(n) for n in own_node_ids)
+        self.identity = NodeIdentity(own_node_ids)
+        self.own = self.identity.own
         self.clock = clock
         self.listeners = list(listeners)
         self.tx_filters: list[TxFilter] = []
         self.on_sent: list[OnSent] = []
         self.on_conflict: list[OnConflict] = []
         self.reassembler = Reassembler()
-        self._transfer_ids: dict[tuple[int, int], int] = {}
         self.frames_sent = 0
         self.frames_received = 0
-        self.frames_echoed = 0
         self.unknown_sources: dict[int, int] = {}
         self.fd = carries_fd(bus)
-        self._echoes: collections.deque = collections.deque(maxlen=self.ECHOES_KEPT)
+        self._echoes = self.identity.echoes
         self._unlogged: list[can.Message] = []      # stamped with simulated time, not yet logged
         self._node_status: dict[int, object] = {}   # node id -> the last NodeStatus it published
 
@@ -82,16 +80,27 @@ class BenchPort:
     def errors(self):
         return self.reassembler.errors
 
+    @property
+    def frames_echoed(self) -> int:
+        """Frames sent whose echo came back, or was passed by a later echo."""
+        return self.identity.echoed
+
     def publish(self, node_id: int, payload, priority: int) -> bool:
         """Send one message as ``node_id``; True if all its frames went out untouched by a fault."""
         dtid = get_dronecan_data_type(payload).default_dtid
-        key = (node_id, dtid)
-        tid = self._transfer_ids.get(key, 0)
-        self._transfer_ids[key] = (tid + 1) & 0x1F
+        tid = self.identity.next_transfer_id(node_id, dtid)
         if dtid == _NODE_STATUS:
             self._node_status[node_id] = payload
         return self._send(node_id, encode(payload, source_node_id=node_id, transfer_id=tid, priority=priority,
                                           fd=self.fd))
+
+    def request(self, node_id: int, dest_node_id: int, payload, priority: int) -> int:
+        """Send a service request (a dronecan ``...Request()``) as ``node_id`` to ``dest_node_id``, as it is
+        (no tx filter: the start-up handshake); returns its transfer id (per service and destination)."""
+        tid = self.identity.next_transfer_id(node_id, get_dronecan_data_type(payload).default_dtid, int(dest_node_id))
+        self.send_raw(service_frames(payload, source_node_id=node_id, dest_node_id=int(dest_node_id), transfer_id=tid,
+                                     priority=priority, request=True, fd=self.fd))
+        return tid
 
     def _send(self, node_id: int, frames: list[can.Message]) -> bool:
         """Send one transfer of ``node_id`` through the tx filters; True if it went out untouched."""
@@ -113,7 +122,7 @@ class BenchPort:
         bus, echoes, unlogged, now = self.bus, self._echoes, self._unlogged, self.clock()
         for frame in frames:
             bus.send(frame)
-            echoes.append((frame.arbitration_id, bytes(frame.data)))
+            echoes.append((frame.arbitration_id, bytes(frame.data)))     # identity.sent(frame), inlined
             frame.timestamp = now
             unlogged.append(frame)
         self.frames_sent += len(frames)
@@ -138,7 +147,7 @@ class BenchPort:
         ``timeout=0`` polls: it returns None as soon as the socket is empty.
         """
         self.flush_log()
-        bus, feed, own, errors = self.bus, self.reassembler.feed, self.own, self.errors
+        bus, feed, own, errors, is_echo = self.bus, self.reassembler.feed, self.own, self.errors, self.identity.is_echo
         deadline = None if not timeout else time.monotonic() + timeout
         remaining = timeout
         while True:
@@ -148,8 +157,8 @@ class BenchPort:
             if deadline is not None:        # steady traffic that is not a transfer must not outlast the timeout
                 remaining = max(0.0, deadline - time.monotonic())
             self.frames_received += 1
-            if msg.is_extended_id and (msg.arbitration_id & 0x7F) in own:
-                if self._is_echo((msg.arbitration_id, bytes(msg.data))):
+            if msg.is_extended_id and (msg.arbitration_id & 0x7F) in own:     # identity.claims(msg), inlined
+                if is_echo(msg):
                     continue                             # our own frame back: logged when it was sent
                 self.errors["own_id_conflict"] += 1      # someone else speaks with one of our node ids
                 self._log(msg)
@@ -198,19 +207,6 @@ class BenchPort:
         drops = self.kernel_drops()
         return (f"; the kernel dropped {drops} datagrams on the bench's socket since the run started (receive "
                 "buffer full: the bus is overloaded, samples or answers may be lost)") if drops else ""
-
-    def _is_echo(self, frame_key: tuple[int, bytes], look_ahead: int = 64) -> bool:
-        """``frame_key`` is one of the next frames sent (those before it lost their echo)."""
-        echoes = self._echoes
-        for index, sent in enumerate(echoes):
-            if sent == frame_key:
-                for _ in range(index + 1):
-                    echoes.popleft()
-                self.frames_echoed += index + 1
-                return True
-            if index >= look_ahead:
-                break
-        return False
 
     def _unknown(self, transfer: Transfer) -> None:
         """A transfer from a node id the bus does not define: counted (``errors["unknown_node"]``,

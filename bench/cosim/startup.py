@@ -15,7 +15,6 @@ from typing import Callable
 import dronecan
 
 from ..canbus import codec, ids
-from ..canbus.node import service_frames
 from .lockstep import Process, RunAborted
 
 #: How long the bench waits for the controller's GetNodeInfo response (s, wall clock).
@@ -47,8 +46,7 @@ def await_controller(port, deliver: Callable[[codec.Transfer, float], object], c
 def ask_node_info(port, deliver: Callable[[codec.Transfer, float], object], wait_s: float = INFO_WAIT_S) -> str | None:
     """Ask the controller for its uavcan.protocol.GetNodeInfo: ``"name major.minor"``, or None without an answer."""
     request = dronecan.uavcan.protocol.GetNodeInfo.Request()
-    port.send_raw(service_frames(request, source_node_id=ids.NodeId.BENCH, dest_node_id=ids.NodeId.CONTROLLER,
-                                 transfer_id=0, priority=ids.PRIORITY_LOW, request=True, fd=port.fd))
+    port.request(ids.NodeId.BENCH, ids.NodeId.CONTROLLER, request, ids.PRIORITY_LOW)
     deadline = time.monotonic() + wait_s
     while (remaining := deadline - time.monotonic()) > 0:
         transfer = port.receive(min(remaining, 0.1))
