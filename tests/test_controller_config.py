@@ -43,11 +43,16 @@ def test_parameter_file_option(tmp_path):
     "content, match",
     [
         ("[controller.depth]\nzeta = 'high'\n",
-         r"ctl\.toml: \[controller\] depth\.zeta: expected a finite number, got 'high'"),
-        ("[controller.depth]\nzeta = -1\n", r"ctl\.toml: \[controller\] depth\.zeta: expected a value > 0"),
-        ("[controller]\nnode_id = 200\n", r"ctl\.toml: \[controller\] node_id: expected a node id in 1\.\.127"),
-        ("[controller]\ntimeout = 1\n", r"ctl\.toml: \[controller\] timeout: unknown key; expected one of"),
-        ("[controller.model]\nmass = 3\n", r"model\.mass: unknown robot parameter"),
+         r"ctl\.toml: \[controller\.depth\]\.zeta: expected a number > 0 \(1\), got 'high'"),
+        ("[controller.depth]\nzeta = -1\n", r"ctl\.toml: \[controller\.depth\]\.zeta: expected a number > 0"),
+        ("[controller]\nnode_id = 200\n", r"ctl\.toml: \[controller\]\.node_id: expected an integer >= 1 <= 127"),
+        ("[controller]\ntimeout = 1\n", r"ctl\.toml: \[controller\]\.timeout: expected one of the keys .*node_id.* "
+                                        r"\(unknown key\)"),
+        ("[controller.model]\nmass = 3\n", r"\[controller\.model\]\.mass: expected one of the \[plant\] parameters "
+                                          r".*\(unknown robot parameter\)"),
+        ("[controller.estimator]\nlinear_accel_cutoff_hz = -5.0\n",
+         r"\[controller\.estimator\]\.linear_accel_cutoff_hz: expected a number > 0 or none \(Hz\), got -5\.0"),
+        ("[controller]\nparameters = 3\n", r"\[controller\]\.parameters: expected a string or none, got 3"),
         ("[controller.roll]\nomega_b = 0.5\n", r"ctl\.toml: \[controller\] roll: omega_b=0\.5 .*K_p"),
         ("[controller]\ndepth = 3\n", r"depth: expected a table"),
         ("[controller\n", r"ctl\.toml: cannot read"),
@@ -63,7 +68,7 @@ def test_bad_file_names_file_key_and_expectation(tmp_path, content, match):
 
 def test_bad_override_names_the_option():
     with pytest.raises(ConfigError,
-                       match=r"--set depth\.zeta=abc: \[controller\] depth\.zeta: expected a finite number"):
+                       match=r"--set depth\.zeta=abc: \[controller\.depth\]\.zeta: expected a number > 0"):
         load_config(overrides=["depth.zeta=abc"])
     with pytest.raises(ConfigError, match=r"--set roll\.omega_b=0\.1: .*roll: omega_b=0\.1"):
         load_config(overrides=["roll.omega_b=0.1"])

@@ -26,7 +26,7 @@ def test_controller_imports_nothing_of_the_plant():
 def test_bad_options_exit_2_with_a_clear_message():
     run = subprocess.run([sys.executable, "-m", "bench.controller", "--bus", "virtual:x", "--set", "depth.zeta=abc"],
                          capture_output=True, text=True, timeout=60)
-    assert run.returncode == 2 and "depth.zeta: expected a finite number" in run.stderr
+    assert run.returncode == 2 and "[controller.depth].zeta: expected a number" in run.stderr
     run = subprocess.run([sys.executable, "-m", "bench.controller"], capture_output=True, text=True, timeout=60)
     assert run.returncode == 2 and "no bus given" in run.stderr
     run = subprocess.run([sys.executable, "-m", "bench.controller", "--bus", "nosuchiface:0"],

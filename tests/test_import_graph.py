@@ -97,3 +97,28 @@ def test_the_check_finds_a_circle_through_a_lazy_import(tmp_path):
     (pkg / "benchmarks" / "__init__.py").write_text("def _run():\n    from . import run\nBENCHMARKS = {}\n")
     (pkg / "benchmarks" / "run.py").write_text("def run():\n    from ..cli import resolve_scenario\n")
     assert circles(import_graph(pkg)) == [["bench.benchmarks", "bench.benchmarks.run", "bench.cli"]]
+
+
+def reachable(graph: dict[str, set[str]], start: str) -> set[str]:
+    """Every module that importing ``start`` runs, through any chain of imports."""
+    seen, todo = set(), [start]
+    while todo:
+        for dep in graph[todo.pop()] - seen:
+            seen.add(dep)
+            todo.append(dep)
+    return seen
+
+
+def test_the_boundaries_between_the_controller_the_bench_and_the_shared_table_validator():
+    """The controller is a separate process (the unit under test): the bench's cosim, devices and
+    scenario packages import nothing of it, and it nothing of the scenario package; what both
+    need to read TOML tables is bench.tables, which imports nothing of the bench but its errors."""
+    graph = import_graph()
+    assert reachable(graph, "bench.tables") <= {"bench", "bench.errors"}
+    for name in graph:
+        if name.split(".")[:2] in (["bench", "cosim"], ["bench", "devices"], ["bench", "scenario"]):
+            assert not any(m.startswith("bench.controller") for m in reachable(graph, name)), name
+        if name.startswith("bench.controller"):
+            assert not any(m.startswith("bench.scenario") for m in reachable(graph, name)), name
+    assert "bench.tables" in reachable(graph, "bench.controller.config")
+    assert "bench.tables" in reachable(graph, "bench.scenario.schema")

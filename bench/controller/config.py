@@ -34,23 +34,22 @@ syntax: ``--set depth.zeta=0.5``, ``--set model.Z_wdot=5``, ``--set bus='virtual
 from __future__ import annotations
 
 import dataclasses
-import math
 import tomllib
 import types
-import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from bench import params as robot_params
-from bench.errors import BadInput
 from bench.canbus.ids import NodeId
 from bench.controller.estimator import EstimatorSettings
 from bench.controller.gains import AXES, Gains, algorithm1, axis_models
+from bench.tables import Rule, TableError, check_value, parse, rules_from_hints
 
 
-class ConfigError(BadInput, ValueError):
-    """Bad controller configuration; the message names the file or option, key and expectation."""
+class ConfigError(TableError):
+    """Bad controller configuration; the message names the file or option, key and expectation
+    (a :class:`bench.tables.TableError`, as the scenario loader's errors)."""
 
 
 @dataclass(frozen=True)
@@ -110,6 +109,20 @@ class ControllerConfig:
         return self.replace(axes=types.MappingProxyType(axes))
 
 
+_POSITIVE = {"minimum": 0.0, "exclusive_minimum": True}
+#: How each key of [controller], [controller.<axis>] and [controller.estimator] is read: the type of
+#: its field, and the unit and range given here (bench.tables; a new field gets the rule of its type).
+SCALAR_RULES = rules_from_hints(ControllerConfig, skip=("plant", "esc", "axes", "estimator", "model"),
+                                sensor_timeout_s={"unit": "s", **_POSITIVE}, status_rate_hz={"unit": "Hz", **_POSITIVE},
+                                node_id={"minimum": 1, "maximum": 127}, esc_warning_hold_s={"unit": "s", **_POSITIVE})
+AXIS_RULES = rules_from_hints(AxisConfig, omega_b={"unit": "rad/s", **_POSITIVE}, zeta={"unit": "1", **_POSITIVE},
+                              reference_omega={"unit": "rad/s", **_POSITIVE})
+ESTIMATOR_RULES = rules_from_hints(EstimatorSettings, **{name: {"unit": "Hz", **_POSITIVE} for name in (
+    "depth_rate_cutoff_hz", "linear_accel_cutoff_hz", "angular_accel_cutoff_hz")})
+#: A value of [controller.model]: a robot parameter in the unit of bench/udrobot.toml.
+MODEL_RULE = Rule(float)
+
+
 def default_config(parameters: str | Path | None = None) -> ControllerConfig:
     """The default configuration for the robot parameter file (packaged one by default)."""
     robot = robot_params.load(parameters)
@@ -163,37 +176,38 @@ def _set_path(table: dict[str, Any], key: str, value: Any, where: str) -> None:
 
 
 def _build(table: dict[str, Any], origin: str, sources: Mapping[str, str]) -> ControllerConfig:
-    def where(key: str) -> str:
-        return f"{sources.get(key, origin)}: [controller] {key}"
+    """The configuration from the [controller] table, each key checked by its rule (bench.tables);
+    ``sources`` names the option that set a key (by its path below [controller]), else ``origin``."""
+    def within(prefix: str) -> dict[str, str]:
+        return {k.removeprefix(prefix): v for k, v in sources.items() if k.startswith(prefix) and "." not in
+                k.removeprefix(prefix)}
 
     table = dict(table)
-    parameters = table.get("parameters")
-    if parameters is not None and not isinstance(parameters, str):
-        raise ConfigError(f"{where('parameters')}: expected a file path (string), got {parameters!r}")
+    sub = {name: _section(table.pop(name, {}), name, sources.get(name, origin))
+           for name in ("model", "estimator", *AXES)}
+    parameters = check_value(table.get("parameters"), SCALAR_RULES["parameters"], sources.get("parameters", origin),
+                             "[controller].parameters", ConfigError)
     try:
         robot = robot_params.load(parameters)
     except (OSError, ValueError) as exc:
-        raise ConfigError(f"{where('parameters')}: cannot load the robot parameters: {exc}") from None
+        raise ConfigError(sources.get("parameters", origin), "[controller].parameters",
+                          f"a robot parameter file that loads ({exc})", parameters) from None
     plant = robot.values("plant")
-    model = _section(table.pop("model", {}), "model", where)
-    for name, value in model.items():
+    model = {}
+    for name, value in sub["model"].items():
+        where, key = sources.get(f"model.{name}", origin), f"[controller.model].{name}"
         if name not in plant:
-            raise ConfigError(f"{where('model.' + name)}: unknown robot parameter; "
-                              f"expected one of [plant] {sorted(plant)}")
-        plant[name] = _convert(value, float, where("model." + name))
-    axes = dict(DEFAULT_AXES)
-    for axis in AXES:
-        overrides = _section(table.pop(axis, {}), axis, where)
-        axes[axis] = _dataclass_from(AxisConfig, overrides, axis, where, dataclasses.asdict(DEFAULT_AXES[axis]))
-    estimator = _dataclass_from(EstimatorSettings, _section(table.pop("estimator", {}), "estimator", where),
-                                "estimator", where, dataclasses.asdict(EstimatorSettings()))
-    scalar_defaults = {f.name: f.default for f in dataclasses.fields(ControllerConfig)
-                       if f.name not in ("plant", "esc", "axes", "estimator", "model")}
-    scalars = _dataclass_fields(ControllerConfig, table, "", where, scalar_defaults)
-    config = ControllerConfig(plant=types.MappingProxyType(plant), esc=types.MappingProxyType(robot.values("esc")),
-                              axes=types.MappingProxyType(axes), estimator=estimator,
-                              model=types.MappingProxyType(model), **scalars)
-    _check(config, where)
+            raise ConfigError(where, key, f"one of the [plant] parameters {', '.join(sorted(plant))} "
+                              "(unknown robot parameter)")
+        model[name] = plant[name] = check_value(value, MODEL_RULE, where, key, ConfigError)
+    axes = {axis: parse(AxisConfig, sub[axis], origin, f"[controller.{axis}]", error=ConfigError, rules=AXIS_RULES,
+                        values=dataclasses.asdict(DEFAULT_AXES[axis]), sources=within(f"{axis}.")) for axis in AXES}
+    estimator = parse(EstimatorSettings, sub["estimator"], origin, "[controller.estimator]", error=ConfigError,
+                      rules=ESTIMATOR_RULES, sources=within("estimator."))
+    nested = {"plant": types.MappingProxyType(plant), "esc": types.MappingProxyType(robot.values("esc")),
+              "axes": types.MappingProxyType(axes), "estimator": estimator, "model": types.MappingProxyType(model)}
+    config = parse(ControllerConfig, table, origin, "[controller]", error=ConfigError, rules=SCALAR_RULES,
+                   values=nested, sources=within(""))
     models = axis_models(plant)
     for axis, design in axes.items():
         try:
@@ -204,65 +218,7 @@ def _build(table: dict[str, Any], origin: str, sources: Mapping[str, str]) -> Co
     return config
 
 
-def _section(value: Any, name: str, where) -> dict[str, Any]:
+def _section(value: Any, name: str, where: str) -> dict[str, Any]:
     if not isinstance(value, dict):
-        raise ConfigError(f"{where(name)}: expected a table [controller.{name}]")
+        raise ConfigError(where, f"[controller].{name}", f"a table [controller.{name}]", value)
     return value
-
-
-def _dataclass_from(cls, table, prefix, where, defaults):
-    return cls(**_dataclass_fields(cls, table, prefix, where, defaults))
-
-
-def _dataclass_fields(cls, table: Mapping[str, Any], prefix: str, where, defaults: Mapping[str, Any]) -> dict[str, Any]:
-    """Convert ``table`` to the annotated field types of ``cls`` (only the keys of ``defaults``)."""
-    hints = typing.get_type_hints(cls)
-    unknown = sorted(set(table) - set(defaults))
-    if unknown:
-        key = f"{prefix}.{unknown[0]}" if prefix else unknown[0]
-        raise ConfigError(f"{where(key)}: unknown key; expected one of {sorted(defaults)}")
-    values = dict(defaults)
-    for name, raw in table.items():
-        key = f"{prefix}.{name}" if prefix else name
-        values[name] = _convert(raw, hints[name], where(key))
-    return values
-
-
-def _convert(raw: Any, kind: Any, where: str) -> Any:
-    optional = typing.get_origin(kind) in (typing.Union, types.UnionType) and type(None) in typing.get_args(kind)
-    if optional:
-        if raw is None or (isinstance(raw, str) and raw.lower() in ("none", "off", "")):
-            return None
-        kind = next(a for a in typing.get_args(kind) if a is not type(None))
-    if kind is bool:
-        if isinstance(raw, bool):
-            return raw
-        raise ConfigError(f"{where}: expected true or false, got {raw!r}")
-    if kind is float and isinstance(raw, (int, float)) and not isinstance(raw, bool) and math.isfinite(raw):
-        return float(raw)
-    if kind is int and isinstance(raw, int) and not isinstance(raw, bool):
-        return raw
-    if kind is str and isinstance(raw, str):
-        return raw
-    names = {float: "a finite number", int: "an integer", str: "a string"}
-    raise ConfigError(f"{where}: expected {names.get(kind, kind)}{' or none' if optional else ''}, got {raw!r}")
-
-
-def _check(config: ControllerConfig, where) -> None:
-    """Range checks that the types alone do not express."""
-    positive = {"sensor_timeout_s": config.sensor_timeout_s, "status_rate_hz": config.status_rate_hz,
-                "esc_warning_hold_s": config.esc_warning_hold_s}
-    for axis, design in config.axes.items():
-        positive[f"{axis}.omega_b"] = design.omega_b
-        positive[f"{axis}.zeta"] = design.zeta
-        if design.reference_omega is not None:
-            positive[f"{axis}.reference_omega"] = design.reference_omega
-    for name in ("depth_rate_cutoff_hz", "linear_accel_cutoff_hz", "angular_accel_cutoff_hz"):
-        value = getattr(config.estimator, name)
-        if value is not None:
-            positive[f"estimator.{name}"] = value
-    for key, value in positive.items():
-        if not value > 0.0:
-            raise ConfigError(f"{where(key)}: expected a value > 0, got {value!r}")
-    if not 1 <= config.node_id <= 127:
-        raise ConfigError(f"{where('node_id')}: expected a node id in 1..127, got {config.node_id!r}")
