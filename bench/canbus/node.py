@@ -13,10 +13,10 @@ node records the whole bus in bus order.  The node itself ignores its own
 transfers, recognised by the source node id in the CAN id without decoding; a
 frame with its node id that it did not send (another node on the bus uses the
 same id: a node-id conflict, which DroneCAN asks every node to detect) is
-counted in ``errors["own_id_conflict"]``, logged once and ignored.  Transfer ids
-and the own-frame check are :class:`bench.canbus.identity.NodeIdentity`, shared
-with the bench's port.  A datagram
-that is not a CAN frame is counted too (:func:`bench.canbus.wait.recv_counted`).
+counted in ``errors["own_id_conflict"]``, logged once and ignored (the transfer
+ids and this check are :class:`bench.canbus.identity.NodeIdentity`, shared with
+the bench's port).  A datagram that is not a CAN frame is counted too
+(:func:`bench.canbus.wait.recv_counted`).
 """
 from __future__ import annotations
 
