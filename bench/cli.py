@@ -100,8 +100,9 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
         raise BadInput(f"--seeds {args.seeds}: expected a number of seeds >= 1")
     sweep = SweepOptions(out_dir=Path(args.out) if args.out else None, workers=args.workers, cluster=args.cluster,
                          resume=args.resume, fmu=Path(args.fmu) if args.fmu else None, progress=not args.quiet)
+    fixed = {k: v for k, v in _overrides(args) if k != "scenario.profile"}
     status, out, text = calibrate(CalibrationOptions(seeds=args.seeds, profile=args.profile, sweep=sweep,
-                                                     objects=tuple(args.objects), fixed=dict(_overrides(args))))
+                                                     objects=tuple(args.objects), fixed=fixed))
     print(text)
     print(f"calibration: {out / 'calibration.md'}")
     return status
