@@ -200,3 +200,20 @@ def test_the_aims_come_from_the_seed_and_not_from_the_sonar():
         b.eyes.sonar_fix(0.0, 0.0)
     assert [a._new_aim() for _ in range(4)] == [b._new_aim() for _ in range(4)]
     assert pilot("bottle", seed=8)._new_aim() != pilot("bottle", seed=7)._new_aim()
+
+
+def test_in_a_current_that_never_lets_the_robot_settle_the_pilot_goes_down_after_the_approach_timeout():
+    """The robot wanders 6 cm around the aim (more than position_tol_m, 4 cm): never steady, the pilot
+    still lowers the gripper after approach_timeout_s instead of lining up forever."""
+    p = pilot("ball", approach_timeout_s=30.0)
+    obj, depth = p.s.object, p.p.approach_depth_m
+    fly(p, (obj.x_m, obj.y_m), depth, Phase.APPROACH)
+    t0 = p.phase_start
+    k = 0
+    while p.phase is Phase.APPROACH:
+        k += 1
+        t = t0 + k * H
+        assert t - t0 < 31.0, "still lining up after the timeout"
+        off = 0.06 * np.array([math.cos(0.3 * t), math.sin(0.3 * t)])
+        p.update(view(t, p.aim[0] + off[0], p.aim[1] + off[1], p.stick.wanted))
+    assert p.phase is Phase.DESCEND and t - t0 == pytest.approx(30.0, abs=2 * H)

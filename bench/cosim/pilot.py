@@ -221,7 +221,7 @@ class ScriptedPilot:
     def _approach(self, v: View):
         """Line up over the aim at the aiming depth (the approach depth, or backed off after a miss)."""
         self.stick.set_goal(self.aim_depth_m)
-        if self._steady(v, self.aim, self.p.position_tol_m):
+        if self._steady(v, self.aim, self.p.position_tol_m) or v.t - self.phase_start > self.p.approach_timeout_s:
             self.stick.set_goal(self.grasp_depth_m, self.p.grasp_descent_rate_mps)
             self._goto(Phase.DESCEND, v.t)
         return self.aim

@@ -69,6 +69,10 @@ class Pilot:
                                                                      exclusive_minimum=True, doc=(
         "how fast the pilot lowers the gripper from the approach depth onto the object: slowly, not to "
         "hit it or the floor (assumed)")))
+    approach_timeout_s: float = field(default=60.0, metadata=_s(
+        "the pilot goes down after this long lining up over the aim, steady or not: in a current the robot "
+        "never stays within position_tol_m for settle_s, and a pilot does not wait for a calm moment forever",
+        minimum=1.0))
     descend_timeout_s: float = field(default=60.0, metadata=_s(
         "the pilot closes the gripper after this long lining it up, steady or not", minimum=1.0))
     inspect_s: float = field(default=1.0, metadata=_s(
