@@ -135,3 +135,14 @@ def test_a_sweep_reads_a_metric_as_the_run_s_bound_computed_it():
                "bounds": [{"metric": "rmse_depth_m", "value": 0.06}]}     # e.g. signal = "sensed", a window
     flat = flat_metrics(summary)
     assert flat["rmse_depth_m"] == 0.06 and flat["rmse_sensed_depth_m"] == 0.05 and flat["grasp_tries"] == 2
+
+
+@pytest.mark.parametrize("obj", paper.OBJECTS)
+def test_the_procedures_rms_bounds_are_the_top_of_the_band_on_the_sensed_signals(obj):
+    from bench.scenario.loader import load
+    from bench.scenario.resolve import resolve_scenario
+
+    bounds = {b.metric: b for b in load(resolve_scenario(obj)).bounds}
+    for axis, metric in paper.METRIC.items():
+        assert bounds[metric].max == paper.bound_limit(obj, axis)
+        assert bounds[metric].params["signal"] == "sensed"
