@@ -24,14 +24,14 @@ def test_shipped_scenarios_load(name):
     assert all(b.unit for b in s.bounds)
 
 
-def test_paper_rms_errors_are_the_default_limits():
-    """Section 6: the pool RMS errors are the upper limits of each procedure."""
-    expected = {"ball": (0.0432, 0.0133, 0.0407, 0.3474), "bottle": (0.0822, 0.0527, 0.0659, 0.3323),
-                "plant": (0.1572, 0.0728, 0.061, 0.5164)}
-    for name, limits in expected.items():
+def test_the_limits_are_the_top_of_the_band_around_the_paper_rms_errors():
+    """Section 6: 1.3 x the pool RMS errors are the upper limits of each procedure."""
+    paper = {"ball": (0.0432, 0.0133, 0.0407, 0.3474), "bottle": (0.0822, 0.0527, 0.0659, 0.3323),
+             "plant": (0.1572, 0.0728, 0.061, 0.5164)}
+    for name, values in paper.items():
         bounds = {b.metric: b.max for b in load(scenarios_dir() / f"{name}.toml").bounds}
         got = tuple(bounds[m] for m in ("rmse_depth_m", "rmse_pitch_rad", "rmse_roll_rad", "rmse_yaw_rad"))
-        assert got == limits
+        assert got == tuple(round(1.3 * v, 4) for v in values)
 
 
 def write(tmp_path: Path, text: str) -> Path:
@@ -59,7 +59,7 @@ CASES = [
     ("bound min > max", edit('min = 1\nmax = 6', 'min = 7\nmax = 6'), "[[bounds]][5].min", "min <= max"),
     ("wrong unit", edit('unit = "m/s"', 'unit = "km/h"'), "[[bounds]][7].unit", "'m/s'"),
     ("unknown metric", edit('metric = "rmse_yaw_rad"', 'metric = "rmse_heading"'), "[[bounds]][3].metric", "one of"),
-    ("bound without limit", edit('max = 0.3474\n', ''), "[[bounds]][3]", "max, min or both"),
+    ("bound without limit", edit('max = 0.4516', ''), "[[bounds]][3]", "max, min or both"),
     ("bad bound parameter", edit('metric = "release_distance_m"\n',
                                  'metric = "release_distance_m"\nparams = { colour = 1.0 }\n'),
      "[[bounds]][6].params.colour", "a parameter of release_distance_m"),
