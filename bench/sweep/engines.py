@@ -17,7 +17,16 @@ from .worker import Task, execute
 
 
 def _init_worker() -> None:
-    """A pool worker: Ctrl-C is for the sweep (which stops the pool); SIGTERM lets a run clean up."""
+    """A pool worker: Ctrl-C is for the sweep (which stops the pool); SIGTERM lets a run clean up.
+
+    The kernel SIGKILLs the worker when the sweep dies (``PR_SET_PDEATHSIG``; the workers are
+    spawned, children of the sweep), so a killed sweep leaves no worker running on (its run's
+    controller dies with the worker the same way)."""
+    from ..cosim.process import die_with_parent
+
+    arm = die_with_parent()
+    if arm is not None:
+        arm()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
     def terminate(signum, frame):
@@ -33,8 +42,10 @@ class LocalPool:
 
     def __init__(self, workers: int):
         self.workers = workers
-        methods = multiprocessing.get_all_start_methods()
-        self._context = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+        # spawn: each worker is our own child, so it dies with the sweep even when the sweep is
+        # SIGKILLed (PR_SET_PDEATHSIG, _init_worker); a forkserver's workers are the fork server's
+        # children, and the fork server outlives a killed sweep while they run
+        self._context = multiprocessing.get_context("spawn")
         self._pool: cf.ProcessPoolExecutor | None = None
         self.description = f"local pool of {workers} processes"
 
