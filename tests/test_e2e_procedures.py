@@ -1,8 +1,11 @@
 """The three procedures of the paper, end to end: real FMU, real controller process, real frames.
 
-Each run's bounds are the scenario's (the pool RMS errors of Section 6 and the
+Each run's bounds are the scenario's (1.3 x the pool RMS errors of Section 6 and the
 procedure checks), computed from the recorded telemetry; the test asserts the
-verdict and that the recorded files say the same thing as the summary.
+verdict and that the recorded files say the same thing as the summary.  The runs use the
+``ideal`` profile (every [pool.*] model off): a controller regression test, whose verdict
+does not hang on the pool's random disturbances; the pool profile is judged over seeds
+(``bench calibrate``, docs/calibration.md).
 """
 from __future__ import annotations
 
@@ -23,7 +26,7 @@ pytestmark = pytest.mark.e2e
 
 @pytest.mark.parametrize("name", ["ball", "bottle", "plant"])
 def test_procedure_meets_its_bounds(tmp_path, name):
-    scenario = load(scenarios_dir() / f"{name}.toml")
+    scenario = load(scenarios_dir() / f"{name}.toml", overrides={"scenario.profile": "ideal"})
     bus = os.environ.get("UDROBOT_TEST_BUS")        # e.g. socketcan:vcan0 in ci/github-workflow.yml
     outcome = run_scenario(scenario, RunOptions(out_dir=tmp_path, bus=bus, progress=False))
     summary = outcome.summary
@@ -57,7 +60,8 @@ def test_the_bottle_is_grasped_at_other_seeds(tmp_path, seed):
     """The grasp does not hang on the scenario's own seed: the first 260 s (approach and grasp) with a
     quick pilot (the pilot's pauses do not change his aims, which decide the tries)."""
     scenario = load(scenarios_dir() / "bottle.toml", overrides={
-        "scenario.duration_s": 260.0, "pilot.retry_pause_s": 2.0, "pilot.inspect_s": 1.0})
+        "scenario.duration_s": 260.0, "pilot.retry_pause_s": 2.0, "pilot.inspect_s": 1.0,
+        "scenario.profile": "ideal"})
     outcome = run_scenario(scenario, RunOptions(out_dir=tmp_path / "run", seed=seed, progress=False, report=False))
     assert outcome.summary["error"] is None and outcome.summary["seed"] == seed
     telemetry = Telemetry.load(tmp_path / "run" / "telemetry.csv")
