@@ -10,13 +10,13 @@ from __future__ import annotations
 import datetime
 import json
 import math
-import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
 
 import numpy as np
 
+from .. import __version__
 from ..report.telemetry import Telemetry, TelemetryError
 from ..scenario.resolve import resolve_scenario
 from ..sweep.runner import SweepOptions, run_sweep
@@ -140,21 +140,13 @@ def markdown(t: dict, header: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _commit() -> str:
-    try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                              cwd=Path(__file__).parent, timeout=10).stdout.strip() or "unknown"
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
-
 def calibrate(options: CalibrationOptions = CalibrationOptions()) -> tuple[int, Path, str]:
     """Run the calibration sweep and write ``calibration.md`` and ``calibration.json`` into its folder."""
     sweep = calibration_sweep(options)
     outcome = run_sweep(sweep, options.sweep)
     t = tables(collect(outcome.out_dir))
     sets = "".join(f" --set {k}={v!r}" for k, v in (options.fixed or {}).items())
-    header = (f"Calibration of the `{options.profile}` profile, seeds 1-{options.seeds}, commit {_commit()}, "
+    header = (f"Calibration of the `{options.profile}` profile, seeds 1-{options.seeds}, bench {__version__}, "
               f"{datetime.date.today()}: `bench calibrate --seeds {options.seeds}"
               f"{' --profile ' + options.profile if options.profile != 'pool' else ''}{sets}`")
     text = markdown(t, header)
