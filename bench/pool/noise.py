@@ -54,8 +54,8 @@ class GaussMarkov:
         self._grow = self.a ** (-n.astype(float))         # a^-j
         self._rng = rng
         self._last = np.array(sigmas) * rng.standard_normal(channels)     # x_0: the stationary start
-        self.x: list[float] = self._last.tolist()
-        self._rows: list[list[float]] = []
+        self.x: tuple[float, ...] = tuple(self._last.tolist())
+        self._columns: list[list[float]] = [[] for _ in range(channels)]   # flat lists: no garbage per step
         self._i = 0
 
     def _refill(self) -> None:
@@ -63,15 +63,24 @@ class GaussMarkov:
         partial = np.cumsum(w * self._grow[:, None], axis=0)              # sum_{j<=n} a^-j b w_j
         block = self._decay[:, None] * (self._last[None, :] + partial / self.a)
         self._last = block[-1]
-        self._rows = block.tolist()
+        self._columns = [block[:, c].tolist() for c in range(self.channels)]
         self._i = 0
 
-    def step(self) -> list[float]:
-        """Advance one step of ``h_s``; the new values (a list, one per channel)."""
-        if self._i >= len(self._rows):
+    def step(self) -> tuple[float, ...]:
+        """Advance one step of ``h_s``; the new values (one per channel)."""
+        i = self._i
+        if i >= len(self._columns[0]):
             self._refill()
-        self.x = x = self._rows[self._i]
-        self._i += 1
+            i = 0
+        self._i = i + 1
+        c = self._columns
+        if self.channels == 3:
+            x = (c[0][i], c[1][i], c[2][i])
+        elif self.channels == 1:
+            x = (c[0][i],)
+        else:
+            x = tuple(column[i] for column in c)
+        self.x = x
         return x
 
     def series(self, steps: int) -> np.ndarray:

@@ -65,7 +65,7 @@ class Supply:
         """(V, limited) for a steady demand I_0 (A at V_0): V = V_oc - R I(V), or the current limit's V.
 
         Newton on g(V) = V + R I_0 (V / V_0)^e - V_oc (increasing in V: one root below V_oc), from
-        ``guess_V`` (the last step's voltage: one or two iterations) or V_oc, to 0.1 uV."""
+        ``guess_V`` (the last step's voltage: one iteration, mostly) or V_oc, to about 1 nV."""
         v_oc = self.open_circuit_V()
         if demand_A <= 0.0:
             return v_oc, False
@@ -78,7 +78,7 @@ class Supply:
                 x = (v / v0) ** e
                 step = (v + r * demand_A * x - v_oc) / (1.0 + r * demand_A * e * x / v)
                 v = max(v - step, 1e-3 * v_oc)
-                if -1e-7 < step < 1e-7:
+                if -1e-5 < step < 1e-5:                      # quadratic: the next step would be < 1e-9 V
                     break
         if demand_A * (v / v0) ** e > self.spec.current_limit_A:
             return v0 * (self.spec.current_limit_A / demand_A) ** (1.0 / e), True
@@ -94,15 +94,17 @@ class Supply:
 
     def apply(self, t: float, h: float) -> None:
         """Before the ESCs step over [t, t + h]: count the charge of the last step, set V and s(V)."""
-        drawn = 0.0
+        drawn, demand, n_max = 0.0, 0.0, self.n_max
         for esc in self.escs:
             drawn += esc.current
+            f = abs(esc.demand_rpm(t)) / n_max
+            demand += f * f * f
         self.charge_Ah += drawn * h / 3600.0
         if drawn > self.max_current_A:
             self.max_current_A = drawn
         if h != self._lag_h:
             self._lag_h, self.lag = h, (math.exp(-h / self.tau_s) if self.tau_s > 0 else 0.0)
-        demand = self.demand_A(t)
+        demand *= self.current_max_A                       # the commands' steady demand at V_0 (A)
         self.demand_lagged_A = demand + (self.demand_lagged_A - demand) * self.lag
         v, self.limited = self.terminal_V(self.demand_lagged_A, None if self.limited else self.voltage_V)
         if v != self.voltage_V:
