@@ -24,7 +24,8 @@ ON = {f"pool.{name}.source": "assumed: test" for name in MODELS}
 
 
 def run(out: Path, **overrides) -> Path:
-    scenario = load(resolve_scenario("ball"), overrides={"scenario.duration_s": DURATION_S, **overrides})
+    # "pool": {} first: the ball's own [pool.*] (bench/pool) are not what these runs compare
+    scenario = load(resolve_scenario("ball"), overrides={"scenario.duration_s": DURATION_S, "pool": {}, **overrides})
     run_scenario(scenario, RunOptions(out_dir=out, progress=False, report=False))
     return out
 

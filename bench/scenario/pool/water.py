@@ -82,8 +82,9 @@ class Mass(PoolModel):
 
     com_x_m: float = field(default=0.0, metadata=rule(float, "m", minimum=-0.05, maximum=0.05, doc=(
         "added to [plant].r_com_x")))
-    com_y_m: float = field(default=-0.001, metadata=rule(float, "m", minimum=-0.05, maximum=0.05, doc=(
-        "added to [plant].r_com_y ({b} y is starboard: leftward is negative)")))
+    com_y_m: float = field(default=0.0, metadata=rule(float, "m", minimum=-0.05, maximum=0.05, doc=(
+        "added to [plant].r_com_y ({b} y is starboard: leftward is negative); 0: the offset comes with the "
+        "grasp, as Sec. 7.2 sees it")))
     payload_y_m: float = field(default=-0.02, metadata=rule(float, "m", minimum=-0.2, maximum=0.2, doc=(
         "where the held object sits across the fingers, in {b} y (negative: left of their centre)")))
 
