@@ -67,6 +67,7 @@ class SwingModel:
         self.substeps = max(1, math.ceil(self.omega0 * h_s / _MAX_OMEGA_DT))
         self.state: list[float] | None = None                   # a, b (rad), a', b' (rad/s) while held
         self.pivot_b: tuple[float, float, float] = (0.0, 0.0, 0.0)
+        self._v_rel = (0.0, 0.0, 0.0)                           # L u' at the end of the last step ({n}, m/s)
 
     def hold(self, obj, m: Motion) -> None:
         """The object was caught (``obj.offset_b`` is its rigid position): it starts hanging along {b} z."""
@@ -76,22 +77,23 @@ class SwingModel:
         self.pivot_b = (x, y, z - self.L)
         u = m.to_n((0.0, 0.0, 1.0))
         self.state = [math.atan2(u[0], u[2]), math.asin(max(-1.0, min(1.0, u[1]))), 0.0, 0.0]
+        self._v_rel = (0.0, 0.0, 0.0)
 
     def release(self) -> None:
         self.state = None
 
     def direction_n(self) -> tuple[float, float, float]:
         """u, from the pivot to the object, in {n}."""
-        a, b = self.state[0], self.state[1]
-        cb = math.cos(b)
-        return (math.sin(a) * cb, math.sin(b), math.cos(a) * cb)
+        return self.kinematics()[0]
 
-    def velocity_n(self) -> tuple[float, float, float]:
-        """L u', the object's velocity relative to the pivot, in {n} (m/s)."""
+    def kinematics(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """(u, L u'): the direction from the pivot to the object and its velocity relative to the pivot
+        (m/s), in {n}."""
         a, b, da, db = self.state
         ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
         L = self.L
-        return (L * (ca * cb * da - sa * sb * db), L * cb * db, L * (-sa * cb * da - ca * sb * db))
+        return ((sa * cb, sb, ca * cb),
+                (L * (ca * cb * da - sa * sb * db), L * cb * db, L * (-sa * cb * da - ca * sb * db)))
 
     def advance(self, h: float, g_e: tuple[float, float, float]) -> None:
         """The pendulum over h seconds in the effective gravity g_e ({n}, m/s2)."""
@@ -114,13 +116,14 @@ class SwingModel:
         if self.state is None:
             return
         a_p = m.point_acceleration_n(self.pivot_b)
-        before = self.velocity_n()
+        before = self._v_rel
         self.advance(h, (-a_p[0], -a_p[1], self.gamma_g - a_p[2]))
-        after = self.velocity_n()
+        u, after = self.kinematics()
+        self._v_rel = after
         f = -self.mass_kg / h
         add_at(acc, m, (f * (after[0] - before[0]), f * (after[1] - before[1]), f * (after[2] - before[2])),
                self.pivot_b)
-        u_b, e_b, L, W = m.to_b(self.direction_n()), m.down_b, self.L, self.weight_N
+        u_b, e_b, L, W = m.to_b(u), m.down_b, self.L, self.weight_N
         moment = cross((L * u_b[0], L * u_b[1], L * (u_b[2] - 1.0)), (W * e_b[0], W * e_b[1], W * e_b[2]))
         acc[3] += moment[0]
         acc[4] += moment[1]
