@@ -132,3 +132,10 @@ def test_the_sag_follows_the_rotors_spin_up_not_the_command():
     final = sag[-1]
     assert sag[start - 1] == 0.0 and 0.0 < sag[start] < 0.2 * final
     assert sag[start + round(5 * ESC["tau"] / H)] == pytest.approx(final, rel=0.02)
+
+
+def test_the_escs_get_the_supply_s_voltage_from_the_start():
+    rotors = escs(2)
+    Supply(Power(source="assumed", full_V=12.5), ESC, rotors)
+    assert [esc.supply_V for esc in rotors] == [12.5, 12.5]
+    assert rotors[0].status(0.0).voltage == pytest.approx(12.5, abs=0.01)

@@ -54,6 +54,9 @@ class Supply:
         self.voltage_V = spec.full_V
         self.limited = False
         self.min_V, self.limited_s, self.max_current_A = spec.full_V, 0.0, 0.0
+        scale = speed_scale(spec.full_V, self.nominal_V, self.beta)
+        for esc in self.escs:                                 # from the start: the supply's voltage
+            esc.set_supply(spec.full_V, scale)
 
     def open_circuit_V(self) -> float:
         """V_oc(q): linear from full_V down by drop_V over the capacity, then full_V - drop_V."""
@@ -83,14 +86,6 @@ class Supply:
         if demand_A * (v / v0) ** e > self.spec.current_limit_A:
             return v0 * (self.spec.current_limit_A / demand_A) ** (1.0 / e), True
         return v, False
-
-    def demand_A(self, t: float) -> float:
-        """I_0: the current the commands in effect would draw at steady speed at V_0 (A)."""
-        n_max, total = self.n_max, 0.0
-        for esc in self.escs:
-            f = abs(esc.demand_rpm(t)) / n_max
-            total += f * f * f
-        return self.current_max_A * total
 
     def apply(self, t: float, h: float) -> None:
         """Before the ESCs step over [t, t + h]: count the charge of the last step, set V and s(V)."""
