@@ -24,6 +24,7 @@ from bench.scenario.loader import load
 pytestmark = pytest.mark.e2e
 
 
+@pytest.mark.timeout(1500)    # the bottle and the plant fly 920-960 s: about 30 s idle, 5 min on a loaded machine
 @pytest.mark.parametrize("name", ["ball", "bottle", "plant"])
 def test_procedure_meets_its_bounds(tmp_path, name):
     scenario = load(scenarios_dir() / f"{name}.toml", overrides={"scenario.profile": "ideal"})
