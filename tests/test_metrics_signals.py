@@ -134,7 +134,9 @@ def test_bounds_take_signal_stages_and_the_release_window_and_say_them():
     bound = s.bounds[1]
     assert dict(bound.params) == {"signal": "sensed", "stages": (1, 2, 3, 4), "until_release_plus_s": 20.0}
     assert bound.about == "signal = sensed, stages = [1, 2, 3, 4], until_release_plus_s = 20.0"
-    assert s.bounds[0].about == "signal = true, stages = [1, 2, 3, 4]"           # the old default, said
+    assert s.bounds[0].about == "signal = sensed, stages = [1, 2, 3, 4], until_release_plus_s = 20.0"  # the ball's
+    plain = load(resolve_scenario("ball"), overrides={"bounds.0.params": {}}).bounds[0]
+    assert plain.about == "signal = true, stages = [1, 2, 3, 4]"                  # the default, said
     tel = released_run()
     sensed = telemetry(len(tel), stage=tel.stage, payload_attached=tel.payload_attached,
                        pitch_rad=np.zeros(len(tel)), ahrs_pitch_rad=np.where(tel.time_s < 60.5, 0.01, 0.5))
@@ -143,7 +145,7 @@ def test_bounds_take_signal_stages_and_the_release_window_and_say_them():
     assert pitch["value"] == pytest.approx(0.01) and pitch["passed"] is True   # 0.5 rad after 60 s: not counted
     assert pitch["doc"].endswith("[signal = sensed, stages = [1, 2, 3, 4], until_release_plus_s = 20.0]")
     assert pitch["params"]["stages"] == [1, 2, 3, 4]
-    assert results[0].as_dict()["doc"] == "[signal = true, stages = [1, 2, 3, 4]]"
+    assert results[0].as_dict()["doc"] == "[signal = sensed, stages = [1, 2, 3, 4], until_release_plus_s = 20.0]"
 
 
 @pytest.mark.parametrize("params, key, expected", [

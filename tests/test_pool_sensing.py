@@ -66,8 +66,8 @@ def read_ahrs(sensor: ImuAhrsModel, y, rpm, n: int) -> np.ndarray:
 
 # ---------------------------------------------------------------------- declarations
 def test_the_three_models_load_with_only_a_source_and_physical_defaults():
-    s = load(resolve_scenario("ball"), overrides={f"pool.{n}.source": "assumed" for n in
-                                                   ("ahrs", "depth_sensor", "latency")})
+    s = load(resolve_scenario("ball"), overrides={"pool": {}, **{f"pool.{n}.source": "assumed" for n in
+                                                                 ("ahrs", "depth_sensor", "latency")}})
     assert s.pool.get("ahrs") == Ahrs(source="assumed")
     assert s.pool.get("depth_sensor").wash_weights == (1.0, 1.0, 1.0, 1.0)
     assert 0.01 <= s.pool.get("latency").latency_s <= 0.1                 # tens of ms
@@ -257,7 +257,8 @@ def test_latency_delays_the_rotor_speeds_the_vibration_comes_from():
 
 # ---------------------------------------------------------------------- wiring through the restbus builders
 def ball(**overrides):
-    return load(resolve_scenario("ball"), overrides=overrides)
+    """The ball without its own [pool.*] (the shipped levels), plus ``overrides``."""
+    return load(resolve_scenario("ball"), overrides={"pool": {}, **overrides})
 
 
 def drive(nodes, n: int = 300) -> tuple[np.ndarray, np.ndarray]:

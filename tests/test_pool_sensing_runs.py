@@ -73,4 +73,4 @@ def test_the_sensed_attitude_carries_the_pool_noise_and_the_summary_says_which_s
     assert metrics["signals"] == {"rmse": "true", "rmse_sensed": "sensed", "depth_steps": "true"}
     assert metrics["rmse_sensed"]["pitch_rad"] > metrics["rmse"]["pitch_rad"]
     bound = json.loads((runs["on"] / "summary.json").read_text())["bounds"][0]
-    assert bound["metric"] == "rmse_depth_m" and "signal = true" in bound["doc"]
+    assert bound["metric"] == "rmse_depth_m" and "signal = sensed" in bound["doc"]     # as the ball declares it
