@@ -29,7 +29,31 @@ def test_the_sampler_keeps_a_sample_when_the_file_grows_seconds_later(tmp_path):
     after one growth is kept at the next, however many looks in between saw no growth."""
     progress = tmp_path / "telemetry.csv"
     sampler = soak.Sampler(progress, period_s=1.0)
-    for size in (10, 20, 20, 20, 20, 30, 30, 30, 40):          # looks: start, then growth every few looks
+    with open(progress, "wb", buffering=0) as recorder:          # held open, as the recorder does
+        for size in (10, 20, 20, 20, 20, 30, 30, 30, 40):      # looks: start, then growth every few looks
+            recorder.write(b"x" * (size - progress.stat().st_size))
+            sampler.sample()
+    assert len(sampler.bench) == 2                               # taken at 20 and 30, kept at 30 and 40
+
+
+def test_the_sampler_counts_nothing_once_the_recorder_closed_the_file(tmp_path):
+    """A look that races the end of the run (the file grew by its last rows, then was closed)
+    takes no sample: the descriptors of the run being written up are not the loop's."""
+    progress = tmp_path / "telemetry.csv"
+    sampler = soak.Sampler(progress, period_s=1.0)
+    with open(progress, "wb", buffering=0) as recorder:
+        for size in (10, 20, 30):
+            recorder.write(b"x" * 10)
+            sampler.sample()
+    for size in (40, 50, 60):                                    # grows, but nobody holds it open
         progress.write_bytes(b"x" * size)
         sampler.sample()
-    assert len(sampler.bench) == 2                               # taken at 20 and 30, kept at 30 and 40
+    assert len(sampler.bench) == 2                               # taken at 20 and 30 (open), none after
+
+
+@pytest.mark.skipif(soak.rss_mb() is None, reason="reads /proc (Linux)")
+def test_a_descriptor_kept_open_is_counted_in_every_look(tmp_path):
+    before = soak.steady_fds()
+    with open(tmp_path / "kept", "w"):
+        assert soak.steady_fds() == before + 1
+    assert soak.steady_fds() == before

@@ -45,6 +45,21 @@ def open_fds(pid: int | str = "self") -> int | None:
         return None
 
 
+def steady_fds(pid: int | str = "self", looks: int = 5, gap_s: float = 0.002) -> int | None:
+    """Open descriptors of a process that stay open: the fewest of a few looks ``gap_s`` apart.
+    A descriptor the stepping loop holds for an instant (summary.json rewritten, a socket
+    duplicated to read its options) is not a leak and would make one look disagree with the
+    next; a leaked one is in every look."""
+    counts = []
+    for i in range(looks):
+        if i:
+            time.sleep(gap_s)
+        counts.append(open_fds(pid))
+        if counts[-1] is None:
+            return None
+    return min(counts)
+
+
 def child_pids(pid: int) -> list[int]:
     out = []
     for entry in os.listdir("/proc"):
@@ -81,7 +96,9 @@ class Sampler(threading.Thread):
         """One look.  A sample is taken when the file grew since the last look (the loop is stepping)
         and kept once the file has grown again after it (the loop went on stepping: not the start,
         nor the run being written up).  The file grows a block of rows at a time, so on a loaded
-        machine many looks pass between two growths: a pending sample waits for the next one."""
+        machine many looks pass between two growths: a pending sample waits for the next one.
+        The file must be open in this process before and after the count (the recorder holds it
+        open while the loop steps): a look racing the end of the run counts nothing."""
         try:
             size = self.progress.stat().st_size
         except FileNotFoundError:
@@ -91,12 +108,22 @@ class Sampler(threading.Thread):
             if self._pending[1] is not None:
                 self.controller.append(self._pending[1])
             self._pending = None
-        if self._size and size > self._size and self._pending is None:
+        if self._size and size > self._size and self._pending is None and self._recording():
             kids = child_pids(os.getpid())
-            controller = (rss_mb(kids[0]), open_fds(kids[0])) if kids else None
-            self._pending = ((rss_mb(), open_fds()), controller if controller and controller[0] is not None else None)
-            self._pending_size = size
+            controller = (rss_mb(kids[0]), steady_fds(kids[0])) if kids else None
+            pending = ((rss_mb(), steady_fds()), controller if controller and controller[0] is not None else None)
+            if self._recording():                # still open after the count: the loop had not ended meanwhile
+                self._pending, self._pending_size = pending, size
         self._size = size
+
+    def _recording(self) -> bool:
+        """The progress file is open in this process (the recorder holds it while the loop steps)."""
+        target = str(self.progress.resolve())
+        for fd in os.listdir("/proc/self/fd"):
+            with contextlib.suppress(OSError):
+                if os.readlink(f"/proc/self/fd/{fd}") == target:
+                    return True
+        return False
 
     def stop(self) -> None:
         self._done.set()
@@ -112,7 +139,7 @@ def run(sim_seconds: float = 3600.0, scenario: str = "ball", sample_s: float = 2
     s = load(resolve_scenario(scenario))
     s = dataclasses.replace(s, info=dataclasses.replace(s.info, duration_s=float(sim_seconds)))
     ensure_built()                                   # a first build is not part of the run
-    before = rss_mb(), open_fds()
+    before = rss_mb(), steady_fds()
     with tempfile.TemporaryDirectory(prefix="bench-soak-") as tmp:
         sampler = Sampler(Path(tmp) / "telemetry.csv", sample_s)
         sampler.start()
@@ -124,7 +151,7 @@ def run(sim_seconds: float = 3600.0, scenario: str = "ball", sample_s: float = 2
             sampler.stop()
         wall = time.perf_counter() - t0
         log_mb = sum(f.stat().st_size for f in Path(tmp).iterdir()) / 1e6
-    after = rss_mb(), open_fds()
+    after = rss_mb(), steady_fds()
     b, c = sampler.bench, sampler.controller
     figures = {
         "scenario": s.name, "sim_time_s": outcome.summary["sim_time_s"], "wall_s": round(wall, 1),
