@@ -1,6 +1,7 @@
 """The command line: exit statuses and messages a user (or a CI job) relies on."""
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -54,6 +55,15 @@ def test_controller_that_crashes_at_start_ends_the_run_with_status_3(tmp_path):
     assert result.returncode == 3, result.stdout + result.stderr
     assert "exited with status 4" in result.stdout
     assert (out / "summary.json").exists() and (out / "report.html").exists()
+
+
+def test_a_controller_command_that_does_not_exist_exits_2_and_summary_json_says_why(tmp_path):
+    out = tmp_path / "run"
+    result = bench("run", "ball", "--out", str(out), "-q", "--controller", "no-such-controller --config x.toml")
+    assert result.returncode == 2, result.stdout + result.stderr
+    assert "cannot start the controller 'no-such-controller'" in result.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["verdict"] == "error" and "cannot start the controller 'no-such-controller'" in summary["error"]
 
 
 def test_decode_prints_messages_and_rejects_missing_logs(tmp_path, capsys):

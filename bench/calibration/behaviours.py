@@ -33,6 +33,8 @@ def depth_overshoot_pct(t: Telemetry, summary: Mapping) -> float:
 
 
 def _constant_windows(ref: np.ndarray, time_s: np.ndarray) -> list[tuple[int, int]]:
+    if len(ref) == 0:                   # a run that recorded no procedure (it ended at the start)
+        return []
     change = np.flatnonzero(np.abs(np.diff(ref)) > 1e-9) + 1
     starts, ends = np.r_[0, change], np.r_[change, len(ref)]
     out = []

@@ -80,6 +80,10 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
                        fmu=options.fmu)
     try:
         record: RunRecord = sim.run()
+    except BadInput as exc:             # found at the start (the FMU, the controller's command): exit 2,
+        sim.record.error = f"bad input: {exc}"          # and summary.json says why, not "did not finish"
+        _on_disk(out / "summary.json", write_summary, sim.record)
+        raise
     except OSError as exc:              # the files of the run could not be closed (a full disk)
         record = sim.record
         record.error = record.error or f"cannot write {exc.filename or out}: {exc.strerror}"
