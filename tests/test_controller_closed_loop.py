@@ -156,7 +156,10 @@ OVERSHOOT_TOL, SETTLING_TOL = 0.015, 0.10
 
 @pytest.fixture(scope="module")
 def base():
-    return default_config()
+    """Algorithm 1 with line 4 subtracting the linear damping: the loop has exactly the design's
+    (omega_n, zeta), so the theory of the design can be checked (the shipped reading, as printed,
+    subtracts the quadratic coefficient: ``test_the_shipped_reading_of_line_4_...``)."""
+    return default_config().replace(line4_damping="linear")
 
 
 @pytest.mark.parametrize("acceleration_feedback", [True, False], ids=["with_Km", "without_Km"])
@@ -182,6 +185,27 @@ def test_step_response_matches_the_design(base, axis, zeta, acceleration_feedbac
     if zeta_cl <= 0.55:   # where the textbook estimate 4/(zeta omega_n) holds
         assert settle == pytest.approx(settling_time(omega_n, zeta_cl), rel=SETTLING_TOL)
     assert all(c.mode == Mode.ACTIVE and c.saturation == 0 for c in commands[1:])
+
+
+@pytest.mark.parametrize("axis", AXES)
+def test_the_shipped_reading_of_line_4_overshoots_as_its_linear_loop_says(axis):
+    """Line 4 as printed subtracts K_qi, the quadratic coefficient, from a linear gain: the loop's
+    damping is below the design's zeta = 0.8, (K_v + K_l) / (2 sqrt((K_p + K)(m + K_m))), and a step
+    overshoots as that damping says (depth: the paper's overshoot on 0.5 m changes, 6.1.1)."""
+    config = default_config()
+    assert config.line4_damping == "quadratic"
+    gains, model = config.gains()[axis], axis_models(config.plant)[axis]
+    assert gains.K_v == pytest.approx(2 * 0.8 * gains.omega_n * (model.inertia + gains.K_m) - model.quadratic_damping)
+    unmodelled = config.plant["tether_k"] if axis == "yaw" else 0.0
+    omega_n, zeta_cl = closed_loop(gains, model, unmodelled_stiffness=unmodelled)
+    assert zeta_cl < 0.6                                             # 0.5 (depth, roll, pitch), 0.33 (yaw)
+    t, x, commands, _ = run_step(config, axis, STEPS[axis], x0=X0)
+    overshoot, _, final = step_metrics(t, x, STEPS[axis])   # (the 2 % settling time jumps by a half period
+    assert overshoot == pytest.approx(step_overshoot(zeta_cl), abs=OVERSHOOT_TOL)   # near zeta 0.5: not checked)
+    dc_gain = gains.K_p / (gains.K_p + unmodelled)                   # yaw: the tether the controller lacks
+    assert final == pytest.approx(X0[AXES.index(axis)] + dc_gain * STEPS[axis], abs=0.02 * abs(STEPS[axis]))
+    if axis == "depth":
+        assert 0.12 < overshoot < 0.20
 
 
 @pytest.mark.parametrize("axis", AXES)

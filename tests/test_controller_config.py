@@ -19,14 +19,14 @@ def test_file_and_overrides(tmp_path):
     path = tmp_path / "ctl.toml"
     path.write_text(
         '[controller]\nbus = "virtual:ctl"\nnode_id = 11\n'
-        "[controller.depth]\nomega_b = 1.2\nzeta = 0.7\nreference_omega = 2.0\n"
+        "[controller.depth]\nomega_b = 1.8\nzeta = 0.7\nreference_omega = 2.0\n"
         "[controller.estimator]\nangular_accel_cutoff_hz = 8.0\n"
         "[controller.model]\nZ_wdot = 5.0\n"
     )
     config = load_config(path, ["depth.zeta=0.6", "yaw.acceleration_feedback=false", "controller.status_rate_hz=20"])
     assert config.bus == "virtual:ctl" and config.node_id == 11 and config.status_rate_hz == 20.0
     assert (config.axes["depth"].omega_b, config.axes["depth"].zeta,
-            config.axes["depth"].reference_omega) == (1.2, 0.6, 2.0)
+            config.axes["depth"].reference_omega) == (1.8, 0.6, 2.0)
     assert config.axes["yaw"].acceleration_feedback is False
     assert config.estimator.angular_accel_cutoff_hz == 8.0
     assert config.plant["Z_wdot"] == 5.0 and config.gains()["depth"].K_m == 5.0     # the controller's belief

@@ -35,7 +35,7 @@ def test_half_depth_damping_halves_the_depth_damping_gain_only():
     assert all(degraded[a] == base[a] for a in AXES if a != "depth")
     model = axis_models(default_config().plant)["depth"]
     _, zeta = closed_loop(degraded["depth"], model)
-    assert zeta == pytest.approx(0.42, abs=0.01) and step_overshoot(zeta) == pytest.approx(0.23, abs=0.01)
+    assert zeta == pytest.approx(0.28, abs=0.01) and step_overshoot(zeta) == pytest.approx(0.39, abs=0.01)
 
 
 def test_the_shipped_controller_has_no_cable_model_and_no_disturbance_feedforward():
@@ -70,7 +70,7 @@ def run_depth_step(tmp_path: Path, config: Path, monkeypatch):
 def test_the_bench_runs_the_degraded_controllers_as_configured(tmp_path, monkeypatch):
     designs, step = run_depth_step(tmp_path, HALF_DAMPING, monkeypatch)
     assert designs["depth"]["damping_scale"] == 0.5
-    assert step["overshoot_pct"] > 10.0      # linear theory 23 %, the quadratic drag takes some (14.7 %); design 1.5 %
+    assert step["overshoot_pct"] > 20.0      # linear theory 39 %, the quadratic drag takes some; shipped 14.5 %
     designs, step = run_depth_step(tmp_path, NO_ACCEL, monkeypatch)
     assert not any(designs[a]["acceleration_feedback"] for a in AXES)
-    assert step["overshoot_pct"] < 5.0                        # zeta 1.0 without K_m: no overshoot
+    assert step["overshoot_pct"] < 8.0       # zeta 0.65 without K_m: 6.6 % in linear theory; shipped 14.5 %

@@ -4,7 +4,7 @@ import math
 import pytest
 
 from bench import params
-from bench.controller.gains import AxisModel, algorithm1, axis_models, closed_loop, natural_frequency
+from bench.controller.gains import AxisModel, Line4, algorithm1, axis_models, closed_loop, natural_frequency
 from bench.controller.law import AxisLaw, Reference, ReferenceModel, wrap_angle
 
 
@@ -20,7 +20,7 @@ def test_natural_frequency_by_hand():
 def test_algorithm1_by_hand():
     # m = 10, K_m = 4, K = 2, K_l = 1; omega_b = 2 rad/s, zeta = 0.5
     model = AxisModel("test", inertia=10.0, added=4.0, stiffness=2.0, linear_damping=1.0, quadratic_damping=99.0)
-    g = algorithm1(2.0, 0.5, model)
+    g = algorithm1(2.0, 0.5, model, Line4.LINEAR)
     omega_n = 1.5723027                       # 2 / 1.2720196
     assert g.omega_n == pytest.approx(omega_n, rel=1e-6)
     assert g.K_m == 4.0                       # line 2: the added inertia
@@ -29,6 +29,17 @@ def test_algorithm1_by_hand():
     assert g.K_v == pytest.approx(2 * 0.5 * omega_n * 14.0 - 1.0, rel=1e-6)  # 21.012 N s/m
     assert g.K_v == pytest.approx(21.0122, rel=1e-4)
     assert g.k == 2.0                         # feedforward = restoring stiffness: unit DC gain
+
+
+def test_algorithm1_line_4_as_printed_subtracts_the_quadratic_coefficient():
+    model = AxisModel("test", inertia=10.0, added=4.0, stiffness=2.0, linear_damping=1.0, quadratic_damping=3.0)
+    g = algorithm1(2.0, 0.5, model)                            # the default reading
+    assert g.K_v == pytest.approx(2 * 0.5 * 1.5723027 * 14.0 - 3.0, rel=1e-6)     # 19.012
+    assert g.K_p == algorithm1(2.0, 0.5, model, Line4.LINEAR).K_p                 # line 3 the same
+    wn, z = closed_loop(g, model)                              # the loop: less damping than designed
+    assert wn == pytest.approx(g.omega_n) and z == pytest.approx((19.0122 + 1.0) / (2 * 14.0 * wn), rel=1e-4)
+    with pytest.raises(ValueError, match="line 4 subtracts the quadratic damping"):
+        algorithm1(2.0, 0.5, AxisModel("test", 10.0, 4.0, 2.0, 1.0, 50.0))       # K_v < 0
 
 
 def test_axis_models_from_robot_parameters():
@@ -60,7 +71,7 @@ def test_a_stiffness_the_controller_does_not_know_stiffens_the_loop():
 
 def test_closed_loop_design_and_ablation():
     model = AxisModel("depth", 13.8, 7.8, 0.0, 3.4, 24.0)
-    g = algorithm1(1.0, 0.8, model)
+    g = algorithm1(1.0, 0.8, model, Line4.LINEAR)
     wn, z = closed_loop(g, model)
     assert wn == pytest.approx(g.omega_n) and z == pytest.approx(0.8)
     wn0, z0 = closed_loop(g, model, acceleration_feedback=False)

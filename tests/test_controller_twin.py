@@ -55,7 +55,7 @@ def test_half_metre_depth_step_on_the_twin():
     """zeta = 0.5 design: the overshoot stays below the linear theory's 16.3 % (the quadratic
     drag only adds damping) but well above zero; it settles no later than the theory says;
     it settles (W - B)/K_p above the reference (no gravity compensation in (21))."""
-    config = default_config().with_axis("depth", zeta=0.5)
+    config = default_config().replace(line4_damping="linear").with_axis("depth", zeta=0.5)   # the design exactly
     gains, p = config.gains()["depth"], config.plant
     t, z = run_depth_step(config, seed=1)
     overshoot, settle, final = step_metrics(t, z, 0.5)

@@ -11,6 +11,8 @@ options override them.  File layout (every key optional)::
     sensor_timeout_s = 0.5                      # AHRS/depth silence before the failsafe (s)
     status_rate_hz = 10.0                       # udrobot.ControllerStatus rate (Hz of simulated time)
     buoyancy_feedforward = false                # add (B - W) to F_Z (the paper has none)
+    line4_damping = "quadratic"                 # what Algorithm 1's line 4 subtracts: "quadratic" (as
+                                                # printed, K_qi) or "linear" (K_l: exactly (omega_n, zeta))
     esc_warning_hold_s = 3.0                    # WARNING kept this long after an ESC error (s)
 
     [controller.depth]                          # and .roll, .pitch, .yaw
@@ -44,7 +46,7 @@ from typing import Any, Mapping, Sequence
 from bench import params as robot_params
 from bench.canbus.ids import NodeId
 from bench.controller.estimator import EstimatorSettings
-from bench.controller.gains import AXES, Gains, algorithm1, axis_models
+from bench.controller.gains import AXES, Gains, Line4, algorithm1, axis_models
 from bench.tables import Rule, TableError, check_value, parse, rules_from_hints
 
 
@@ -95,13 +97,15 @@ class ControllerConfig:
     parameters: str | None = None
     buoyancy_feedforward: bool = False
     esc_warning_hold_s: float = 3.0
+    line4_damping: str = Line4.QUADRATIC.value
     model: Mapping[str, float] = field(default_factory=dict)
 
     def gains(self) -> dict[str, Gains]:
         """Algorithm 1 gains of the four subsystems for the configured designs."""
         models = axis_models(self.plant)
         try:
-            designed = {axis: algorithm1(self.axes[axis].omega_b, self.axes[axis].zeta, models[axis]) for axis in AXES}
+            designed = {axis: algorithm1(self.axes[axis].omega_b, self.axes[axis].zeta, models[axis],
+                                         Line4(self.line4_damping)) for axis in AXES}
         except ValueError as exc:
             raise ConfigError(f"controller gains: {exc}") from None
         return {axis: dataclasses.replace(g, K_v=g.K_v * self.axes[axis].damping_scale) for axis, g in designed.items()}
@@ -121,7 +125,8 @@ _POSITIVE = {"minimum": 0.0, "exclusive_minimum": True}
 #: its field, and the unit and range given here (bench.tables; a new field gets the rule of its type).
 SCALAR_RULES = rules_from_hints(ControllerConfig, skip=("plant", "esc", "axes", "estimator", "model"),
                                 sensor_timeout_s={"unit": "s", **_POSITIVE}, status_rate_hz={"unit": "Hz", **_POSITIVE},
-                                node_id={"minimum": 1, "maximum": 127}, esc_warning_hold_s={"unit": "s", **_POSITIVE})
+                                node_id={"minimum": 1, "maximum": 127}, esc_warning_hold_s={"unit": "s", **_POSITIVE},
+                                line4_damping={"choices": tuple(v.value for v in Line4)})
 AXIS_RULES = rules_from_hints(AxisConfig, omega_b={"unit": "rad/s", **_POSITIVE}, zeta={"unit": "1", **_POSITIVE},
                               reference_omega={"unit": "rad/s", **_POSITIVE},
                               damping_scale={"unit": "1", **_POSITIVE})
@@ -219,9 +224,10 @@ def _build(table: dict[str, Any], origin: str, sources: Mapping[str, str]) -> Co
     models = axis_models(plant)
     for axis, design in axes.items():
         try:
-            algorithm1(design.omega_b, design.zeta, models[axis])
+            algorithm1(design.omega_b, design.zeta, models[axis], Line4(config.line4_damping))
         except ValueError as exc:
-            source = sources.get(f"{axis}.omega_b") or sources.get(f"{axis}.zeta") or origin
+            source = (sources.get(f"{axis}.omega_b") or sources.get(f"{axis}.zeta") or sources.get("line4_damping")
+                      or origin)
             raise ConfigError(f"{source}: [controller] {exc}") from None
     return config
 

@@ -37,13 +37,18 @@ Our reading of Algorithm 1 (stated here and in the README):
   and yaw 0: the paper's controller has no cable model ("the value for the tau_cable is
   unknown", (20); "the cable torque that is not measured", Sec. 6, 7.2), so the tether's
   twist stiffness of the plant (``tether_k``) is a disturbance to it, never a gain.
-- Line 4 subtracts the plant's damping ``K_qi``.  A quadratic coefficient
-  (N s^2/m^2) cannot enter a linear gain (N s/m); the damping of D(nu) (11)
-  linearised at zero velocity is the LINEAR coefficient K_l, which we use, keeping
-  the paper's form.  The quadratic term only adds damping at speed.
+- Line 4 subtracts ``K_qi``, "the quadratic coefficient for each axis".  Read as printed
+  (``Line4.QUADRATIC``, the default), K_v = 2 zeta omega_n (m + K_m) - K_qi with K_qi the
+  number of the quadratic damping coefficient of D(nu) (11): the algorithm the paper's robot
+  flew.  The units disagree (N s^2/m^2 taken from N s/m), so the linear loop has less damping
+  than zeta: (K_v + K_l) / (2 sqrt((K_p + K)(m + K_m))), about 0.5 for depth, roll and pitch
+  and 0.33 for yaw at zeta 0.8, which is the paper's ~20 % overshoot on 0.5 m depth changes
+  (6.1.1).  ``Line4.LINEAR`` subtracts the linear coefficient K_l instead: the loop then has
+  exactly (omega_n, zeta) (1.5 % overshoot at zeta 0.8), the dimensionally consistent design.
 """
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import dataclass
 from typing import Mapping
@@ -86,6 +91,17 @@ class Gains:
     zeta: float
 
 
+class Line4(str, enum.Enum):
+    """Which damping coefficient of the model line 4 of Algorithm 1 subtracts (K_qi)."""
+
+    QUADRATIC = "quadratic"     # as printed: "K_qi is the quadratic coefficient for each axis"
+    LINEAR = "linear"           # the linear coefficient K_l: the loop has exactly (omega_n, zeta)
+
+    def coefficient(self, model: "AxisModel") -> float:
+        """The value subtracted, N s/m (depth) or N m s/rad (rotations), as line 4 takes it."""
+        return model.quadratic_damping if self is Line4.QUADRATIC else model.linear_damping
+
+
 def natural_frequency(omega_b: float, zeta: float) -> float:
     """Natural frequency omega_n (rad/s) of a second-order loop of bandwidth omega_b (rad/s).
 
@@ -95,20 +111,22 @@ def natural_frequency(omega_b: float, zeta: float) -> float:
     return omega_b / math.sqrt(1.0 - 2.0 * zeta**2 + math.sqrt(4.0 * zeta**4 - 4.0 * zeta**2 + 2.0))
 
 
-def algorithm1(omega_b: float, zeta: float, model: AxisModel) -> Gains:
-    """Gains of (21) for ``model`` placing the closed-loop poles at (omega_n, zeta).
+def algorithm1(omega_b: float, zeta: float, model: AxisModel, line4: Line4 = Line4.QUADRATIC) -> Gains:
+    """Gains of (21) for ``model`` by Algorithm 1 with design (omega_n, zeta).
 
-    omega_b in rad/s, zeta dimensionless.  K_m is the model's added inertia.
+    omega_b in rad/s, zeta dimensionless.  K_m is the model's added inertia.  ``line4`` says
+    which damping coefficient line 4 subtracts (:class:`Line4`; with ``LINEAR`` the linear
+    closed loop has exactly (omega_n, zeta)).
     """
     omega_n = natural_frequency(omega_b, zeta)          # line 1
     K_m = model.added                                   # line 2: K_m = I_ii (added inertia)
     m_eff = model.inertia + K_m
     K_p = m_eff * omega_n**2 - model.stiffness          # line 3
-    K_v = 2.0 * zeta * omega_n * m_eff - model.linear_damping  # line 4 (K_qi read as linear K_l)
+    K_v = 2.0 * zeta * omega_n * m_eff - Line4(line4).coefficient(model)  # line 4
     if K_p <= 0.0 or K_v <= 0.0:
         raise ValueError(
             f"{model.name}: omega_b={omega_b} rad/s, zeta={zeta} give K_p={K_p:.4g}, K_v={K_v:.4g}; "
-            "expected both > 0 (raise omega_b or zeta)"
+            f"expected both > 0 (raise omega_b or zeta; line 4 subtracts the {Line4(line4).value} damping)"
         )
     return Gains(k=model.stiffness, K_p=K_p, K_v=K_v, K_m=K_m, omega_n=omega_n, zeta=zeta)
 

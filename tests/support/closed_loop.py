@@ -12,7 +12,8 @@ def step_metrics(t, x, step, t_step=1.0):
     size = final - x0
     overshoot = max(0.0, (np.max(np.sign(step) * x) - np.sign(step) * final) / abs(size))
     outside = np.nonzero(np.abs(x - final) > 0.02 * abs(size))[0]
-    settle = t[outside[-1] + 1] if len(outside) else 0.0
+    settle = (0.0 if not len(outside) else math.inf if outside[-1] + 1 == len(t)     # not settled in the run
+              else t[outside[-1] + 1])
     return overshoot, settle, final
 
 
