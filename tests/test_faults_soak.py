@@ -1,5 +1,7 @@
 """The soak benchmark on a short run: it samples the bench and its controller and prints the figures
 (the hour-long run itself is ``bench benchmark soak``, never a test)."""
+from pathlib import Path
+
 import pytest
 
 from bench.benchmarks import BENCHMARKS, DEFAULT
@@ -57,3 +59,14 @@ def test_a_descriptor_kept_open_is_counted_in_every_look(tmp_path):
     with open(tmp_path / "kept", "w"):
         assert soak.steady_fds() == before + 1
     assert soak.steady_fds() == before
+
+
+def test_the_pool_cost_benchmark_runs_the_same_scenario_with_and_without_the_pool(tmp_path, capsys):
+    from bench.benchmarks import run
+    short = tmp_path / "ball_short.toml"
+    short.write_text((Path(__file__).resolve().parent.parent / "scenarios" / "ball.toml").read_text()
+                     .replace("duration_s = 480.0", "duration_s = 6.0"))
+    f = run.pool_cost(str(short))
+    out = capsys.readouterr().out
+    assert f["pool_step_us"] > 0 and f["ideal_step_us"] > 0
+    assert f"pool {short}: a step costs" in out and "target < 10 %" in out

@@ -22,6 +22,11 @@ def _run() -> None:
     run.run()
 
 
+def _pool() -> None:
+    from . import run
+    run.pool_cost()
+
+
 def _reaction() -> None:
     from . import reaction
     reaction.run()
@@ -43,7 +48,8 @@ def _soak() -> None:
 
 
 #: name -> callable printing its figures (modules are imported only when run).
-BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run, "reaction": _reaction,
+BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run, "pool": _pool,
+                                             "reaction": _reaction,
                                              "sweep": _sweep, "soak": _soak, "realtime": _realtime}
 #: what ``bench benchmark`` runs when no name is given: the quick ones (not the soak, an hour of simulated
 #: time; not the reaction times, a minute of starting and ending runs; not the sweep, minutes of runs; not the
