@@ -38,7 +38,7 @@ def released(obj: Object, angle: float, damping: float = 0.0, steps: int = 6000,
     series = []
     for k in range(steps):
         swing.add(k * H, H, level, [0.0] * 6)
-        series.append(swing.state[:2])
+        series.append(swing.angles())
     return np.array(series)
 
 
@@ -103,11 +103,11 @@ def test_level_and_still_it_adds_nothing_and_a_pivot_that_accelerates_drives_it(
     for k in range(20):
         acc = [0.0] * 6
         swing.add(k * H, H, pushed, acc)
-    assert swing.state[0] < -1e-3                                    # the object lags behind (toward -x)
+    assert swing.angles()[0] < -1e-3                                    # the object lags behind (toward -x)
     assert acc[0] > 0.0          # so the robot pushes less of its inertia than the rigid payload made it push
-    released_swing = swing.state is not None
+    released_swing = swing.held
     swing.release()
-    assert released_swing and swing.state is None
+    assert released_swing and not swing.held
 
 
 def test_a_floating_object_or_one_held_at_the_fingers_does_not_swing():
@@ -118,5 +118,21 @@ def test_a_floating_object_or_one_held_at_the_fingers_does_not_swing():
         swing.hold(Held(obj.hang_m), Motion(outputs(z=1.0, theta=0.2)))
         acc = [0.0] * 6
         swing.add(0.0, H, Motion(outputs(z=1.0)), acc)
-        assert not swing.swings and swing.state is None and acc == [0.0] * 6
+        assert not swing.swings and not swing.held and acc == [0.0] * 6
     assert period_s(floats, RHO, G) == math.inf
+
+
+def test_a_rope_thrown_out_horizontal_stays_on_its_sphere_and_falls_back():
+    """A near-neutral bottle (gamma g = 0.17 m/s^2) is thrown far out by the robot's own accelerations;
+    with the rope horizontal (the singular direction of a spherical parametrisation, where a bottle run
+    once blew up) the swing stays finite, on the sphere, and falls back under the pivot."""
+    swing = SwingModel(Swing(source="assumed", damping_ratio=0.5), BOTTLE, PLANT, H)
+    level = Motion(outputs(z=1.0))
+    swing.hold(Held(BOTTLE.hang_m), level)
+    swing.u, swing.du = (0.0, 1.0, 0.0), (0.0, 0.0, 3.0)          # horizontal, moving fast
+    for k in range(6000):
+        acc = [0.0] * 6
+        swing.add(k * H, H, level, acc)
+        assert all(math.isfinite(x) and (k == 0 or abs(x) < 5.0) for x in acc)   # (step 0: the jump set above)
+        assert math.fsum(c * c for c in swing.u) == pytest.approx(1.0, abs=1e-9)
+    np.testing.assert_allclose(swing.direction_n(), [0.0, 0.0, 1.0], atol=1e-3)

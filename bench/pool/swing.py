@@ -3,20 +3,24 @@
 The FMU holds the payload rigidly, ``hang_m`` below the grasp point along {b} z.  Here the
 object (mass m, volume V, added mass m_a, drag K_q: [object]) swings about the grasp point
 (the pivot, r_p in {b}) on a rope of length L = [object].hang_m.  Its direction from the
-pivot in {n} is u = (sin a cos b, sin b, cos a cos b); with the effective gravity per unit
-of (m + m_a), driven by the pivot's acceleration a_p (from the FMU's nu, nu' at t_k):
+pivot is the unit vector u in {n}; with the effective gravity per unit of (m + m_a), driven by
+the pivot's acceleration a_p (from the FMU's nu, nu' at t_k):
 
     g_e = gamma g e_z - a_p,   gamma = (m - rho V) / (m + m_a)
 
-the Lagrangian L^2 (b'^2 + a'^2 cos^2 b) / 2 + L g_e.u gives
+the bob moves on the sphere of radius L:
 
-    a'' = (g_x cos a - g_z sin a) / (L cos b) + 2 a' b' tan b - (c + k |v|) a'
-    b'' = (g_y cos b - (g_x sin a + g_z cos a) sin b) / L - a'^2 sin b cos b - (c + k |v|) b'
+    u'' = (g_e - (g_e . u) u) / L - |u'|^2 u - (c + k |v|) u'
 
-with the bob's speed |v| = L sqrt(b'^2 + a'^2 cos^2 b), c = 2 zeta omega_0 (``damping_ratio``)
-and k = K_q / (m + m_a) (the object's drag).  Small angles: omega_0^2 = gamma g / L, the
-submerged pendulum's period T = 2 pi sqrt(L (m + m_a) / ((m - rho V) g)).  Semi-implicit
-Euler, sub-steps of omega_0 dt <= 0.05.
+(the tangential part of g_e, the centripetal term that keeps |u| = 1, and the damping), with
+the bob's speed |v| = L |u'|, c = 2 zeta omega_0 (``damping_ratio``) and k = K_q / (m + m_a)
+(the object's drag).  Small angles: omega_0^2 = gamma g / L, the submerged pendulum's period
+T = 2 pi sqrt(L (m + m_a) / ((m - rho V) g)).  Semi-implicit Euler on (u, u') with u
+renormalised and u' kept tangent, sub-steps of omega dt <= 0.05 (omega: the larger of omega_0
+and the swing's rate |u'|).  The vector form has no singular direction: a near-neutral object
+(the bottle: gamma g = 0.17 m/s^2) is thrown far out by the robot's own accelerations, and the
+angles of a spherical parametrisation become singular when the rope lies horizontal (a bottle
+run blew up so, pitch -1.8e8 rad).  The rope is taken as a rod (never slack; assumed).
 
 What the robot feels beyond the rigid payload (applied through F_ext / M_ext):
 
@@ -64,8 +68,9 @@ class SwingModel:
         self.omega0 = math.sqrt(self.gamma_g / self.L) if self.swings else 0.0
         self.c_lin = 2.0 * spec.damping_ratio * self.omega0     # 1/s
         self.k_quad = obj.drag_Kq / mass                         # 1/m
-        self.substeps = max(1, math.ceil(self.omega0 * h_s / _MAX_OMEGA_DT))
-        self.state: list[float] | None = None                   # a, b (rad), a', b' (rad/s) while held
+        self.h_s = h_s
+        self.u: tuple[float, float, float] | None = None        # from the pivot to the object ({n}), while held
+        self.du: tuple[float, float, float] = (0.0, 0.0, 0.0)   # u' (1/s, {n})
         self.pivot_b: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self._v_rel = (0.0, 0.0, 0.0)                           # L u' at the end of the last step ({n}, m/s)
 
@@ -75,45 +80,56 @@ class SwingModel:
             return
         x, y, z = obj.offset_b
         self.pivot_b = (x, y, z - self.L)
-        u = m.to_n((0.0, 0.0, 1.0))
-        self.state = [math.atan2(u[0], u[2]), math.asin(max(-1.0, min(1.0, u[1]))), 0.0, 0.0]
+        self.u, self.du = m.to_n((0.0, 0.0, 1.0)), (0.0, 0.0, 0.0)
         self._v_rel = (0.0, 0.0, 0.0)
 
+    @property
+    def held(self) -> bool:
+        return self.u is not None
+
     def release(self) -> None:
-        self.state = None
+        self.u = None
 
     def direction_n(self) -> tuple[float, float, float]:
         """u, from the pivot to the object, in {n}."""
-        return self.kinematics()[0]
+        return self.u
+
+    def angles(self) -> tuple[float, float]:
+        """(a, b) (rad): the swing about {n} y (toward +x) and about {n} x (toward +y),
+        u = (sin a cos b, sin b, cos a cos b)."""
+        ux, uy, uz = self.u
+        return math.atan2(ux, uz), math.asin(max(-1.0, min(1.0, uy)))
 
     def kinematics(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
         """(u, L u'): the direction from the pivot to the object and its velocity relative to the pivot
         (m/s), in {n}."""
-        a, b, da, db = self.state
-        ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
         L = self.L
-        return ((sa * cb, sb, ca * cb),
-                (L * (ca * cb * da - sa * sb * db), L * cb * db, L * (-sa * cb * da - ca * sb * db)))
+        return self.u, (L * self.du[0], L * self.du[1], L * self.du[2])
 
     def advance(self, h: float, g_e: tuple[float, float, float]) -> None:
         """The pendulum over h seconds in the effective gravity g_e ({n}, m/s2)."""
-        a, b, da, db = self.state
+        (ux, uy, uz), (wx, wy, wz) = self.u, self.du
         gx, gy, gz = g_e
         L, c, k = self.L, self.c_lin, self.k_quad
-        dt = h / self.substeps
-        for _ in range(self.substeps):
-            ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
-            damp = c + k * L * math.sqrt(db * db + da * da * cb * cb)
-            dda = (gx * ca - gz * sa) / (L * cb) + 2.0 * da * db * sb / cb - damp * da
-            ddb = (gy * cb - (gx * sa + gz * ca) * sb) / L - da * da * sb * cb - damp * db
-            da += dt * dda
-            db += dt * ddb
-            a += dt * da
-            b += dt * db
-        self.state = [a, b, da, db]
+        rate = math.sqrt(wx * wx + wy * wy + wz * wz)
+        n = max(1, math.ceil(max(self.omega0, rate) * h / _MAX_OMEGA_DT))
+        dt = h / n
+        for _ in range(n):
+            w2 = wx * wx + wy * wy + wz * wz
+            gu = gx * ux + gy * uy + gz * uz
+            damp = c + k * L * math.sqrt(w2)
+            wx += dt * ((gx - gu * ux) / L - w2 * ux - damp * wx)
+            wy += dt * ((gy - gu * uy) / L - w2 * uy - damp * wy)
+            wz += dt * ((gz - gu * uz) / L - w2 * uz - damp * wz)
+            ux, uy, uz = ux + dt * wx, uy + dt * wy, uz + dt * wz
+            norm = math.sqrt(ux * ux + uy * uy + uz * uz)
+            ux, uy, uz = ux / norm, uy / norm, uz / norm
+            radial = wx * ux + wy * uy + wz * uz                   # u' stays tangent to the sphere
+            wx, wy, wz = wx - radial * ux, wy - radial * uy, wz - radial * uz
+        self.u, self.du = (ux, uy, uz), (wx, wy, wz)
 
     def add(self, t: float, h: float, m: Motion, acc: list[float]) -> None:
-        if self.state is None:
+        if self.u is None:
             return
         a_p = m.point_acceleration_n(self.pivot_b)
         before = self._v_rel
