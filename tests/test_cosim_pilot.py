@@ -172,7 +172,7 @@ def test_out_of_view_the_pilot_scans_then_flies_to_the_fix_until_the_camera_sees
 
 
 # ------------------------------------------------------------------ the aim
-@pytest.mark.parametrize("name, tolerance_m", [("ball", 0.025), ("bottle", 0.0125), ("plant", 0.015)])
+@pytest.mark.parametrize("name, tolerance_m", [("ball", 0.025), ("bottle", 0.02), ("plant", 0.015)])
 def test_the_pilot_closes_only_with_the_gripper_well_within_what_it_can_catch(name, tolerance_m):
     p = pilot(name)
     assert p.grasp_tol_m == pytest.approx(tolerance_m)

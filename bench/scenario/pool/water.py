@@ -52,7 +52,7 @@ class Current(PoolModel):
     down_std_N: float = field(default=0.05, metadata=rule(float, "N", minimum=0.0, doc="along {n} z (heave)"))
     time_s: float = field(default=20.0, metadata=rule(float, "s", minimum=0.0, exclusive_minimum=True, doc=(
         "correlation time of the recirculation")))
-    wash_fraction: float = field(default=0.05, metadata=rule(float, "1", minimum=0.0, maximum=1.0, doc=(
+    wash_fraction: float = field(default=0.02, metadata=rule(float, "1", minimum=0.0, maximum=1.0, doc=(
         "standard deviation of the reflected wash as a fraction of the summed thrust magnitudes, at a wall "
         "or the floor")))
     wash_length_m: float = field(default=0.25, metadata=rule(float, "m", minimum=0.0, exclusive_minimum=True,
