@@ -74,3 +74,19 @@ def test_the_bench_runs_the_degraded_controllers_as_configured(tmp_path, monkeyp
     designs, step = run_depth_step(tmp_path, NO_ACCEL, monkeypatch)
     assert not any(designs[a]["acceleration_feedback"] for a in AXES)
     assert step["overshoot_pct"] < 8.0       # zeta 0.65 without K_m: 6.6 % in linear theory; shipped 14.5 %
+
+
+@pytest.mark.timeout(1500)
+def test_the_pool_ball_bounds_have_teeth_against_a_degraded_controller(tmp_path, monkeypatch):
+    """The ball in the shipped pool at its own seed: the shipped controller meets every bound, the one
+    with its depth damping halved fails the depth RMS (1.3 x the paper's 0.0432 m) and overshoot bounds.
+    Over seeds (docs/calibration.md): the shipped passes 7 of 10, the degraded 0 of 5, by depth."""
+    monkeypatch.setenv("PATH", f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
+    shipped = api.run(api.load("ball"), out=tmp_path / "shipped", report=False)
+    degraded = api.run(api.load("ball", {"run.controller": f"udrobot-controller --config {HALF_DAMPING}"}),
+                       out=tmp_path / "degraded", report=False)
+    assert shipped.summary["error"] is None and degraded.summary["error"] is None
+    assert shipped.verdict == "pass", [b["name"] for b in shipped.bounds if not b["passed"]]
+    failed = {b["name"] for b in degraded.bounds if not b["passed"]}
+    assert {"depth RMS error", "depth overshoot on reference changes"} <= failed
+    assert degraded.bound("depth RMS error")["value"] > shipped.bound("depth RMS error")["value"]
