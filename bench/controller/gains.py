@@ -13,13 +13,15 @@ closes the loop (for a constant reference) to
 
     (m + K_m) x'' + (K_v + K_l) x' + (K_p + K) x = (K_p + k) x_d,
 
-a second-order system with natural frequency omega_n and damping zeta when
+a second-order system with natural frequency omega_n and damping
+(K_v + K_l) / (2 sqrt((K_p + K)(m + K_m))), where
 
     omega_n = omega_b / sqrt(1 - 2 zeta^2 + sqrt(4 zeta^4 - 4 zeta^2 + 2))   (Alg. 1, line 1)
     K_p     = (m + K_m) omega_n^2 - K                                        (Alg. 1, line 3)
-    K_v     = 2 zeta omega_n (m + K_m) - K_l                                 (Alg. 1, line 4)
+    K_v     = 2 zeta omega_n (m + K_m) - K_qi                                (Alg. 1, line 4)
 
-and the reference feedforward k = K gives unit DC gain.
+(with K_l in place of K_qi, ``Line4.LINEAR``, the damping is exactly zeta), and the
+reference feedforward k = K gives unit DC gain.
 
 Our reading of Algorithm 1 (stated here and in the README):
 
@@ -42,9 +44,10 @@ Our reading of Algorithm 1 (stated here and in the README):
   number of the quadratic damping coefficient of D(nu) (11): the algorithm the paper's robot
   flew.  The units disagree (N s^2/m^2 taken from N s/m), so the linear loop has less damping
   than zeta: (K_v + K_l) / (2 sqrt((K_p + K)(m + K_m))), about 0.5 for depth, roll and pitch
-  and 0.33 for yaw at zeta 0.8, which is the paper's ~20 % overshoot on 0.5 m depth changes
-  (6.1.1).  ``Line4.LINEAR`` subtracts the linear coefficient K_l instead: the loop then has
-  exactly (omega_n, zeta) (1.5 % overshoot at zeta 0.8), the dimensionally consistent design.
+  and 0.33 for yaw at zeta 0.8: 14.5 % overshoot on a depth step in linear theory, near the
+  paper's ~20 % on 0.5 m depth changes (6.1.1).  ``Line4.LINEAR`` subtracts the linear
+  coefficient K_l instead: the loop then has exactly (omega_n, zeta) (1.5 % overshoot at
+  zeta 0.8), the dimensionally consistent design.
 """
 from __future__ import annotations
 
