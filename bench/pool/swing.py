@@ -68,7 +68,6 @@ class SwingModel:
         self.omega0 = math.sqrt(self.gamma_g / self.L) if self.swings else 0.0
         self.c_lin = 2.0 * spec.damping_ratio * self.omega0     # 1/s
         self.k_quad = obj.drag_Kq / mass                         # 1/m
-        self.h_s = h_s
         self.u: tuple[float, float, float] | None = None        # from the pivot to the object ({n}), while held
         self.du: tuple[float, float, float] = (0.0, 0.0, 0.0)   # u' (1/s, {n})
         self.pivot_b: tuple[float, float, float] = (0.0, 0.0, 0.0)
