@@ -9,7 +9,7 @@ import pytest
 from bench.cosim.world import GraspObject
 from bench.fmu import Payload, Plant
 from bench.pool import Environment
-from support.fmu import neutral, run
+from support.fmu import col, neutral, run
 from support.pool import ESC, PLANT, outputs, scenario
 
 
@@ -18,7 +18,8 @@ def test_the_offsets_reach_the_fmu_parameters_and_the_held_object():
                  **{"plant.r_com_y": 0.001})
     plant = {**PLANT, **s.plant}
     env = Environment(s, plant, ESC)
-    assert env.plant_parameters(plant) == pytest.approx({"r_com_x": 0.002, "r_com_y": 0.001 - 0.003})
+    assert env.plant_parameters(plant) == pytest.approx({"r_com_x": 0.002, "r_com_y": 0.001 - 0.003,
+                                                         "volume": plant["volume"]})   # no trim declared
     obj = GraspObject(s.object, plant["floor_depth"], plant["rho"], plant["g"])
     assert obj.try_capture(tuple(obj.grasp_point), (0.0, 0.0, 0.25), (0.0, 0.0, 0.0))
     rigid = obj.offset_b
@@ -57,3 +58,18 @@ def test_the_object_held_left_of_the_fingers_rolls_the_robot_further_to_port(fmu
     # m g (y_c cos - z_g sin) + W_net (y_p cos - z_p sin) = 0 with y_c = 0: tan(phi) = W_net y_p / (m g z_g + W_net z_p)
     expected = math.atan(W_net * -0.02 / (m * PLANT["g"] * PLANT["r_com_z"] + W_net * z_p))
     assert left == pytest.approx(expected, rel=1e-3) and left < -1e-3
+
+
+def test_the_trim_adds_its_buoyancy_to_the_robot_it_rises_at_the_speed_where_drag_takes_it(fmu_path):
+    """[pool.mass].buoyancy_N = +2 N on a neutral robot: the volume grows by 2 / (rho g), and the passive
+    robot rises at the terminal speed where the heave drag (11) balances it, K_lw w + K_qw w^2 = 2 N
+    (w < 0: up); the parameters the controller reads are not touched."""
+    trim = 2.0
+    env = Environment(scenario(pool={"mass": {"com_y_m": 0.0, "buoyancy_N": trim}}), PLANT, ESC)
+    params = {**neutral(), **env.plant_parameters({**PLANT, **neutral()})}
+    assert (params["volume"] - neutral()["volume"]) * PLANT["rho"] * PLANT["g"] == pytest.approx(trim)
+    with Plant(fmu_path, params, {"z": 20.0}) as plant:           # deep: 30 s of rising stay under water
+        rows = run(plant, 30.0)
+    w = -col(rows, "w")[-1]                                       # up, m/s
+    k_l, k_q = PLANT["K_lw"], PLANT["K_qw"]
+    assert w == pytest.approx((-k_l + math.sqrt(k_l ** 2 + 4 * k_q * trim)) / (2 * k_q), rel=1e-2)

@@ -133,6 +133,7 @@ class CoSimulation:
         robot = robot_params.load()
         plant_values = {**robot.values("plant"), **self.s.plant}
         pool = Environment(self.s, plant_values, robot.values("esc"))     # its own generators, not rng
+        pool_values = pool.plant_parameters(plant_values)                  # what [pool.mass] changes
         rng = np.random.default_rng(self.s.info.seed)
         (self.out / "bus.txt").write_text(f"{self.bus_spec}\n# listen: {viewer_command(self.bus_spec)}\n")
         self.progress.note(f"bus {self.bus_spec}  listen: {viewer_command(self.bus_spec)}")
@@ -144,7 +145,7 @@ class CoSimulation:
         controller = None
         try:
             with open_bus(self.bus_spec) as bus, \
-                    Plant(fmu_path, {**self._plant_parameters(), **pool.plant_parameters(plant_values)},
+                    Plant(fmu_path, {**self._plant_parameters(), **pool_values},
                           self._start()) as plant, \
                     TelemetryRecorder(self.out / "telemetry.csv") as telemetry:
                 md = plant.model_description
@@ -159,7 +160,7 @@ class CoSimulation:
                 faults = FaultInjector(self.s.faults, port, restbus, rng, events=rec.events, counters=rec.counters)
                 obj = GraspObject(self.s.object, plant_values["floor_depth"], plant_values["rho"], plant_values["g"])
                 gripper_b = (plant_values["gripper_x"], plant_values["gripper_y"], plant_values["gripper_z"])
-                pilot = make_pilot(self.s, gripper_b[2], planar_effectiveness(plant_values, obj),
+                pilot = make_pilot(self.s, gripper_b[2], planar_effectiveness({**plant_values, **pool_values}, obj),
                                    restbus.gripper.actuation_time_s)
                 if self.controller_argv is not None:
                     self.progress.note("starting the controller, waiting for its NodeStatus")

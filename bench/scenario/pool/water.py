@@ -78,13 +78,18 @@ class Waves(PoolModel):
 @dataclass(frozen=True, kw_only=True)
 class Mass(PoolModel):
     """The leftward centre of mass of Sec. 7.2 ("the centre of mass is moved leftward and there is a
-    load torque"): an offset of the robot's own, and the held object left of the fingers' centre."""
+    load torque"): an offset of the robot's own, and the held object left of the fingers' centre;
+    and the robot's trim of the day (its net buoyancy, which the controller does not compensate)."""
 
     com_x_m: float = field(default=0.0, metadata=rule(float, "m", minimum=-0.05, maximum=0.05, doc=(
         "added to [plant].r_com_x")))
     com_y_m: float = field(default=0.0, metadata=rule(float, "m", minimum=-0.05, maximum=0.05, doc=(
         "added to [plant].r_com_y ({b} y is starboard: leftward is negative); 0: the offset comes with the "
         "grasp, as Sec. 7.2 sees it")))
+    buoyancy_N: float = field(default=0.0, metadata=rule(float, "N", minimum=-20.0, maximum=20.0, doc=(
+        "net buoyancy added to the robot's own (floats, positive, or ballast, negative, as it was trimmed for "
+        "the test) at the centre of buoyancy: [plant].volume grows by buoyancy_N / (rho g); the controller "
+        "does not know it (no gravity compensation, Sec. 7.1)")))
     payload_y_m: float = field(default=-0.02, metadata=rule(float, "m", minimum=-0.2, maximum=0.2, doc=(
         "where the held object sits across the fingers, in {b} y (negative: left of their centre)")))
 
