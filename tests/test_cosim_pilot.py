@@ -217,3 +217,50 @@ def test_in_a_current_that_never_lets_the_robot_settle_the_pilot_goes_down_after
         off = 0.06 * np.array([math.cos(0.3 * t), math.sin(0.3 * t)])
         p.update(view(t, p.aim[0] + off[0], p.aim[1] + off[1], p.stick.wanted))
     assert p.phase is Phase.DESCEND and t - t0 == pytest.approx(30.0, abs=2 * H)
+
+
+def test_the_pilot_holds_the_stick_past_the_goal_against_a_steady_offset():
+    """Sec. 6.2.1, "constant error between the signals ... the response follows the reference": a robot that
+    settles 7 cm above whatever reference it gets (an uncompensated buoyancy, no integral action).  The pilot
+    moves the reference deeper until the robot sits within depth_trim_seen_m of his goal; the error between
+    the reference and the depth stays 7 cm, and the trim stays for the next goal."""
+    p = replace(Pilot(), depth_trim_s=20.0, depth_trim_seen_m=0.01)
+    stick, z = DepthStick(p, 1.0), 1.0 - 0.07
+    stick.set_goal(1.2)
+    for k in range(int(300.0 / H)):
+        ref = stick.update(k * H, z, H)
+        z += (ref - 0.07 - z) * H / 1.0                        # first order, 1 s, 7 cm high
+    assert abs(z - 1.2) == pytest.approx(p.depth_trim_seen_m, abs=2e-3)   # where the pilot stops correcting
+    assert ref - z == pytest.approx(0.07, abs=1e-3) and stick.target == 1.2
+    stick.set_goal(0.8)
+    assert stick.wanted == pytest.approx(0.8 + stick.trim) and stick.trim == pytest.approx(0.07 - 0.01, abs=2e-3)
+
+
+def test_without_a_trim_the_pilot_leaves_the_offset_alone():
+    p = replace(Pilot(), depth_trim_s=0.0)
+    stick, z = DepthStick(p, 1.0), 0.93
+    for k in range(int(100.0 / H)):
+        ref = stick.update(k * H, z, H)
+        z += (ref - 0.07 - z) * H
+    assert ref == 1.0 and stick.trim == 0.0
+
+
+def _held_position_error(tilt_trim_s: float, roll_offset_rad: float = 0.065, duration: float = 600.0) -> float:
+    """A robot that rolls roll_offset_rad more than it is told (its own centre of mass off centre) and moves
+    sideways at 1 m/s per N of what its roll buys (the test pilot's effectiveness: -1 N/rad); the pilot holds
+    the start position (diving to a depth it never reaches).  Returns how far off it the robot ends (m)."""
+    p = pilot("ball", tilt_trim_s=tilt_trim_s)
+    y0 = p.s.start.y_m
+    x, y = p.s.start.x_m, y0
+    for k in range(int(duration / H)):
+        sp = p.update(view(k * H, x, y, p.s.start.depth_m))
+        y += -(sp.roll_rad + roll_offset_rad) * H               # force_y = -roll (N), 1 m/s per N
+    assert p.phase is Phase.DIVE
+    return abs(y - y0)
+
+
+def test_the_pilot_holds_the_stick_over_when_the_robot_does_not_get_there():
+    """Without the trim the pilot's PD leaves the robot where a tilt of its error's worth balances the roll
+    offset (0.065 / 0.8 = 8 cm off); with it he holds the stick over until the robot is there."""
+    assert _held_position_error(0.0) == pytest.approx(0.065 / ScriptedPilot.KP, rel=0.02)
+    assert _held_position_error(30.0) < 0.005

@@ -87,6 +87,7 @@ class ScriptedPilot:
 
     MIN_EFFECT = 0.05       # N/rad: below this a tilt does not move the robot; the pilot does not try
     KP, KD = 0.8, 4.0       # N/m, N s/m: the pilot's planar guidance at horizontal_gain 1
+    STUCK_MPS = 0.01        # m/s: slower than this on the sonar, the robot is not moving (the trim then grows)
 
     def __init__(self, scenario: Scenario, gripper_z_m: float, planar_effectiveness, gripper_time_s: float):
         """``planar_effectiveness(holding) -> (N/rad for pitch -> x_body, N/rad for roll -> y_body)``."""
@@ -125,6 +126,7 @@ class ScriptedPilot:
         self._last_xy = self.hold_xy
         self._vxy = (0.0, 0.0)
         self._roll = self._pitch = 0.0
+        self._trim_b = (0.0, 0.0)        # N in {b}: the pilot's planar trim (tilt_trim_s)
 
     # -------------------------------------------------------------- helpers
     @property
@@ -144,13 +146,14 @@ class ScriptedPilot:
         self.phase, self.phase_start, self._steady_since = phase, t, None
 
     def _steady(self, v: View, target_xy, tol_xy: float | None, gripper: bool = False) -> bool:
-        """True once the robot (or, ``gripper``, its gripper, with the robot level) has been within
-        tolerance (``tol_xy`` None: depth only) for ``settle_s``."""
+        """True once the robot (or, ``gripper``, its gripper, with the robot level and at the depth the
+        fingers catch in) has been within tolerance (``tol_xy`` None: depth only) for ``settle_s``."""
         p = self.p
         x, y = (v.gripper_x_m, v.gripper_y_m) if gripper else (v.x_m, v.y_m)
         level = not gripper or max(abs(v.roll_rad), abs(v.pitch_rad)) < p.level_tol_rad
         near = tol_xy is None or math.hypot(x - target_xy[0], y - target_xy[1]) < tol_xy
-        ok = level and near and self.stick.settled and abs(v.depth_m - self.stick.wanted) < p.depth_tol_m
+        depth_tol = min(p.depth_tol_m, self.grasp_tol_m) if gripper else p.depth_tol_m
+        ok = level and near and self.stick.settled and abs(v.depth_m - self.stick.target) < depth_tol
         if not ok:
             self._steady_since = None
             return False
@@ -159,9 +162,11 @@ class ScriptedPilot:
         return v.t - self._steady_since >= p.settle_s
 
     def _tilt(self, v: View, target_xy, dt: float) -> tuple[float, float]:
-        """Planar guidance as a pilot flies it: PD on the horizontal error in {n} (the velocity seen
-        on the sonar: a low-passed derivative of the position), turned into roll and pitch
-        references through what a tilt buys, and moved smoothly (the stick has a time constant)."""
+        """Planar guidance as a pilot flies it: PD on the horizontal error (the velocity seen on the
+        sonar: a low-passed derivative of the position), plus the stick he holds over when the robot
+        does not move (while slower than ``STUCK_MPS``, the error's integral over ``tilt_trim_s``, in
+        {b}: the robot's own roll or pitch offset eats a small tilt), turned into roll and pitch references through what a tilt
+        buys, and moved smoothly (the stick has a time constant)."""
         p = self.p
         if dt > 0:
             a = dt / (p.view_tau_s + dt)
@@ -169,12 +174,23 @@ class ScriptedPilot:
             self._vxy = (vx + a * ((v.x_m - x0) / dt - vx), vy + a * ((v.y_m - y0) / dt - vy))
         self._last_xy = (v.x_m, v.y_m)
         kp, kd = self.KP * p.horizontal_gain, self.KD * p.horizontal_gain   # N/m, N s/m
-        fx = kp * (target_xy[0] - v.x_m) - kd * self._vxy[0]
-        fy = kp * (target_xy[1] - v.y_m) - kd * self._vxy[1]
+        ex, ey = target_xy[0] - v.x_m, target_xy[1] - v.y_m
         c, s = math.cos(v.yaw_rad), math.sin(v.yaw_rad)
-        fxb, fyb = c * fx + s * fy, -s * fx + c * fy          # the wanted force in {b}
+        exb, eyb = c * ex + s * ey, -s * ex + c * ey          # the error in {b}
+        vxb, vyb = c * self._vxy[0] + s * self._vxy[1], -s * self._vxy[0] + c * self._vxy[1]
         g_pitch, g_roll = self.effectiveness(v.holding)
         lim = p.max_tilt_rad
+        fxb = kp * exb - kd * vxb + self._trim_b[0]            # the wanted force in {b} (N)
+        fyb = kp * eyb - kd * vyb + self._trim_b[1]
+        if p.tilt_trim_s > 0 and dt > 0 and math.hypot(vxb, vyb) < self.STUCK_MPS:
+            # the stick held over against a tilt that does not move the robot (its own roll or pitch offset):
+            # while it does not move and the stick is not at its limit, the error's integral in {b} (N)
+            tx, ty = self._trim_b
+            if abs(fxb) < lim * abs(g_pitch):
+                tx += kp * exb * dt / p.tilt_trim_s
+            if abs(fyb) < lim * abs(g_roll):
+                ty += kp * eyb * dt / p.tilt_trim_s
+            self._trim_b = (tx, ty)
         want_pitch = _clip(fxb / g_pitch, lim) if abs(g_pitch) > self.MIN_EFFECT else 0.0
         want_roll = _clip(fyb / g_roll, lim) if abs(g_roll) > self.MIN_EFFECT else 0.0
         b = dt / (p.stick_tau_s + dt) if dt > 0 else 1.0
@@ -194,7 +210,7 @@ class ScriptedPilot:
 
     def _dive(self, v: View):
         """Stage 1: down to the approach depth, holding the start position; the search begins on arrival."""
-        if self.stick.settled and abs(v.depth_m - self.stick.wanted) < self.p.depth_tol_m:
+        if self.stick.settled and abs(v.depth_m - self.stick.target) < self.p.depth_tol_m:
             self.hold_xy = (v.x_m, v.y_m)
             self._goto(Phase.SEARCH, v.t)
         return self.hold_xy

@@ -14,7 +14,14 @@ changed the value"):
 * ``hold``: the reference becomes the depth the robot has reached, until the next goal;
 * ``none``: nothing.
 
-One reaction per change.  Depths in m (NED, down), times in s of simulated time.
+One reaction per change.  And a steady offset (the robot settles away from the goal: no integral
+action in the controller, an uncompensated net buoyancy, Sec. 7.1) the pilot takes out as he flies:
+once the stick has been at the goal for ``settle_s`` with no overshoot watched, the part of the
+offset (as he sees it: low-passed over ``settle_s``, so an oscillation about the goal averages
+out) beyond ``depth_trim_seen_m`` moves a trim of the stick past the goal at the time constant
+``depth_trim_s``.  The trim stays with the pilot from goal to goal (he has learnt how the robot sits);
+the reference moves, the error between it and the depth stays (Sec. 6.2.1: "constant error between
+the signals").  Depths in m (NED, down), times in s of simulated time.
 """
 from __future__ import annotations
 
@@ -38,10 +45,19 @@ class DepthStick:
         self._nudge = 0.0                  # m, added to the goal while nudging
         self._nudging = False
         self._held: float | None = None    # m, the depth held instead of the goal
+        self.trim = 0.0                    # m, added to the goal: the stick held past it against an offset
+        self._at_goal_since: float | None = None
+        self._offset = 0.0                 # m, the steady offset the pilot sees (robot - goal, + deeper)
 
     @property
     def wanted(self) -> float:
         """The reference the pilot wants now (m): the goal, nudged, or the depth he holds."""
+        return self._held if self._held is not None else self.goal + self._nudge + self.trim
+
+    @property
+    def target(self) -> float:
+        """Where the pilot wants the robot now (m): the goal, nudged, or the depth he holds; the stick
+        sends this plus its trim."""
         return self._held if self._held is not None else self.goal + self._nudge
 
     @property
@@ -63,9 +79,27 @@ class DepthStick:
         """The reference sent at ``t`` (m), seeing the robot at ``depth_m``; ``dt`` since the last call (s)."""
         if self._watch is not None:
             self._react(t, depth_m)
+        elif self.p.depth_trim_s > 0.0 and self._held is None:
+            self._trim(t, depth_m, dt)
         step = self.rate * dt
         self.sent = min(max(self.wanted, self.sent - step), self.sent + step)
         return self.sent
+
+    def _trim(self, t: float, depth_m: float, dt: float) -> None:
+        """The stick held past the goal against the steady offset the pilot sees (module docstring)."""
+        p = self.p
+        if self.sent != self.wanted:
+            self._at_goal_since = None
+            return
+        if self._at_goal_since is None:
+            self._at_goal_since, self._offset = t, 0.0
+        # the offset he sees: what the robot shows over about settle_s (an oscillation about the goal averages out)
+        self._offset += (depth_m - self.goal - self._offset) * dt / (p.settle_s + dt)     # m, + deeper
+        if t - self._at_goal_since < p.settle_s:
+            return
+        seen = abs(self._offset) - p.depth_trim_seen_m
+        if seen > 0.0:
+            self.trim -= math.copysign(seen, self._offset) * dt / p.depth_trim_s
 
     def _react(self, t: float, depth_m: float) -> None:
         goal, direction = self._watch

@@ -121,6 +121,10 @@ class Pilot:
         "how the pilot's eye smooths the robot's speed seen on the camera and the sonar", exclusive_minimum=True))
     stick_tau_s: float = field(default=1.0, metadata=_s(
         "how smoothly the pilot moves the roll and pitch stick", exclusive_minimum=True))
+    tilt_trim_s: float = field(default=30.0, metadata=_s(
+        "the pilot holds the roll and pitch stick over when the robot does not get to where he flies it "
+        "(its own roll offset eats a small tilt): the horizontal error's integral at this time constant, "
+        "at most max_tilt_rad of it; 0: never (assumed: tens of seconds, as depth_trim_s)"))
 
     # ---- re-commanding during an overshoot (Sec. 6.1.1: "when a change to the reference was made,
     #      the pilot changed the value")
@@ -139,3 +143,13 @@ class Pilot:
     nudge_gain: float = field(default=1.0, metadata=rule(float, "1", minimum=0.0, maximum=5.0, doc=(
         "'nudge': the reference moves past the target, against the overshoot, by this times the "
         "overshoot seen")))
+
+    # ---- holding the stick past the goal against a steady offset (Sec. 6.2.1: "there was constant
+    #      error between the signals ... the response of the robot follows the reference")
+    depth_trim_s: float = field(default=30.0, metadata=_s(
+        "a steady depth offset the pilot sees, beyond depth_trim_seen_m, he takes out at this time constant "
+        "by holding the stick past the goal (the reference moves, the error between it and the depth stays: "
+        "the controller has no integral action); 0: never (assumed: tens of seconds, a human's tempo)"))
+    depth_trim_seen_m: float = field(default=0.01, metadata=_m(
+        "the smallest steady depth offset the pilot corrects (assumed: the camera's view of the gripper "
+        "over the object, the depth readout)"))
