@@ -107,6 +107,20 @@ def test_step_with_twenty_percent_overshoot(initial, final):
     assert step.peak_s - step.start_s == pytest.approx(math.pi / (1.5 * math.sqrt(1 - zeta**2)), abs=DT)
 
 
+@pytest.mark.parametrize("initial, final", [(1.0, 0.5), (0.5, 1.0)])
+def test_overshoot_counts_from_where_the_response_settles_off_the_reference(initial, final):
+    """A controller without integral action settles off its reference (7 cm above it here, an
+    uncompensated buoyancy): the overshoot of a step is the peak past the settled depth (20 %), neither
+    20 % + 14 % (up) nor 20 % - 14 % (down) as it would be counted from the reference."""
+    log = math.log(0.2)
+    zeta = -log / math.sqrt(math.pi**2 + log**2)
+    tel = step_run(initial, final, lambda k: second_order_step(k * DT, zeta, 1.5))
+    tel = telemetry(len(tel.time_s), depth_m=tel.depth_m - 0.07, ref_depth_m=tel.ref_depth_m)   # 7 cm high
+    assert evaluate(tel, "max_overshoot_pct") == pytest.approx(20.0, abs=0.5)
+    short = step_run(initial, final, lambda k: second_order_step(k * DT, zeta, 1.5), n=1200)   # 7 s window
+    assert evaluate(short, "max_overshoot_pct") == pytest.approx(20.0, abs=0.5)     # from the reference
+
+
 def test_first_order_step_settles_at_tau_ln20_without_overshoot():
     tau = 2.0
     tel = step_run(0.5, 1.0, lambda k: 1 - np.exp(-k * DT / tau))

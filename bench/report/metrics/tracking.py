@@ -159,6 +159,11 @@ def reference_steps(
     return steps
 
 
+#: a step's final value is the median of the last SETTLED_FRACTION of its window, if the window is at least
+#: SETTLED_MIN_S long (s); else the new reference (see StepResponse)
+SETTLED_FRACTION, SETTLED_MIN_S = 0.2, 10.0
+
+
 @dataclass(frozen=True)
 class StepResponse:
     """Response to one reference step: when (s), from/to (unit of the axis), overshoot (%), settling (s).
@@ -166,8 +171,13 @@ class StepResponse:
     ``overshoot_pct``: largest excursion beyond the final value, in percent of
     the step size (0 when the response never passes it).  ``settling_time_s``:
     from the start of the step until the response stays within
-    ``band_fraction`` x |size| of the final value for the rest of the window;
-    inf when it has not settled before the next step.
+    ``band_fraction`` x |size| of the new reference for the rest of the window;
+    inf when it has not settled before the next step.  The overshoot is counted
+    from where the response settles, as a step response's overshoot is defined (a
+    controller without integral action settles off the reference: Sec. 6.2.1,
+    "constant error between the signals"): in a window of at least
+    ``SETTLED_MIN_S``, the peak before its last ``SETTLED_FRACTION`` beyond the
+    median of that last part; in a shorter one, the peak beyond the new reference.
     """
 
     start_s: float
@@ -203,7 +213,11 @@ def step_responses(
         if dof.wraps:
             error = wrap_angle(error)
         beyond = np.sign(step.size) * error
-        k = int(np.argmax(beyond))
+        peak_end = len(beyond)
+        if t[step.window_end - 1] - t[step.start] >= SETTLED_MIN_S:     # settled off the reference: from there
+            peak_end -= max(1, int(len(beyond) * SETTLED_FRACTION))
+            beyond = beyond - float(np.median(beyond[peak_end:]))
+        k = int(np.argmax(beyond[:peak_end]))
         overshoot = max(0.0, float(beyond[k])) / abs(step.size) * 100.0
         outside = np.flatnonzero(np.abs(error) > band_fraction * abs(step.size))
         if outside.size == 0:
