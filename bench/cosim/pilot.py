@@ -165,8 +165,8 @@ class ScriptedPilot:
         """Planar guidance as a pilot flies it: PD on the horizontal error (the velocity seen on the
         sonar: a low-passed derivative of the position), plus the stick he holds over when the robot
         does not move (while slower than ``STUCK_MPS``, the error's integral over ``tilt_trim_s``, in
-        {b}: the robot's own roll or pitch offset eats a small tilt), turned into roll and pitch references through what a tilt
-        buys, and moved smoothly (the stick has a time constant)."""
+        {b}: the robot's own roll or pitch offset eats a small tilt), turned into roll and pitch
+        references through what a tilt buys, and moved smoothly (the stick has a time constant)."""
         p = self.p
         if dt > 0:
             a = dt / (p.view_tau_s + dt)
