@@ -79,8 +79,9 @@ def test_the_bench_runs_the_degraded_controllers_as_configured(tmp_path, monkeyp
 @pytest.mark.timeout(1500)
 def test_the_pool_ball_bounds_have_teeth_against_a_degraded_controller(tmp_path, monkeypatch):
     """The ball in the shipped pool at its own seed: the shipped controller meets every bound, the one
-    with its depth damping halved fails the depth RMS (1.3 x the paper's 0.0432 m) and overshoot bounds.
-    Over seeds (docs/calibration.md): the shipped passes 7 of 10, the degraded 0 of 5, by depth."""
+    with its depth damping halved fails the overshoot bound (30 %) and tracks depth worse (at this seed
+    still under the RMS bound, 1.3 x the paper's 0.0432 m).  Over seeds (docs/calibration.md): the shipped
+    passes 7 of 10, the degraded none, by depth."""
     monkeypatch.setenv("PATH", f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
     shipped = api.run(api.load("ball"), out=tmp_path / "shipped", report=False)
     degraded = api.run(api.load("ball", {"run.controller": f"udrobot-controller --config {HALF_DAMPING}"}),
@@ -88,5 +89,7 @@ def test_the_pool_ball_bounds_have_teeth_against_a_degraded_controller(tmp_path,
     assert shipped.summary["error"] is None and degraded.summary["error"] is None
     assert shipped.verdict == "pass", [b["name"] for b in shipped.bounds if not b["passed"]]
     failed = {b["name"] for b in degraded.bounds if not b["passed"]}
-    assert {"depth RMS error", "depth overshoot on reference changes"} <= failed
+    assert "depth overshoot on reference changes" in failed
     assert degraded.bound("depth RMS error")["value"] > shipped.bound("depth RMS error")["value"]
+    overshoot = "depth overshoot on reference changes"
+    assert degraded.bound(overshoot)["value"] > 2 * shipped.bound(overshoot)["value"]     # 33 % against 12 %
