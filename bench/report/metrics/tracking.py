@@ -159,8 +159,8 @@ def reference_steps(
     return steps
 
 
-#: a step's final value is the median of the last SETTLED_FRACTION of its window, if the window is at least
-#: SETTLED_MIN_S long (s); else the new reference (see StepResponse)
+#: a step's overshoot counts from the median of the last SETTLED_FRACTION of its window if the window is at
+#: least SETTLED_MIN_S long (s), else from the new reference (see StepResponse)
 SETTLED_FRACTION, SETTLED_MIN_S = 0.2, 10.0
 
 
