@@ -89,7 +89,7 @@ def test_the_pool_ball_bounds_have_teeth_against_a_degraded_controller(tmp_path,
     assert shipped.summary["error"] is None and degraded.summary["error"] is None
     assert shipped.verdict == "pass", [b["name"] for b in shipped.bounds if not b["passed"]]
     failed = {b["name"] for b in degraded.bounds if not b["passed"]}
-    assert "depth overshoot on reference changes" in failed
-    assert degraded.bound("depth RMS error")["value"] > shipped.bound("depth RMS error")["value"]
     overshoot = "depth overshoot on reference changes"
+    assert overshoot in failed
+    assert degraded.bound("depth RMS error")["value"] > shipped.bound("depth RMS error")["value"]
     assert degraded.bound(overshoot)["value"] > 2 * shipped.bound(overshoot)["value"]     # 33 % against 12 %

@@ -118,7 +118,10 @@ def test_overshoot_counts_from_where_the_response_settles_off_the_reference(init
     tel = telemetry(len(tel.time_s), depth_m=tel.depth_m - 0.07, ref_depth_m=tel.ref_depth_m)   # 7 cm high
     assert evaluate(tel, "max_overshoot_pct") == pytest.approx(20.0, abs=0.5)
     short = step_run(initial, final, lambda k: second_order_step(k * DT, zeta, 1.5), n=1200)   # 7 s window
-    assert evaluate(short, "max_overshoot_pct") == pytest.approx(20.0, abs=0.5)     # from the reference
+    short = telemetry(len(short.time_s), depth_m=short.depth_m - 0.07, ref_depth_m=short.ref_depth_m)
+    up = final < initial                                      # 7 cm high is past an upward step's reference
+    expected = 20.0 + (14.0 if up else -14.0)                 # too short to settle: from the reference
+    assert evaluate(short, "max_overshoot_pct") == pytest.approx(expected, abs=0.5)
 
 
 def test_first_order_step_settles_at_tau_ln20_without_overshoot():

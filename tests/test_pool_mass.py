@@ -63,7 +63,7 @@ def test_the_object_held_left_of_the_fingers_rolls_the_robot_further_to_port(fmu
 def test_the_trim_adds_its_buoyancy_to_the_robot_it_rises_at_the_speed_where_drag_takes_it(fmu_path):
     """[pool.mass].buoyancy_N = +2 N on a neutral robot: the volume grows by 2 / (rho g), and the passive
     robot rises at the terminal speed where the heave drag (11) balances it, K_lw w + K_qw w^2 = 2 N
-    (w < 0: up); the parameters the controller reads are not touched."""
+    (w < 0: up)."""
     trim = 2.0
     env = Environment(scenario(pool={"mass": {"com_y_m": 0.0, "buoyancy_N": trim}}), PLANT, ESC)
     params = {**neutral(), **env.plant_parameters({**PLANT, **neutral()})}

@@ -51,8 +51,8 @@ class DepthStick:
 
     @property
     def wanted(self) -> float:
-        """The reference the pilot wants now (m): the goal, nudged, or the depth he holds."""
-        return self._held if self._held is not None else self.goal + self._nudge + self.trim
+        """The reference the pilot wants now (m): the target, plus his trim unless he holds a depth."""
+        return self.target if self._held is not None else self.target + self.trim
 
     @property
     def target(self) -> float:
