@@ -82,6 +82,14 @@ def test_take_off_saturation_is_the_fraction_of_stage_three():
     assert bh.takeoff_saturation(_recording(n, stage=stage, saturation=sat), {}) == pytest.approx(0.2)
 
 
+def test_the_grasp_time_is_judged_against_each_object_s_time_in_the_paper():
+    timing = next(b for b in bh.BEHAVIOURS if b.measure is bh.grasp_time_s)
+    assert timing.judge({"ball": 132.0, "bottle": 548.0, "plant": 573.0})
+    assert not timing.judge({"ball": 60.0, "bottle": 548.0, "plant": 573.0})     # 6.1.1: no ball before 120 s
+    assert not timing.judge({"ball": 132.0, "bottle": 358.0, "plant": 573.0})
+    assert not timing.judge({"ball": 132.0, "bottle": 548.0})                     # a plant never grasped
+
+
 def _collected(scale: dict[str, float]) -> dict:
     values = {}
     for obj in paper.OBJECTS:

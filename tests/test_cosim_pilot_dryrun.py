@@ -74,7 +74,7 @@ def test_the_same_seed_flies_the_same_procedure():
 ])
 def test_the_shipped_procedures_follow_their_script(name, release_s):
     """The script's order and its fixed times at the scenario's own seed.  When the grasp comes against
-    the paper's (ball before 120 s, bottle ~700 s, plant ~630 s) is a question for the pool, where the
+    the paper's (ball ~120 s, bottle ~700 s, plant ~630 s) is a question for the pool, where the
     robot's station keeping sets the tries and the lining up takes longer: ``bench calibrate`` judges it.
     The pilot's tempo (``retry_pause_s``) was fitted there; the dry run, in still water, grasps earlier."""
     scenario = load(scenarios_dir() / f"{name}.toml")

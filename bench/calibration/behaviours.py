@@ -18,6 +18,10 @@ STEP_SIZE_M = (0.3, 0.8)        # "each change in the reference of almost 0.5 m"
 CONSTANT_REF_MIN_S = 20.0       # a constant reference: held at least this long ...
 SETTLE_S = 10.0                 # ... counted from this long after it was set
 NOISE_WINDOW_S = 1.0            # pitch noise: what a 1 s moving mean does not explain
+#: s, when the paper's robot took each object.  The ball's: "Before the 120 s mark, the robot did not
+#: carry the ball, but after that time, the robot had the ball mass as its load mass" (6.1.1): the
+#: grasp at the 120 s mark (not before it: until then the robot did not carry the ball).
+GRASP_TIME_S = {"ball": 120.0, "bottle": 700.0, "plant": 630.0}
 
 
 def _procedure(t: Telemetry) -> np.ndarray:
@@ -137,10 +141,9 @@ BEHAVIOURS: tuple[Behaviour, ...] = (
               {"bottle": "4 (6.2)", "plant": "4 (6.3)"},
               lambda m: all(2 <= m.get(o, math.nan) <= 8 for o in ("bottle", "plant")), "bottle and plant 2-8"),
     Behaviour("time of the grasp", "s", grasp_time_s,
-              {"ball": "before 120 s (6.1.1)", "bottle": "~700 s (6.2.1)", "plant": "~630 s (6.3.1)"},
-              lambda m: (m.get("ball", math.nan) < 120 and _within(m.get("bottle", math.nan), 700, 0.7, 1.3)
-                         and _within(m.get("plant", math.nan), 630, 0.7, 1.3)),
-              "ball < 120 s; bottle, plant within x[0.7, 1.3]"),
+              {"ball": "~120 s (6.1.1)", "bottle": "~700 s (6.2.1)", "plant": "~630 s (6.3.1)"},
+              lambda m: all(_within(m.get(o, math.nan), t, 0.7, 1.3) for o, t in GRASP_TIME_S.items()),
+              "each within x[0.7, 1.3]"),
     Behaviour("thrust saturated on take-off (fraction of stage 3)", "1", takeoff_saturation,
               {"plant": "'did not have enough power to reach the reference' (7.4)"},
               lambda m: m.get("plant", math.nan) >= 0.05 and m.get("plant", 0) > m.get("ball", 0),
