@@ -116,8 +116,9 @@ class Power(PoolModel):
     capacity_Ah: float = field(default=18.0, metadata=rule(float, "A.h", minimum=0.0, exclusive_minimum=True))
     resistance_ohm: float = field(default=0.1, metadata=rule(float, "ohm", minimum=0.0, doc=(
         "internal resistance plus both conductors of the power line")))
-    current_limit_A: float = field(default=30.0, metadata=rule(float, "A", minimum=0.0, exclusive_minimum=True,
-                                                               doc="the supply's (or fuse's) current limit"))
+    current_limit_A: float = field(default=60.0, metadata=rule(float, "A", minimum=0.0, exclusive_minimum=True, doc=(
+        "the supply's (or fuse's) current limit: 60 A, the continuous rating of the Blue Robotics 14.8 V 18 Ah "
+        "battery (bluerobotics.com/learn/battery-info) whose capacity is capacity_Ah's")))
     speed_exponent: float = field(default=0.6034, metadata=rule(float, "1", minimum=0.34, maximum=1.5, doc=(
         "rotor speed at a command goes as (V / [esc].voltage)^speed_exponent; 0.6034 puts the full-command "
         "thrust at 12 V at the T200 data's 3.71 of 5.25 kgf at 16 V")))
