@@ -13,12 +13,20 @@ on the wall clock (``[run].lockstep_timeout_s``) for the answers owed.
 Identity on the bus: the answer to a sample is the first esc.RawCommand from
 node 10 received *after* the sample, i.e. after the sample's own frames came
 back to the bench's socket (the echo marks the moment the controller could have
-it; a bus without echoes marks nothing).  Any other RawCommand from node 10 (one
-before the sample, or more than one per sample), and any frame with one of the
-bench's node ids that the bench did not send (another bench on the group), is a
-node-id conflict: never an answer, never delivered, counted per node
-(``conflicts``, summary.json ``counters.node_id_conflicts``), an event, one
-warning line per node, and a built-in bound that fails the run
+it; a bus without echoes marks nothing).  The kernel does not deliver a multicast
+datagram to all the sockets of the group at once: the controller's socket can
+get the sample, and its answer reach the bench's socket, before the sample's
+echo does (seen once in 200 calibration runs, two benches and a test suite on two
+cores: a virtual CPU stopped in the middle of the delivery).  So one RawCommand
+that comes before the echo is held: it is the answer if the echo comes and no
+other RawCommand follows it within ``AHEAD_GRACE_S`` (counted in
+``ahead_of_echo``, summary.json ``counters.answers_ahead_of_echo``); a second one
+before the echo, or one after it, makes the held one a conflict.  Any other
+RawCommand from node 10 (one before the sample, or more than one per sample), and
+any frame with one of the bench's node ids that the bench did not send (another
+bench on the group), is a node-id conflict: never an answer, never delivered,
+counted per node (``conflicts``, summary.json ``counters.node_id_conflicts``), an
+event, one warning line per node, and a built-in bound that fails the run
 (:mod:`bench.cosim.verdict`): a test of a controller under a rogue node is not a
 valid test.
 """
@@ -108,6 +116,10 @@ def is_answer(transfer: codec.Transfer) -> bool:
 class Lockstep:
     """The answer book of one run and the wait for its answers (see the module docstring)."""
 
+    #: s of wall clock after a sample's echo for another RawCommand to show that the one held, which
+    #: came before the echo, was not the answer (a controller answers within a fraction of a millisecond).
+    AHEAD_GRACE_S = 0.05
+
     def __init__(self, sensor_timeout_s: float, timeout_s: float):
         self.answers = ControllerAnswers(sensor_timeout_s)
         self.timeout_s = timeout_s
@@ -116,6 +128,7 @@ class Lockstep:
         self._events: list[dict] = []
         self._marks: collections.deque[int] = collections.deque()   # port.frames_sent when an answer fell due
         self.conflicts: dict[int, int] = {}                 # node id -> frames claiming it that were not its
+        self.ahead_of_echo = 0                              # answers taken that came before their sample's echo
 
     def attach(self, port, events: list[dict]) -> None:
         """Follow what ``port`` (a BenchPort) sends and the conflicts it sees; events go to ``events``."""
@@ -163,6 +176,10 @@ class Lockstep:
             return deliver(transfer, t)
         return screened
 
+    def _not_an_answer(self) -> None:
+        self.conflict(ids.NodeId.CONTROLLER, "an esc.RawCommand that answers no sample (sent before "
+                      "the sample reached the bus, or a second one for a sample)")
+
     @staticmethod
     def _after(port, mark: int) -> bool:
         """Whether the frames sent up to number ``mark`` came back to the port (True on a bus without echoes)."""
@@ -181,17 +198,28 @@ class Lockstep:
         timeout_s = self.timeout_s
         deadline = time.monotonic() + timeout_s
         mark = self._marks.popleft() if self._marks else 0
+        held, echoed_at = None, None              # a RawCommand ahead of the echo; when the echo was seen
         while True:
             transfer = port.receive(0.05)
             if transfer is not None:
                 if not is_answer(transfer):
                     deliver(transfer, t)
                 elif self._after(port, mark):
+                    if held is not None:
+                        self._not_an_answer()
                     deliver(transfer, t)
                     return
+                elif held is None:
+                    held = transfer
                 else:
-                    self.conflict(ids.NodeId.CONTROLLER, "an esc.RawCommand that answers no sample (sent before "
-                                  "the sample reached the bus, or a second one for a sample)")
+                    self._not_an_answer()
+            if held is not None and self._after(port, mark):
+                now = time.monotonic()
+                echoed_at = now if echoed_at is None else echoed_at
+                if now - echoed_at >= self.AHEAD_GRACE_S:
+                    self.ahead_of_echo += 1
+                    deliver(held, t)
+                    return
             # checked whatever arrived: steady traffic without the answer must not disable the timeout
             if controller is not None and controller.exit_code() is not None:
                 raise RunAborted(f"the controller exited with status {controller.exit_code()} at t = {t:.2f} s "

@@ -182,6 +182,7 @@ class CoSimulation:
                     port.flush_log()                # the last frames of the run, into the CAN log
                     rec.counters["socket"] = port.socket_counters()
                     rec.counters["node_id_conflicts"] = {str(n): c for n, c in sorted(lockstep.conflicts.items())}
+                    rec.counters["answers_ahead_of_echo"] = lockstep.ahead_of_echo
         except PlantError as exc:       # before the other RunAborted kinds: the FMU's message gets its prefix
             rec.error = f"FMU error: {exc}"
         except errors.RunAborted as exc:
