@@ -19,7 +19,7 @@ def _raw_command(node, value: int) -> None:
 
 
 class Bench:
-    """A BenchPort whose bus echoes its own frames (as udp_multicast does), with its lockstep, and a
+    """A BenchPort whose bus echoes its own frames (as udp_multicast with hop_limit=0 does), with its lockstep, and a
     second bus on the channel that speaks as the controller (node 10)."""
 
     def __init__(self, channel: str):

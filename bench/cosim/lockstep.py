@@ -16,8 +16,8 @@ back to the bench's socket (the echo marks the moment the controller could have
 it; a bus without echoes marks nothing).  The kernel does not deliver a multicast
 datagram to all the sockets of the group at once: the controller's socket can
 get the sample, and its answer reach the bench's socket, before the sample's
-echo does (seen once in 200 calibration runs, two benches and a test suite on two
-cores: a virtual CPU stopped in the middle of the delivery).  So one RawCommand
+echo does (seen once in 200 calibration runs, with two runs and the test suite at
+once on two cores: a virtual CPU stopped in the middle of the delivery).  So one RawCommand
 that comes before the echo is held: it is the answer if the echo comes and no
 other RawCommand follows it within ``AHEAD_GRACE_S`` (counted in
 ``ahead_of_echo``, summary.json ``counters.answers_ahead_of_echo``); a second one
@@ -117,7 +117,8 @@ class Lockstep:
     """The answer book of one run and the wait for its answers (see the module docstring)."""
 
     #: s of wall clock after a sample's echo for another RawCommand to show that the one held, which
-    #: came before the echo, was not the answer (a controller answers within a fraction of a millisecond).
+    #: came before the echo, was not the answer (the controller answers within a millisecond on an idle
+    #: machine; a held rogue frame taken for a later answer makes that answer a conflict at the next step).
     AHEAD_GRACE_S = 0.05
 
     def __init__(self, sensor_timeout_s: float, timeout_s: float):
