@@ -8,7 +8,9 @@ from __future__ import annotations
 import can
 
 from bench.canbus import codec, ids
+from bench.canbus.node import Node
 from bench.cosim.lockstep import Lockstep
+from bench.cosim.port import BenchPort
 
 D = ids.DataTypeId
 CHANNEL = "lockstep-echo-order"
@@ -23,9 +25,6 @@ class Bench:
     second bus on the channel that speaks as the controller (node 10)."""
 
     def __init__(self, channel: str):
-        from bench.canbus.node import Node
-        from bench.cosim.port import BenchPort
-
         self.bus = can.Bus(interface="virtual", channel=channel, receive_own_messages=True)
         self.port = BenchPort(self.bus, [ids.NodeId.AHRS, ids.NodeId.PILOT], clock=lambda: 0.0)
         self.lockstep = Lockstep(sensor_timeout_s=0.5, timeout_s=2.0)

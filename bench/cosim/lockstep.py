@@ -215,9 +215,9 @@ class Lockstep:
                 else:
                     self._not_an_answer()
             if held is not None and self._after(port, mark):
-                now = time.monotonic()
-                echoed_at = now if echoed_at is None else echoed_at
-                if now - echoed_at >= self.AHEAD_GRACE_S:
+                if echoed_at is None:
+                    echoed_at = time.monotonic()
+                if time.monotonic() - echoed_at >= self.AHEAD_GRACE_S:
                     self.ahead_of_echo += 1
                     deliver(held, t)
                     return
