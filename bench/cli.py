@@ -93,9 +93,13 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
-    from .calibration.run import CalibrationOptions, calibrate
+    from .calibration.run import CalibrationOptions, calibrate, recorded
     from .sweep.runner import SweepOptions
 
+    if args.tables:
+        status, text = recorded([Path(f) for f in args.tables])
+        print(text)
+        return status
     if args.seeds < 1:
         raise BadInput(f"--seeds {args.seeds}: expected a number of seeds >= 1")
     sweep = SweepOptions(out_dir=Path(args.out) if args.out else None, workers=args.workers, cluster=args.cluster,
@@ -228,6 +232,8 @@ def build_parser() -> argparse.ArgumentParser:
     cal.add_argument("--fmu", help="plant FMU to use")
     cal.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     cal.add_argument("--set", action="append", metavar="KEY=VALUE", help="set a scenario key in every run")
+    cal.add_argument("--tables", nargs="+", metavar="DIR", help="run nothing: print the tables of calibrations "
+                     "already in these folders, joined (each object's seeds from one folder) and judged anew")
     cal.set_defaults(func=cmd_calibrate)
 
     listing = sub.add_parser("list", help="list the shipped scenarios (the fault and profile ones too)")

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -154,3 +155,59 @@ def test_the_procedures_rms_bounds_are_the_top_of_the_band_on_the_sensed_signals
     for axis, metric in paper.METRIC.items():
         assert bounds[metric].max == paper.bound_limit(obj, axis)
         assert bounds[metric].params["signal"] == "sensed"
+
+
+def _recorded(folder: Path, obj: str, seeds: range, depth_m: float, limit_m: float = 0.0562) -> Path:
+    """A calibration folder as bench calibrate leaves it: sweep.json with each run's recorded bounds (the
+    run folders without telemetry: their behaviours are not measured)."""
+    import json
+
+    folder.mkdir(parents=True)
+    runs = [{"scenario": obj, "seed": s, "verdict": "pass" if s % 2 else "fail", "dir": f"runs/{obj}-{s:04d}",
+             "bounds": [{"metric": paper.METRIC["depth"], "value": depth_m + 0.001 * s, "limit": limit_m}]}
+            for s in seeds]
+    (folder / "sweep.json").write_text(json.dumps({"runs": runs}))
+    return folder
+
+
+def test_recorded_calibrations_are_joined_seed_by_seed_and_judged_anew(tmp_path):
+    from bench.calibration.run import join, recorded
+
+    a = _recorded(tmp_path / "a", "ball", range(1, 6), 0.040)
+    b = _recorded(tmp_path / "b", "ball", range(6, 11), 0.040)
+    joined = join([a, b])
+    assert sorted(joined["seeds"]["ball"]) == list(range(1, 11))
+    assert joined["passed"]["ball"].count(True) == 5
+    cell = next(c for c in tables(joined)["cells"] if c["axis"] == "depth")
+    assert cell["median"] == pytest.approx(0.040 + 0.001 * 5.5)      # the ten runs' median, not one folder's
+    assert cell["bound"] == 0.0562 and cell["bound_over_median"] == pytest.approx(0.0562 / 0.0455)
+    status, text = recorded([a, b])
+    assert status == 1                                               # nine cells missing: not the target
+    assert "| ball | depth | 0.0432 m | 0.0455 m |" in text and "| 0.0562 | 1.24 |" in text
+    assert "ball 5/10" in text and f"`{a}`, `{b}`" in text
+
+
+def test_joining_a_seed_twice_or_a_folder_without_a_sweep_is_refused(tmp_path):
+    from bench.calibration.run import join
+    from bench.errors import BadInput
+
+    a = _recorded(tmp_path / "a", "ball", range(1, 6), 0.040)
+    again = _recorded(tmp_path / "again", "ball", range(5, 8), 0.040)
+    with pytest.raises(BadInput, match=r"again: ball seed 5 is also in .*a"):
+        join([a, again])
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(BadInput, match=r"empty: no sweep.json"):
+        join([a, tmp_path / "empty"])
+    plant = _recorded(tmp_path / "plant", "plant", range(1, 6), 0.03, limit_m=0.2044)
+    assert set(join([a, plant])["values"]) == {"ball", "plant"}     # objects of different folders side by side
+
+
+def test_bench_calibrate_tables_prints_recorded_folders_and_names_a_bad_one(tmp_path, capsys):
+    from bench.cli import main
+
+    a = _recorded(tmp_path / "a", "ball", range(1, 4), 0.040)
+    assert main(["calibrate", "--tables", str(a)]) == 1             # judged: not the target, ran nothing
+    out = capsys.readouterr().out
+    assert "| ball | depth | 0.0432 m | 0.042 m |" in out and not (a / "calibration.md").exists()
+    assert main(["calibrate", "--tables", str(a), str(tmp_path / "none")]) == 2
+    assert f"{tmp_path / 'none'}: no sweep.json" in capsys.readouterr().err

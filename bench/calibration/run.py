@@ -12,11 +12,12 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
+from typing import Mapping, Sequence
 
 import numpy as np
 
 from .. import __version__
+from ..errors import BadInput
 from ..report.telemetry import Telemetry, TelemetryError
 from ..scenario.resolve import resolve_scenario
 from ..sweep.runner import SweepOptions, run_sweep
@@ -48,25 +49,33 @@ def calibration_sweep(options: CalibrationOptions) -> Sweep:
                  {"scenario.profile": options.profile, **(options.fixed or {})}, {}, {}, requirements)
 
 
-def _cell_value(run: Mapping, axis: str) -> float:
+def _cell_bound(run: Mapping, axis: str) -> tuple[float, float]:
+    """The run's recorded bound on the cell's RMS metric: (value, limit), nan where it has none."""
     metric = paper.METRIC[axis]
     for b in run.get("bounds") or ():
         if b["metric"] == metric and b["value"] is not None:
-            return float(b["value"])
-    return math.nan
+            limit = b.get("limit")
+            return float(b["value"]), (float(limit) if limit is not None else math.nan)
+    return math.nan, math.nan
 
 
 def collect(sweep_dir: Path) -> dict:
-    """Per object: the 4 RMS cells and each behaviour, one value per run, from a finished sweep folder."""
+    """Per object: the 4 RMS cells and each behaviour, one value per run, from a finished sweep folder;
+    the cells' bounds (limits) and the runs' seeds alongside."""
     doc = json.loads((sweep_dir / "sweep.json").read_text())
     values: dict[str, dict[str, list[float]]] = {}
+    limits: dict[str, dict[str, list[float]]] = {}
     passed: dict[str, list[bool]] = {}
+    seeds: dict[str, list[int]] = {}
     for run in doc["runs"]:
         obj = run["scenario"]
-        cells = values.setdefault(obj, {})
+        cells, bounds = values.setdefault(obj, {}), limits.setdefault(obj, {})
         for axis in paper.AXES:
-            cells.setdefault(axis, []).append(_cell_value(run, axis))
+            value, limit = _cell_bound(run, axis)
+            cells.setdefault(axis, []).append(value)
+            bounds.setdefault(axis, []).append(limit)
         passed.setdefault(obj, []).append(run["verdict"] == "pass")
+        seeds.setdefault(obj, []).append(int(run["seed"]))
         run_dir = sweep_dir / run["dir"]
         try:
             telemetry = Telemetry.load(run_dir / "telemetry.csv")
@@ -76,7 +85,33 @@ def collect(sweep_dir: Path) -> dict:
         for b in BEHAVIOURS:
             value = b.measure(telemetry, summary) if telemetry is not None else math.nan
             cells.setdefault(b.name, []).append(value)
-    return {"values": values, "passed": passed}
+    return {"values": values, "passed": passed, "limits": limits, "seeds": seeds}
+
+
+def join(folders: Sequence[Path]) -> dict:
+    """The runs of several recorded calibrations as one (:func:`collect` of each, object by object).
+
+    An object's runs are pooled over the folders (seeds 1-10 of one and 11-20 of another make 20);
+    the same object at the same seed in two folders is refused, as it would count one run twice."""
+    joined: dict = {"values": {}, "passed": {}, "limits": {}, "seeds": {}}
+    where: dict[tuple[str, int], Path] = {}
+    for folder in folders:
+        if not (folder / "sweep.json").is_file():
+            raise BadInput(f"{folder}: no sweep.json; expected the folder of a bench calibrate (or sweep) run")
+        part = collect(folder)
+        for obj, seeds in part["seeds"].items():
+            for seed in seeds:
+                if (obj, seed) in where:
+                    raise BadInput(f"{folder}: {obj} seed {seed} is also in {where[obj, seed]}; "
+                                           "expected each object's seeds in one folder only")
+                where[obj, seed] = folder
+            joined["seeds"].setdefault(obj, []).extend(seeds)
+            joined["passed"].setdefault(obj, []).extend(part["passed"][obj])
+            for key in ("values", "limits"):
+                mine = joined[key].setdefault(obj, {})
+                for name, xs in part[key][obj].items():
+                    mine.setdefault(name, []).extend(xs)
+    return joined
 
 
 def _stats(xs: list[float]) -> tuple[float, float, float]:
@@ -89,6 +124,7 @@ def _stats(xs: list[float]) -> tuple[float, float, float]:
 def tables(collected: dict) -> dict:
     """The two tables (and the ranking) as plain data, for the text and the Markdown."""
     values, cells, behaviours = collected["values"], [], []
+    limits = collected.get("limits") or {}
     for obj in paper.OBJECTS:
         for axis in paper.AXES:
             if obj not in values:
@@ -96,9 +132,13 @@ def tables(collected: dict) -> dict:
             median, p10, p90 = _stats(values[obj][axis])
             ref = paper.RMS[obj][axis].value
             ratio = median / ref if math.isfinite(median) else math.nan
+            bound = _stats((limits.get(obj) or {}).get(axis) or [])[0]
             cells.append({"object": obj, "axis": axis, "unit": paper.UNITS[axis], "paper": ref, "median": median,
                           "p10": p10, "p90": p90, "ratio": ratio,
-                          "in_band": paper.BAND[0] <= ratio <= paper.BAND[1] if math.isfinite(ratio) else False})
+                          "in_band": paper.BAND[0] <= ratio <= paper.BAND[1] if math.isfinite(ratio) else False,
+                          # the procedure's bound on this cell and how far above the runs it lies: a bound
+                          # many times the simulated median passes a controller that many times worse
+                          "bound": bound, "bound_over_median": bound / median if median > 0 else math.nan})
     for b in BEHAVIOURS:
         medians = {o: _stats(values[o][b.name])[0] for o in values}
         behaviours.append({"name": b.name, "unit": b.unit, "paper": dict(b.paper), "simulated": medians,
@@ -119,13 +159,15 @@ def _f(x: float, unit: str = "") -> str:
 
 
 def markdown(t: dict, header: str) -> str:
-    lines = [header, "", "| object | axis | paper | simulated median | 10-90 % | ratio | in x[0.7, 1.3] |",
-             "|---|---|---|---|---|---|---|"]
+    lines = [header, "", "| object | axis | paper | simulated median | 10-90 % | ratio | in x[0.7, 1.3] "
+             "| bound | bound / median |", "|---|---|---|---|---|---|---|---|---|"]
     for c in t["cells"]:
         lines.append(f"| {c['object']} | {c['axis']} | {_f(c['paper'], c['unit'])} | {_f(c['median'], c['unit'])} "
-                     f"| {_f(c['p10'])} - {_f(c['p90'])} | {_f(c['ratio'])} | {'yes' if c['in_band'] else 'no'} |")
+                     f"| {_f(c['p10'])} - {_f(c['p90'])} | {_f(c['ratio'])} | {'yes' if c['in_band'] else 'no'} "
+                     f"| {_f(c.get('bound', math.nan))} | {_f(c.get('bound_over_median', math.nan))} |")
     inside = sum(c["in_band"] for c in t["cells"])
-    lines += ["", f"{inside} of {len(t['cells'])} cells inside the band.", "",
+    lines += ["", f"{inside} of {len(t['cells'])} cells inside the band. A bound / median of k: the procedure's "
+              "bound passes a controller whose RMS error on that cell is up to k times the simulated one.", "",
               "| behaviour | paper | simulated median (ball / bottle / plant) | present | judged on |",
               "|---|---|---|---|---|"]
     for b in t["behaviours"]:
@@ -140,6 +182,22 @@ def markdown(t: dict, header: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _status(t: dict) -> int:
+    """0 when the calibration meets its target (every cell in the band, every behaviour, both rankings)."""
+    ok = all(c["in_band"] for c in t["cells"]) and all(b["present"] for b in t["behaviours"]) \
+        and all(t["ranking"].values())
+    return 0 if ok else 1
+
+
+def recorded(folders: Sequence[Path]) -> tuple[int, str]:
+    """The tables of calibrations already run (``bench calibrate --tables DIR...``), joined and judged by
+    this bench's measurements and judges; nothing is run or written."""
+    t = tables(join(folders))
+    header = (f"Tables of the recorded calibration{'s' if len(folders) > 1 else ''} "
+              f"{', '.join(f'`{f}`' for f in folders)}, judged by bench {__version__}")
+    return _status(t), markdown(t, header)
+
+
 def calibrate(options: CalibrationOptions = CalibrationOptions()) -> tuple[int, Path, str]:
     """Run the calibration sweep and write ``calibration.md`` and ``calibration.json`` into its folder."""
     sweep = calibration_sweep(options)
@@ -152,6 +210,4 @@ def calibrate(options: CalibrationOptions = CalibrationOptions()) -> tuple[int, 
     text = markdown(t, header)
     (outcome.out_dir / "calibration.md").write_text(text)
     (outcome.out_dir / "calibration.json").write_text(json.dumps(t, indent=1, default=str) + "\n")
-    ok = all(c["in_band"] for c in t["cells"]) and all(b["present"] for b in t["behaviours"]) \
-        and all(t["ranking"].values())
-    return (0 if ok else 1), outcome.out_dir, text
+    return _status(t), outcome.out_dir, text
