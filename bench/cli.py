@@ -102,10 +102,13 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
         return status
     if args.seeds < 1:
         raise BadInput(f"--seeds {args.seeds}: expected a number of seeds >= 1")
+    if args.first_seed < 0:
+        raise BadInput(f"--first-seed {args.first_seed}: expected a seed >= 0")
     sweep = SweepOptions(out_dir=Path(args.out) if args.out else None, workers=args.workers, cluster=args.cluster,
                          resume=args.resume, fmu=Path(args.fmu) if args.fmu else None, progress=not args.quiet)
     fixed = {k: v for k, v in _overrides(args) if k != "scenario.profile"}
-    status, out, text = calibrate(CalibrationOptions(seeds=args.seeds, profile=args.profile, sweep=sweep,
+    status, out, text = calibrate(CalibrationOptions(seeds=args.seeds, first_seed=args.first_seed,
+                                                     profile=args.profile, sweep=sweep,
                                                      objects=tuple(args.objects), fixed=fixed))
     print(text)
     print(f"calibration: {out / 'calibration.md'}")
@@ -223,6 +226,8 @@ def build_parser() -> argparse.ArgumentParser:
     cal = sub.add_parser("calibrate", help="ball, bottle and plant over N seeds against the paper's Section 6 "
                          "(the 12 RMS cells and the described behaviours)")
     cal.add_argument("--seeds", type=int, default=10, help="seeds per object (1..N, default 10)")
+    cal.add_argument("--first-seed", type=int, default=1, help="the first seed (default 1): --seeds 10 "
+                     "--first-seed 11 runs seeds 11-20, to join with a first folder by --tables")
     cal.add_argument("--profile", choices=("pool", "ideal"), default="pool", help="which pool (default pool)")
     cal.add_argument("--objects", nargs="+", choices=("ball", "bottle", "plant"), default=["ball", "bottle", "plant"])
     cal.add_argument("--workers", type=int, help="runs at once (default: one per core)")

@@ -211,3 +211,11 @@ def test_bench_calibrate_tables_prints_recorded_folders_and_names_a_bad_one(tmp_
     assert "| ball | depth | 0.0432 m | 0.042 m |" in out and not (a / "calibration.md").exists()
     assert main(["calibrate", "--tables", str(a), str(tmp_path / "none")]) == 2
     assert f"{tmp_path / 'none'}: no sweep.json" in capsys.readouterr().err
+
+
+def test_a_calibration_can_start_at_a_later_seed_to_be_joined_with_a_first_one():
+    from bench.calibration.run import CalibrationOptions, calibration_sweep
+
+    assert calibration_sweep(CalibrationOptions(seeds=3)).seeds == (1, 2, 3)
+    later = calibration_sweep(CalibrationOptions(seeds=3, first_seed=11, objects=("ball",)))
+    assert later.seeds == (11, 12, 13) and "seeds 11-13" in later.header.description

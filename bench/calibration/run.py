@@ -32,20 +32,26 @@ DEFAULT_SEEDS = 10
 @dataclass(frozen=True)
 class CalibrationOptions:
     seeds: int = DEFAULT_SEEDS
+    first_seed: int = 1                           # seeds first_seed .. first_seed + seeds - 1
     profile: str = "pool"
     sweep: SweepOptions = SweepOptions()
     objects: tuple[str, ...] = paper.OBJECTS
     fixed: Mapping[str, object] | None = None     # scenario keys set in every run (bench calibrate --set)
 
 
+def _seed_range(options: CalibrationOptions) -> str:
+    return f"{options.first_seed}-{options.first_seed + options.seeds - 1}"
+
+
 def calibration_sweep(options: CalibrationOptions) -> Sweep:
-    """The sweep of the calibration: each object's shipped scenario at seeds 1..N, in ``options.profile``."""
-    header = Header(name="calibration", description=f"ball, bottle, plant at seeds 1-{options.seeds} "
+    """The sweep of the calibration: each object's shipped scenario at N seeds from ``first_seed``, in
+    ``options.profile``."""
+    header = Header(name="calibration", description=f"ball, bottle, plant at seeds {_seed_range(options)} "
                     f"({options.profile} profile)", reports=False, scenarios=options.objects)
     requirements = tuple(Requirement(f"the {o} procedure passes", scenario=o, pass_rate_min=0.5, confidence=0.9)
                          for o in options.objects)
     return Sweep(Path("(bench calibrate)"), header, tuple(resolve_scenario(o) for o in options.objects),
-                 tuple(range(1, options.seeds + 1)),
+                 tuple(range(options.first_seed, options.first_seed + options.seeds)),
                  {"scenario.profile": options.profile, **(options.fixed or {})}, {}, {}, requirements)
 
 
@@ -204,8 +210,9 @@ def calibrate(options: CalibrationOptions = CalibrationOptions()) -> tuple[int, 
     outcome = run_sweep(sweep, options.sweep)
     t = tables(collect(outcome.out_dir))
     sets = "".join(f" --set {k}={v!r}" for k, v in (options.fixed or {}).items())
-    header = (f"Calibration of the `{options.profile}` profile, seeds 1-{options.seeds}, bench {__version__}, "
-              f"{datetime.date.today()}: `bench calibrate --seeds {options.seeds}"
+    first = f" --first-seed {options.first_seed}" if options.first_seed != 1 else ""
+    header = (f"Calibration of the `{options.profile}` profile, seeds {_seed_range(options)}, bench {__version__}, "
+              f"{datetime.date.today()}: `bench calibrate --seeds {options.seeds}{first}"
               f"{' --profile ' + options.profile if options.profile != 'pool' else ''}{sets}`")
     text = markdown(t, header)
     (outcome.out_dir / "calibration.md").write_text(text)
