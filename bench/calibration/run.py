@@ -109,7 +109,7 @@ def join(folders: Sequence[Path]) -> dict:
             for seed in seeds:
                 if (obj, seed) in where:
                     raise BadInput(f"{folder}: {obj} seed {seed} is also in {where[obj, seed]}; "
-                                           "expected each object's seeds in one folder only")
+                                   "expected each object's seeds in one folder only")
                 where[obj, seed] = folder
             joined["seeds"].setdefault(obj, []).extend(seeds)
             joined["passed"].setdefault(obj, []).extend(part["passed"][obj])
