@@ -48,7 +48,7 @@ def test_bad_bus_spec_exits_2(tmp_path):
 
 def test_controller_that_crashes_at_start_ends_the_run_with_status_3(tmp_path):
     short = tmp_path / "short.toml"
-    short.write_text((ROOT / "scenarios" / "ball.toml").read_text().replace("duration_s = 480.0", "duration_s = 5.0"))
+    short.write_text((ROOT / "scenarios" / "ball.toml").read_text().replace("duration_s = 624.0", "duration_s = 5.0"))
     out = tmp_path / "run"
     result = bench("run", str(short), "--out", str(out), "-q",
                    "--controller", f"{sys.executable} -c 'raise SystemExit(4)'")
@@ -78,7 +78,7 @@ def test_help_and_version(argv):
 
 
 def short_scenario(tmp_path: Path, duration_s: float, run_extra: str = "") -> Path:
-    text = (ROOT / "scenarios" / "ball.toml").read_text().replace("duration_s = 480.0", f"duration_s = {duration_s}")
+    text = (ROOT / "scenarios" / "ball.toml").read_text().replace("duration_s = 624.0", f"duration_s = {duration_s}")
     text = text.replace("lockstep_timeout_s = 5.0", "lockstep_timeout_s = 5.0\n" + run_extra)
     path = tmp_path / "short.toml"
     path.write_text(text)

@@ -61,7 +61,7 @@ def test_a_controller_command_gets_exactly_the_bus_option(tmp_path):
         f"open({str(record)!r}, 'w').write(json.dumps(sys.argv[1:]))\n"
         "sys.argv = ['bench.controller', *sys.argv[1:]]\n"
         "runpy.run_module('bench.controller', run_name='__main__')\n")
-    text = (SCENARIOS / "ball.toml").read_text().replace("duration_s = 480.0", "duration_s = 1.0")
+    text = (SCENARIOS / "ball.toml").read_text().replace("duration_s = 624.0", "duration_s = 1.0")
     scenario_path = tmp_path / "ball1.toml"
     scenario_path.write_text(text)
     scenario = load(scenario_path)

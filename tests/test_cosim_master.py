@@ -52,7 +52,7 @@ def _telemetry(path: Path) -> list[list[str]]:
 def test_stepping_ahead_gives_the_same_run_as_stepping_after_the_answer(tmp_path, monkeypatch):
     """Before the first gripper command (the only thing that acts at once), both orders give
     byte-identical telemetry: the thrust never depends on which one ran."""
-    text = (scenarios_dir() / "ball.toml").read_text().replace("duration_s = 480.0", "duration_s = 6.0")
+    text = (scenarios_dir() / "ball.toml").read_text().replace("duration_s = 624.0", "duration_s = 6.0")
     path = tmp_path / "ball6.toml"
     path.write_text(text)
     ahead = run_scenario(load(path), RunOptions(out_dir=tmp_path / "ahead", progress=False, report=False))

@@ -83,7 +83,9 @@ def test_the_shipped_procedures_follow_their_script(name, release_s):
     assert r.grasp_s < r.release_s
     assert r.release_s == pytest.approx(release_s, abs=1.0)
     done, = r.phase_times("DONE")
-    assert done < scenario.info.duration_s <= done + 15.0       # the run ends soon after the procedure
+    # the test ends end_when_done_s after the procedure, well inside the limit of 1.3 x the paper's time
+    assert scenario.info.end_when_done_s == 10.0
+    assert done + scenario.info.end_when_done_s < scenario.info.duration_s / 1.2
     search_end, = r.phase_times("APPROACH")[:1]
     assert r.search_s > scenario.pilot.sonar_sweep_s and r.sonar_fixes >= 1   # searched before going down
     assert search_end < r.phase_times("DESCEND")[0]

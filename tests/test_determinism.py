@@ -12,7 +12,7 @@ from bench.scenario.loader import load
 
 @pytest.fixture(scope="module")
 def short_ball(tmp_path_factory) -> Path:
-    text = (scenarios_dir() / "ball.toml").read_text().replace("duration_s = 480.0", "duration_s = 25.0")
+    text = (scenarios_dir() / "ball.toml").read_text().replace("duration_s = 624.0", "duration_s = 25.0")
     path = tmp_path_factory.mktemp("scenario") / "ball25.toml"
     path.write_text(text)
     return path

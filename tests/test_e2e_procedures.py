@@ -40,8 +40,12 @@ def test_procedure_meets_its_bounds(tmp_path, name):
     on_disk = json.loads((tmp_path / "summary.json").read_text())
     assert on_disk["verdict"] == "pass" and on_disk["seed"] == scenario.info.seed
     telemetry = Telemetry.load(tmp_path / "telemetry.csv")
-    steps = round(scenario.info.duration_s / scenario.info.step_s)
-    assert len(telemetry) == steps
+    # the test ended 20 s after the release (end_when_done_s after the pilot's 10 s watch), before its limit
+    released = telemetry.time_s[telemetry.gripper_cmd > 0.5][-1] + scenario.info.step_s
+    assert len(telemetry) * scenario.info.step_s == pytest.approx(on_disk["sim_time_s"])
+    assert on_disk["sim_time_s"] == pytest.approx(released + scenario.pilot.release_watch_s
+                                                  + scenario.info.end_when_done_s, abs=0.05)
+    assert on_disk["sim_time_s"] < scenario.info.duration_s
     error = telemetry.depth_m - telemetry.ref_depth_m
     assert on_disk["metrics"]["rmse"]["depth_m"] == pytest.approx(math.sqrt((error ** 2).mean()), rel=1e-6)
     assert set(telemetry.stage) >= {1, 2, 3, 4}                    # all four stages were played

@@ -65,7 +65,7 @@ def test_the_pool_cost_benchmark_runs_the_same_scenario_with_and_without_the_poo
     from bench.benchmarks import run
     short = tmp_path / "ball_short.toml"
     short.write_text((Path(__file__).resolve().parent.parent / "scenarios" / "ball.toml").read_text()
-                     .replace("duration_s = 480.0", "duration_s = 6.0"))
+                     .replace("duration_s = 624.0", "duration_s = 6.0"))
     f = run.pool_cost(str(short))
     out = capsys.readouterr().out
     assert f["pool_step_us"] > 0 and f["ideal_step_us"] > 0

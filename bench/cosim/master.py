@@ -220,7 +220,7 @@ class CoSimulation:
                       rec.events) if self.realtime else None
         y, sp = self._look(rig, 0.0)
         try:
-            self._steps(rig, port, telemetry, faults, lockstep, controller, pacer, watch, ahead, steps, y, sp)
+            steps = self._steps(rig, port, telemetry, faults, lockstep, controller, pacer, watch, ahead, steps, y, sp)
         finally:
             if pacer is not None:
                 rec.realtime = pacer.summary()
@@ -234,9 +234,12 @@ class CoSimulation:
         rec.counters.update(restbus.counters())
 
     def _steps(self, rig: _Rig, port, telemetry, faults, lockstep: Lockstep, controller, pacer, watch, ahead: bool,
-               steps: int, y, sp) -> None:
-        """The steps of the loop (see the module docstring); real time: paced and watched each step."""
+               steps: int, y, sp) -> int:
+        """The steps of the loop (see the module docstring); real time: paced and watched each step.
+        Returns the number of steps taken: ``steps``, or fewer when the procedure is over
+        (``[scenario].end_when_done_s`` after the pilot has finished)."""
         h, restbus, pilot, obj, pool = self.h, rig.restbus, rig.pilot, rig.obj, rig.pool
+        end_when_done = self.s.info.end_when_done_s
         row = RowBuilder().build
         for k in range(steps):
             self.t = t = k * h
@@ -263,8 +266,12 @@ class CoSimulation:
                 following = self._advance(rig, t, y, last)
             telemetry.write(row(StepState(t, stage, try_number, sp, y, restbus, obj, pool)))
             self.progress.update(t, stage, try_number)
+            done = pilot.finished_at_s
+            if end_when_done is not None and done is not None and t >= done + end_when_done - 1e-9:
+                return k + 1
             if following is not None:
                 y, sp = following
+        return steps
 
     def _steps_ahead(self, restbus) -> bool:
         """True when the plant can step over [t_k, t_k+1] while the controller works on y(t_k).

@@ -198,6 +198,11 @@ class ScriptedPilot:
         self._pitch += b * (want_pitch - self._pitch)
         return self._roll, self._pitch
 
+    @property
+    def finished_at_s(self) -> float | None:
+        """When the procedure was over (the object released and watched), None until then."""
+        return self.phase_start if self.phase is Phase.DONE else None
+
     # -------------------------------------------------------------- the script
     def update(self, v: View) -> Setpoint:
         t = v.t

@@ -19,6 +19,7 @@ class ProfilePilot:
 
     try_number = 0              # what the master and the telemetry read of any pilot
     tries_at_capture = 0
+    finished_at_s = None        # a profile lasts the run's duration
 
     def __init__(self, scenario: Scenario):
         profile = scenario.profile

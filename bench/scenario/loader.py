@@ -29,10 +29,14 @@ POOL_WIDTH_M = 2.0    # y extent
 @dataclass(frozen=True)
 class Info:
     name: str = field(metadata=rule(str))
-    duration_s: float = field(metadata=rule(float, "s", minimum=1.0, maximum=7200.0))
+    duration_s: float = field(metadata=rule(float, "s", minimum=1.0, maximum=7200.0, doc=(
+        "how long the run lasts; with end_when_done_s, the longest the procedure may take")))
     description: str = field(default="", metadata=rule(str))
     seed: int = field(default=0, metadata=rule(int, minimum=0))
     step_s: float = field(default=0.01, metadata=rule(float, "s", minimum=0.001, maximum=0.1))
+    end_when_done_s: float | None = field(default=None, metadata=rule(float, "s", minimum=0.0, doc=(
+        "end the run this long after the grasp procedure is over (the pilot has released the object and "
+        "watched it fall), as a test in the pool ends; unset: the run lasts duration_s")))
     require_last_stage: bool | None = field(default=None, metadata=rule(bool, doc=(
         "add the bound 'reached the last stage' (stages_reached >= 4 for the grasp procedure, >= 2 for a "
         "profile); default: true for a profile, false for the grasp procedure")))
