@@ -81,7 +81,7 @@ def test_the_pool_ball_bounds_have_teeth_against_a_degraded_controller(tmp_path,
     """The ball in the shipped pool at its own seed: the shipped controller meets every bound, the one
     with its depth damping halved fails the overshoot bound (30 %) and tracks depth worse (at this seed
     still under the RMS bound, 1.3 x the paper's 0.0432 m).  Over seeds (docs/calibration.md): the shipped
-    passes 8 of 10, the degraded none, by its overshoot."""
+    passes 16 of 20, the degraded none of 5, by its overshoot."""
     monkeypatch.setenv("PATH", f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
     shipped = api.run(api.load("ball"), out=tmp_path / "shipped", report=False)
     degraded = api.run(api.load("ball", {"run.controller": f"udrobot-controller --config {HALF_DAMPING}"}),
