@@ -266,9 +266,10 @@ class CoSimulation:
                 following = self._advance(rig, t, y, last)
             telemetry.write(row(StepState(t, stage, try_number, sp, y, restbus, obj, pool)))
             self.progress.update(t, stage, try_number)
-            done = pilot.finished_at_s
-            if end_when_done is not None and done is not None and t >= done + end_when_done - 1e-9:
-                return k + 1
+            if end_when_done is not None:           # the pilot is asked only when the scenario ends on it
+                done = pilot.finished_at_s
+                if done is not None and t >= done + end_when_done - 1e-9:
+                    return k + 1
             if following is not None:
                 y, sp = following
         return steps
