@@ -102,6 +102,10 @@ BAD = {
                                 "one of"),
     "requirement bad rate": ("", '[[require]]\npass_rate_min = 1.5\n', "[[require]][0].pass_rate_min", "<= 1"),
     "statistic without metric": ("", '[[require]]\np95_max = 0.1\n', "[[require]][0].metric", "the metric"),
+    "requirement of no bound": ("", '[[require]]\nbound = "depth RMS eror"\npass_rate_min = 0.9\n',
+                                "[[require]][0].bound", "the name of a [[bounds]] of the scenario descent"),
+    "requirement of no scenario": ("", '[[require]]\nscenario = "bottle"\npass_rate_min = 0.9\n',
+                                   "[[require]][0].scenario", "one of the sweep's scenarios: descent"),
 }
 
 

@@ -124,9 +124,12 @@ def _seeds(sweep: Sweep, doc: Mapping, point: int, draw: int) -> list[int]:
 def expand(sweep: Sweep) -> list[RunPlan]:
     """Every run of the sweep, validated by the scenario loader (ScenarioError otherwise)."""
     plans: list[RunPlan] = []
+    bounds: dict[str, set[str]] = {}
     for base in sweep.scenarios:
         base_doc = read_document(base)
-        name = from_document(base_doc, base).name            # the base itself must be valid
+        scenario = from_document(base_doc, base)             # the base itself must be valid
+        name = scenario.name
+        bounds[name] = {b.name for b in scenario.bounds}
         controller_config = get_value(base_doc, "run.controller_config")
         number = 0
         for point, draw, grid_values in _conditions(sweep):
@@ -163,4 +166,21 @@ def expand(sweep: Sweep) -> list[RunPlan]:
     if len(set(ids)) != len(ids):
         raise ScenarioError(sweep.path, "[sweep].scenarios", "scenarios with different [scenario].name (run folders "
                             "are named after them)")
+    _check_requirements(sweep, bounds)
     return plans
+
+
+def _check_requirements(sweep: Sweep, bounds: Mapping[str, set[str]]) -> None:
+    """A requirement's scenario is one of the sweep's, and the bound it counts is a bound of each scenario it
+    covers (a misspelt name would otherwise count no run as passing, and fail the sweep for no reason)."""
+    for i, req in enumerate(sweep.requirements):
+        key = f"[[require]][{i}]"
+        if req.scenario is not None and req.scenario not in bounds:
+            raise ScenarioError(sweep.path, f"{key}.scenario", "the name of one of the sweep's scenarios: "
+                                + ", ".join(sorted(bounds)), req.scenario)
+        if req.bound is None:
+            continue
+        for name in ([req.scenario] if req.scenario else sorted(bounds)):
+            if req.bound not in bounds[name]:
+                raise ScenarioError(sweep.path, f"{key}.bound", f"the name of a [[bounds]] of the scenario {name}: "
+                                    + ", ".join(repr(b) for b in sorted(bounds[name])), req.bound)
