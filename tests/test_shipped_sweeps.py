@@ -37,4 +37,3 @@ def test_a_sweep_limit_on_an_rms_metric_is_the_procedure_s_bound(path):
                                            f"{req.limit}, its bound is {bound.max}"
             checked += 1
     assert checked or path.stem not in ("procedures", "robustness")
-
