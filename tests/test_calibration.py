@@ -59,6 +59,19 @@ def test_the_pitch_noise_is_what_a_one_second_mean_does_not_explain():
     assert bh.pitch_noise_rad(_recording(n, ahrs_pitch_rad=slow), {}) < 0.001
 
 
+@pytest.mark.parametrize("rows", [0, 1])
+def test_a_run_that_ended_at_its_start_measures_nan_not_an_error(rows):
+    """A run whose controller never started records at most one row: every behaviour gives a number or
+    nan, none raises (a calibration of such runs printed nothing but a traceback: the pitch noise divided
+    by the nan spacing of one row), and those that need a time series are nan."""
+    recording = _recording(rows)
+    values = {b.name: b.measure(recording, {}) for b in bh.BEHAVIOURS}
+    assert all(isinstance(v, float) for v in values.values())
+    for name in ("pitch noise magnitude", "depth oscillation at constant reference (peak to peak)",
+                 "yaw / reference correlation", "depth overshoot on ~0.5 m changes"):
+        assert math.isnan(values[name]), name
+
+
 def test_the_overshoot_is_the_median_of_the_half_metre_steps():
     steps = [{"size": 0.5, "overshoot_pct": 10.0}, {"size": -0.45, "overshoot_pct": 30.0},
              {"size": 0.5, "overshoot_pct": 20.0}, {"size": 1.2, "overshoot_pct": 90.0}]

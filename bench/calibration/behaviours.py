@@ -70,6 +70,8 @@ def pitch_noise_rad(t: Telemetry, summary: Mapping) -> float:
     """99.9th percentile of |pitch - its 1 s moving mean| (sensed) (6.1.2: 'approximately 0.08 radians')."""
     mask = _procedure(t)
     theta = t.ahrs_pitch_rad[mask]
+    if not t.dt_s > 0.0:                # fewer than two rows: a run that ended at its start
+        return math.nan
     n = max(1, int(round(NOISE_WINDOW_S / t.dt_s)))
     if len(theta) <= n:
         return math.nan
