@@ -124,6 +124,22 @@ def test_overshoot_counts_from_where_the_response_settles_off_the_reference(init
     assert evaluate(short, "max_overshoot_pct") == pytest.approx(expected, abs=0.5)
 
 
+def test_overshoot_of_the_steps_of_chosen_stages_only():
+    """``stages``: only the steps that start in them count (the plant's bound judges the loop before the
+    grasp); a 60 % overshoot in stage 3 is left out, a 20 % one in stage 2 counted."""
+    log20, log60 = math.log(0.2), math.log(0.6)
+    z20, z60 = (-g / math.sqrt(math.pi**2 + g**2) for g in (log20, log60))
+    n, start = 8000, 4000
+    first = step_run(0.5, 1.0, lambda k: second_order_step(k * DT, z20, 1.5), n=start)
+    second = step_run(1.0, 0.5, lambda k: second_order_step(k * DT, z60, 1.5), n=start)
+    tel = telemetry(n, depth_m=np.concatenate([first.depth_m, second.depth_m]),
+                    ref_depth_m=np.concatenate([first.ref_depth_m, second.ref_depth_m]),
+                    stage=np.where(np.arange(n) < start, 2.0, 3.0))
+    assert evaluate(tel, "max_overshoot_pct") == pytest.approx(60.0, abs=0.5)
+    assert evaluate(tel, "max_overshoot_pct", stages=[1, 2]) == pytest.approx(20.0, abs=0.5)
+    assert evaluate(tel, "max_overshoot_pct", stages=[3]) == pytest.approx(60.0, abs=0.5)
+
+
 def test_first_order_step_settles_at_tau_ln20_without_overshoot():
     tau = 2.0
     tel = step_run(0.5, 1.0, lambda k: 1 - np.exp(-k * DT / tau))

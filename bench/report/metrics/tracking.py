@@ -293,12 +293,13 @@ def max_abs_depth_error_m(telemetry: Telemetry, signal: str = "true", stages: St
 @metric("max_overshoot_pct", "%")
 def max_overshoot_pct(telemetry: Telemetry, axis: str = "depth", threshold: float = 0.2,
                       merge_s: float = 1.0, signal: str = "true", sensor_x: float | None = None,
-                      sensor_y: float | None = None, sensor_z: float | None = None) -> float:
+                      sensor_y: float | None = None, sensor_z: float | None = None,
+                      stages: Stages = PROCEDURE) -> float:
     """Largest overshoot (% of the step size) over the reference steps of ``axis`` of at least
-    ``threshold`` (m or rad) in stages 1-4, on ``signal``; nan without such a step (paper: about 20 % for
-    0.5 m)."""
+    ``threshold`` (m or rad) that start in ``stages`` (default 1-4), on ``signal``; nan without such a
+    step (paper: about 20 % for 0.5 m)."""
     steps = step_responses(telemetry, axis, threshold=threshold, merge_s=merge_s, signal=signal,
-                           port_b=sensor_port(sensor_x, sensor_y, sensor_z))
+                           port_b=sensor_port(sensor_x, sensor_y, sensor_z), stages=tuple(stages))
     return max((s.overshoot_pct for s in steps), default=math.nan)
 
 
