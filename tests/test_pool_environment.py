@@ -34,7 +34,7 @@ def series(env: Environment, steps: int = 3000) -> np.ndarray:
 
 
 def test_the_pool_declares_these_models_in_water_py():
-    assert set(WATER) == {"tether", "current", "waves", "mass", "swing", "power"} <= set(MODELS)
+    assert set(WATER) == {"tether", "current", "waves", "mass", "swing", "jets", "power"} <= set(MODELS)
 
 
 @pytest.mark.parametrize("name", sorted(WATER))
@@ -44,12 +44,13 @@ def test_a_model_switched_off_or_in_the_ideal_profile_is_not_built_and_gives_not
                 Environment(scenario("bottle", pool={name: {}}, **{"scenario.profile": "ideal"}), PLANT, ESC)):
         env.attach([])
         assert not env.acting and env.forces == [] and env.power is None and env.mass is None
-        assert env.swing is None and env.plant_parameters(PLANT) == {}
+        assert env.swing is None and env.jets is None and env.plant_parameters(PLANT) == {}
         assert np.all(series(env, 50) == 0.0)
         assert env.telemetry == [0.0] * 6 + [ESC["voltage"]]
     on.attach([])
     built = {"mass": on.mass is not None and on.plant_parameters(PLANT) != {},
-             "power": on.power is not None and not on.acting}
+             "power": on.power is not None and not on.acting,
+             "jets": on.jets is not None and not on.acting}              # the bottle is too narrow to cross a jet
     assert built.get(name, on.acting and len(on.forces) == 1)           # on: that model and only it
 
 

@@ -5,7 +5,8 @@
 
 1. :meth:`Environment.supply` before the ESCs step (``[pool.power]``: the supply voltage);
 2. :meth:`Environment.hold` / :meth:`Environment.release` when the object is caught or let go
-   (``[pool.mass]``: where it sits; ``[pool.swing]``: its pendulum);
+   (``[pool.mass]``: where it sits; ``[pool.swing]``: its pendulum; ``[pool.jets]``: the thrusters'
+   jets on it);
 3. :meth:`Environment.step` with y(t_k) before the FMU steps: the sum of the force models'
    (F_n, M_b) (a force in {n} at the body origin, N; a moment in {b}, N m), held over the
    step through the FMU inputs F_ext / M_ext (``plant.set_disturbance``).
@@ -22,6 +23,7 @@ from typing import Mapping, Sequence
 from ..scenario.loader import Scenario
 from .current import CurrentModel
 from .frames import Motion
+from .jets import JetsModel
 from .mass import MassModel
 from .power import Supply
 from .swing import SwingModel
@@ -40,8 +42,12 @@ class Environment:
         self.swing = SwingModel(spec, scenario.object, plant, h) if (spec := pool.get("swing")) else None
         builders = (("tether", TetherModel), ("current", CurrentModel), ("waves", WavesModel))
         self.forces = [cls(spec, plant, seed, h) for name, cls in builders if (spec := pool.get(name))]
-        if self.swing is not None and self.swing.swings:
-            self.forces.append(self.swing)
+        swinging = self.swing if self.swing is not None and self.swing.swings else None
+        self.jets = JetsModel(spec, scenario.object, plant, swinging) if (spec := pool.get("jets")) else None
+        if self.jets is not None and self.jets.acts:
+            self.forces.append(self.jets)       # before the swing advances: where the object is at t_k
+        if swinging is not None:
+            self.forces.append(swinging)
         #: True when a model applies a force or a moment (the master then sets the FMU's disturbance)
         self.acting = bool(self.forces)
         self._power = pool.get("power")
@@ -72,10 +78,14 @@ class Environment:
             self.mass.hold(obj)
         if self.swing is not None:
             self.swing.hold(obj, Motion(y))
+        if self.jets is not None:
+            self.jets.hold(obj)
 
     def release(self) -> None:
         if self.swing is not None:
             self.swing.release()
+        if self.jets is not None:
+            self.jets.release()
 
 
     def step(self, t: float, h: float, y: Sequence[float]) -> tuple[tuple[float, float, float],

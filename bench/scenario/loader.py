@@ -94,6 +94,9 @@ class Object:
     hang_m: float = field(default=0.0, metadata=rule(float, "m", minimum=0.0,
                                                      doc="centre of the held object below the grasp point"))
     capture_radius_m: float = field(default=0.05, metadata=rule(float, "m", minimum=0.0, exclusive_minimum=True))
+    width_m: float = field(default=0.0, metadata=rule(float, "m", minimum=0.0, doc=(
+        "horizontal extent (diameter) of the object under the thrusters' jets ([pool.jets]); 0: too small to "
+        "cross a jet")))
 
 
 @dataclass(frozen=True)

@@ -105,6 +105,21 @@ class Swing(PoolModel):
 
 
 @dataclass(frozen=True, kw_only=True)
+class Jets(PoolModel):
+    """The thrusters' jets on the held object: where the object ([object].width_m across) lies under a
+    thruster that pushes the robot up, its jet crosses the object, which takes a share of the jet's
+    momentum; held by the gripper, it gives that share back to the robot, which loses it from that
+    thruster's thrust (the thrust deduction of a hull in a propeller's slipstream)."""
+
+    absorbed_fraction: float = field(default=0.5, metadata=rule(float, "1", minimum=0.0, maximum=1.0, doc=(
+        "share of the momentum of the jet that crosses the object which the object takes (a porous canopy of "
+        "leaves: assumed)")))
+    jet_radius_m: float = field(default=0.06, metadata=rule(float, "m", minimum=0.0, exclusive_minimum=True, doc=(
+        "radius of a jet where it meets the object (the T200's 76 mm propeller, its jet spreading over the "
+        "0.25 m down to the fingers: assumed)")))
+
+
+@dataclass(frozen=True, kw_only=True)
 class Power(PoolModel):
     """The supply through the power line: open-circuit voltage falling with the charge used,
     resistance times the current of the four ESCs, a current limit; the T200's speed falls with it."""
@@ -126,4 +141,5 @@ class Power(PoolModel):
 
 #: name -> declaration, for :data:`bench.scenario.pool.MODELS`
 MODELS: Mapping[str, type[PoolModel]] = MappingProxyType({
-    "tether": Tether, "current": Current, "waves": Waves, "mass": Mass, "swing": Swing, "power": Power})
+    "tether": Tether, "current": Current, "waves": Waves, "mass": Mass, "swing": Swing, "jets": Jets,
+    "power": Power})
