@@ -58,14 +58,12 @@ class JetsModel:
         self.thrusters_b = ((-xb, -yb), (xb, -yb), (xb, yb), (-xb, yb))
         self.jet_area_m2 = math.pi * spec.jet_radius_m ** 2
         self.centre_b: tuple[float, float, float] | None = None   # the object's centre while held
-        self.lost_lift_N = 0.0                                    # lift lost in the last step (N, {b} z down)
 
     def hold(self, obj) -> None:
         self.centre_b = obj.offset_b
 
     def release(self) -> None:
         self.centre_b = None
-        self.lost_lift_N = 0.0
 
     def object_xy_b(self, m: Motion) -> tuple[float, float]:
         """Where the object's centre is, in {b} x-y (m): held rigidly, or at the end of its swing."""
@@ -92,7 +90,6 @@ class JetsModel:
             if column[2] * F < 0.0 and b > 0.0:               # pushes up: the jet points down, at the object
                 for j in range(6):
                     lost[j] -= b * column[j] * F
-        self.lost_lift_N = lost[2]
         F_n = m.to_n(lost[:3])
         if self.swing is not None and self.swing.held:
             add_at(acc, m, F_n, self.swing.pivot_b)          # through the rope: at the pivot, no moment of its own
