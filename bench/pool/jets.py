@@ -94,9 +94,5 @@ class JetsModel:
         if self.swing is not None and self.swing.held:
             add_at(acc, m, F_n, self.swing.pivot_b)          # through the rope: at the pivot, no moment of its own
             return
-        acc[0] += F_n[0]
-        acc[1] += F_n[1]
-        acc[2] += F_n[2]
-        acc[3] += lost[3]
-        acc[4] += lost[4]
-        acc[5] += lost[5]
+        for j, value in enumerate((*F_n, *lost[3:])):        # held rigidly: on the jets' lines, B_i's moments
+            acc[j] += value
