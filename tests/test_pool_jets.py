@@ -79,6 +79,7 @@ def test_the_share_follows_the_overlap_and_an_off_centre_object_rolls_the_robot_
     a = 0.5
     model = JetsModel(Jets(source="assumed", absorbed_fraction=a, jet_radius_m=0.06), plant(), PLANT)
     model.hold(Held())
+    np.testing.assert_allclose(model.thrusters_b, [(-XB, -YB), (XB, -YB), (XB, YB), (-XB, YB)])   # (15)'s arms
     d = math.hypot(XB, YB)
     share = a * overlap_area_m2(d, 0.06, 0.2) / (math.pi * 0.06 ** 2)
     assert share == pytest.approx(0.5 * 0.5516, rel=1e-3)

@@ -13,9 +13,9 @@ of thruster i's generalised force, tau_lost = -b_i B_i F_i (B_i the i-th column 
 A the area where the jet's disc and the object's overlap (d_i: their centres' distance).
 This is the thrust deduction of a hull in a propeller's slipstream (marine propulsion's
 T_eff = (1 - t) T), here only while the object is held and only for the thrusters whose
-jets point at it; a thruster pushing down blows away from it.  The thrusters sit at
-(-x_bar, -y_bar), (x_bar, -y_bar), (x_bar, y_bar), (-x_bar, y_bar) in {b}, the arms of
-(15)'s roll and pitch rows.  The object's centre is where it is held (``obj.offset_b``), or
+jets point at it; a thruster pushing down blows away from it.  The thrusters sit where (15)'s
+roll and pitch rows put them, (x_i, y_i) = (-B_5i, B_4i) / cos(alpha): (-x_bar, -y_bar),
+(x_bar, -y_bar), (x_bar, y_bar), (-x_bar, y_bar) in {b}.  The object's centre is where it is held (``obj.offset_b``), or
 where it swings with ``[pool.swing]``.  Held rigidly, the object passes the lost share to the
 frame on the jet's line (the moment of B_i too); swinging on its rope about a free pivot, it
 passes the force at the pivot (the rope transmits no moment; the moment of the jets about the
@@ -54,8 +54,8 @@ class JetsModel:
         self.acts = self.radius_m > 0.0 and spec.absorbed_fraction > 0.0
         B = allocation(plant["alpha"], plant["x_bar"], plant["y_bar"])
         self.columns = [tuple(float(B[j, i]) for j in range(6)) for i in range(4)]
-        xb, yb = plant["x_bar"], plant["y_bar"]
-        self.thrusters_b = ((-xb, -yb), (xb, -yb), (xb, yb), (-xb, yb))
+        c = math.cos(plant["alpha"])                              # where (15)'s roll and pitch rows put them:
+        self.thrusters_b = tuple((-col[4] / c, col[3] / c) for col in self.columns)   # K = y F_z, M = -x F_z
         self.jet_area_m2 = math.pi * spec.jet_radius_m ** 2
         self.centre_b: tuple[float, float, float] | None = None   # the object's centre while held
 
