@@ -3,9 +3,9 @@
 ``bench benchmark sweep`` (or ``python -m bench.benchmarks.sweep [DURATION_S]``)
 prints, for each worker count, the aggregate throughput (simulated seconds per
 wall second, summed over the runs, start-up included) and the median per-run
-real-time factor, once with the lockstep spin always on (what collapses when
-runs outnumber cores), once with it off, and once adaptive (the default: see
-:mod:`bench.canbus.wait`).  Run reports are off; the wall time ends with the
+real-time factor, once with the lockstep waits blocking (the default, see
+:mod:`bench.canbus.wait`) and once polling for 2 ms before they block (what
+``UDROBOT_BENCH_SPIN_S=0.002`` sets).  Run reports are off; the wall time ends with the
 runs (the sweep's report.html is timed apart by the overhead figure).
 """
 from __future__ import annotations
@@ -72,18 +72,18 @@ def overhead(runs: int = 20, duration_s: float = 10.0) -> dict:
 
 
 def run(duration_s: float = 30.0) -> dict:
-    from ..canbus.wait import DEFAULT_SPIN_S
+    from ..canbus.wait import SUGGESTED_SPIN_S
     from ..fmu import ensure_built
     from ..sweep.runner import default_workers
 
     ensure_built()
     figures = {}
-    for label, spin in (("spin always on", DEFAULT_SPIN_S), ("spin off", 0.0), ("adaptive spin", None)):
+    for label, spin in (("no spin (default)", 0.0), (f"spin {1e3 * SUGGESTED_SPIN_S:g} ms", SUGGESTED_SPIN_S)):
         rows = [measure(w, spin, duration_s) for w in WORKERS]
         best = max(r["aggregate"] for r in rows)
         for r in rows:
             errors = f", {r['errors']} errors" if r["errors"] else ""
-            print(f"sweep  {label:14s} {r['workers']} workers: {RUNS} x {duration_s:g} s in {r['wall_s']:5.1f} s -> "
+            print(f"sweep  {label:17s} {r['workers']} workers: {RUNS} x {duration_s:g} s in {r['wall_s']:5.1f} s -> "
                   f"aggregate {r['aggregate']:5.1f} sim s/wall s ({r['aggregate'] / rows[0]['aggregate']:.2f}x of 1 "
                   f"worker, {100 * r['aggregate'] / best:3.0f} % of the best), per run {r['per_run_rtf']:5.1f}x real "
                   f"time{errors}", flush=True)

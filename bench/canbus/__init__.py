@@ -7,7 +7,7 @@
 - :mod:`bench.canbus.payload`  the bit layout and the code it generates, ``payload_bytes``
 - :mod:`bench.canbus.codec`    frames <-> transfers (``encode``, ``Reassembler``, ``Transfer``), classic and CAN FD
 - :mod:`bench.canbus.node`     ``Node``, ``NodeStatusClock``, ``NodeMonitor``
-- :mod:`bench.canbus.wait`     receive with a short poll before sleeping (lockstep hand-overs)
+- :mod:`bench.canbus.wait`     receive for the lockstep hand-overs (blocking; a poll first on request)
 - :mod:`bench.canbus.log`      CAN logs on simulated time, ``bench decode``
 - :mod:`bench.canbus.attitude` the quaternion convention of ahrs.Solution
 

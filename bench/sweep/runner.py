@@ -45,7 +45,7 @@ class SweepOptions:
     resume: bool = False
     fmu: Path | None = None
     progress: bool = True
-    spin_s: float | None = None         # fix the lockstep spin of every run (bench.canbus.wait); None: it adapts
+    spin_s: float | None = None         # the lockstep spin of every run (bench.canbus.wait); None: as set (none)
 
 
 @dataclass(frozen=True)
