@@ -34,7 +34,7 @@ def series(env: Environment, steps: int = 3000) -> np.ndarray:
 
 
 def test_the_pool_declares_these_models_in_water_py():
-    assert set(WATER) == {"tether", "current", "waves", "mass", "swing", "jets", "power"} <= set(MODELS)
+    assert set(WATER) == {"tether", "current", "waves", "mass", "swing", "jets", "power", "walls"} <= set(MODELS)
 
 
 @pytest.mark.parametrize("name", sorted(WATER))

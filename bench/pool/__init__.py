@@ -28,6 +28,7 @@ from .mass import MassModel
 from .power import Supply
 from .swing import SwingModel
 from .tether import TetherModel
+from .walls import WallsModel
 from .waves import WavesModel
 
 __all__ = ["Environment"]
@@ -40,8 +41,9 @@ class Environment:
         pool, seed, h = scenario.pool, scenario.info.seed, scenario.info.step_s
         self.mass = MassModel(spec) if (spec := pool.get("mass")) else None
         self.swing = SwingModel(spec, scenario.object, plant, h) if (spec := pool.get("swing")) else None
-        builders = (("tether", TetherModel), ("current", CurrentModel), ("waves", WavesModel))
+        builders = (("tether", TetherModel), ("current", CurrentModel), ("waves", WavesModel), ("walls", WallsModel))
         self.forces = [cls(spec, plant, seed, h) for name, cls in builders if (spec := pool.get(name))]
+        self.walls = next((m for m in self.forces if isinstance(m, WallsModel)), None)
         swinging = self.swing if self.swing is not None and self.swing.swings else None
         self.jets = JetsModel(spec, scenario.object, plant, swinging) if (spec := pool.get("jets")) else None
         if self.jets is not None and self.jets.acts:
@@ -106,5 +108,9 @@ class Environment:
         return [*self.load, self.power.voltage_V if self.power is not None else self.nominal_V]
 
     def counters(self) -> dict[str, float]:
-        """What summary.json's ``counters.pool`` records of the run (the supply's, with [pool.power])."""
-        return self.power.counters() if self.power is not None else {}
+        """What summary.json's ``counters.pool`` records of the run: the supply's ([pool.power]) and the
+        time against a wall ([pool.walls])."""
+        out = self.power.counters() if self.power is not None else {}
+        if self.walls is not None:
+            out["wall_contact_s"] = round(self.walls.contact_s, 3)
+        return out

@@ -139,7 +139,22 @@ class Power(PoolModel):
         "thrust at 12 V at the T200 data's 3.71 of 5.25 kgf at 16 V")))
 
 
+@dataclass(frozen=True, kw_only=True)
+class Walls(PoolModel):
+    """The pool's four walls (4 m x 2 m, Section 5) push back on the robot that reaches them: a soft
+    spring-damper on its plan, a disc about the body origin (no moment, no friction)."""
+
+    hull_radius_m: float = field(default=0.24, metadata=rule(float, "m", minimum=0.0, maximum=0.9, doc=(
+        "radius of the robot's plan about the body origin: the thrusters at (+-x_bar, +-y_bar) of (15), "
+        "0.19 m out, and their guards")))
+    stiffness_N_per_m: float = field(default=200.0, metadata=rule(float, "N/m", minimum=0.0, exclusive_minimum=True,
+                                                                  maximum=2000.0, doc=(
+        "the wall's spring; soft, as the force is held over a step: omega h well under 1 for the robot's mass")))
+    damping_N_s_per_m: float = field(default=85.0, metadata=rule(float, "N.s/m", minimum=0.0, maximum=1000.0, doc=(
+        "the wall's damper (85: critical for 200 N/m and the 9 kg of the robot in surge); it pushes, never pulls")))
+
+
 #: name -> declaration, for :data:`bench.scenario.pool.MODELS`
 MODELS: Mapping[str, type[PoolModel]] = MappingProxyType({
     "tether": Tether, "current": Current, "waves": Waves, "mass": Mass, "swing": Swing, "jets": Jets,
-    "power": Power})
+    "power": Power, "walls": Walls})
