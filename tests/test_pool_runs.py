@@ -58,3 +58,15 @@ def test_the_ideal_profile_is_the_run_without_pool_models_byte_for_byte(tmp_path
         assert (tmp_path / "ideal" / name).read_bytes() == (tmp_path / "none" / name).read_bytes(), name
     assert json.loads((tmp_path / "ideal" / "summary.json").read_text())["pool_models"]["active"] == {}
     assert summary["pool_models"]["profile"] == "ideal" and "pool" not in summary["counters"]
+
+
+def test_a_robot_started_against_a_wall_is_pushed_back_inside_and_the_run_counts_the_contact(tmp_path):
+    """[pool.walls] in a run: started 0.14 m past the line where its disc meets the wall x = 2 m, the
+    robot is pushed inside (the FMU moves it through F_ext) and summary.json says how long it touched."""
+    walls = {"hull_radius_m": 0.24}
+    s = scenario("ball", pool={"walls": walls}, **{"scenario.duration_s": 4.0, "start.x_m": 1.9, "start.y_m": 0.0})
+    summary = run(s, tmp_path)
+    x = np.asarray(Telemetry.load(tmp_path / "telemetry.csv")["x_m"])
+    contact_line = 2.0 - walls["hull_radius_m"]
+    assert x.max() <= 1.9 + 1e-6 and x[-1] < contact_line + 0.01 and x[-1] < x[0] - 0.1
+    assert 0.0 < summary["counters"]["pool"]["wall_contact_s"] < 4.0
