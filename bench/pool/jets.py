@@ -17,9 +17,11 @@ jets point at it; a thruster pushing down blows away from it.  The thrusters sit
 roll and pitch rows put them, (x_i, y_i) = (-B_5i, B_4i) / cos(alpha): (-x_bar, -y_bar),
 (x_bar, -y_bar), (x_bar, y_bar), (-x_bar, y_bar) in {b}.  The object's centre is where it is held (``obj.offset_b``), or
 where it swings with ``[pool.swing]``.  Held rigidly, the object passes the lost share to the
-frame on the jet's line (the moment of B_i too); swinging on its rope about a free pivot, it
-passes the force at the pivot (the rope transmits no moment; the moment of the jets about the
-pivot, which would swing the object, is not modelled).  The controller knows nothing of it.
+frame on the jet's line (the moment of B_i too); swinging about the fingers, it passes the force at
+the pivot and the share beta (``stem_moment_fraction``) of the jets' moment about the pivot,
+beta (M_lost - r_p x F_lost): 0 for an object on a rope (it turns freely about the pivot), 1 for
+one clamped rigidly (the rigid hold's moment); a stem in the fingers lies between.  The rest of
+that moment, which would swing the object, is not modelled.  The controller knows nothing of it.
 """
 from __future__ import annotations
 
@@ -29,7 +31,7 @@ from typing import Mapping
 from ..scenario.loader import Object
 from ..scenario.pool.water import Jets
 from ..twin import allocation
-from .frames import Motion, add_at
+from .frames import Motion, add_at, cross
 
 
 def overlap_area_m2(d: float, r: float, R: float) -> float:
@@ -92,7 +94,13 @@ class JetsModel:
                     lost[j] -= b * column[j] * F
         F_n = m.to_n(lost[:3])
         if self.swing is not None and self.swing.held:
-            add_at(acc, m, F_n, self.swing.pivot_b)          # through the rope: at the pivot, no moment of its own
+            pivot = self.swing.pivot_b
+            add_at(acc, m, F_n, pivot)                       # through the rope: at the pivot
+            beta = self.spec.stem_moment_fraction
+            if beta > 0.0:                                   # the share of the jets' moment about it the stem passes
+                r_x_F = cross(pivot, lost[:3])
+                for j in range(3):
+                    acc[3 + j] += beta * (lost[3 + j] - r_x_F[j])
             return
         for j, value in enumerate((*F_n, *lost[3:])):        # held rigidly: on the jets' lines, B_i's moments
             acc[j] += value

@@ -117,6 +117,9 @@ class Jets(PoolModel):
     jet_radius_m: float = field(default=0.06, metadata=rule(float, "m", minimum=0.0, exclusive_minimum=True, doc=(
         "radius of a jet where it meets the object (the T200's 76 mm propeller, its jet spreading over the "
         "0.25 m down to the fingers: assumed)")))
+    stem_moment_fraction: float = field(default=0.0, metadata=rule(float, "1", minimum=0.0, maximum=1.0, doc=(
+        "with [pool.swing]: the share of the jets' moment about the fingers that the object's hold passes to "
+        "the robot (0: a rope, it turns freely; 1: clamped rigidly; a plant's stem in the fingers between)")))
 
 
 @dataclass(frozen=True, kw_only=True)
