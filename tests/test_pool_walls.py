@@ -26,7 +26,7 @@ def test_inside_the_pool_the_walls_add_nothing():
     model = WallsModel(SPEC, PLANT, 1, H)
     for x, y in ((0.0, 0.0), (1.74, 0.0), (-1.75, 0.74), (1.75, -0.75)):
         assert force(model, x=x, y=y, u=0.3, v=-0.3) == [0.0] * 6
-    assert model.contact_s == 0.0 and not model.touching
+    assert model.contact_s == 0.0
 
 
 def test_at_rest_past_the_line_the_push_is_the_spring_s_and_it_points_inside():
@@ -37,7 +37,7 @@ def test_at_rest_past_the_line_the_push_is_the_spring_s_and_it_points_inside():
     assert force(model, y=inner_y + 0.005)[1] == pytest.approx(-1.0)
     corner = force(model, x=inner_x + 0.01, y=-inner_y - 0.01)                            # two walls at once
     assert corner[:2] == pytest.approx([-2.0, 2.0]) and corner[2:] == [0.0] * 4          # horizontal, no moment
-    assert model.touching and model.contact_s == pytest.approx(4 * H)
+    assert model.contact_s == pytest.approx(4 * H)
 
 
 def test_the_damper_brakes_the_way_in_and_never_pulls_on_the_way_out():

@@ -11,11 +11,12 @@ left of ``timeout``.  Only the I/O wait changes: what is received, and in which
 order, does not.
 
 **The default is not to spin**: measured by ``bench benchmark sweep`` (README,
-"Speed"), blocking is as fast as polling for one run and up to twice as fast
-for two runs on two cores, where the polling side takes the CPU its peer needs
-to answer (an adaptive spin that paused after a preempted poll, the default
-until this was measured on a quiet machine, still gave 0.70x of one worker's
-throughput at two workers against blocking's 1.16x).  :data:`SPIN_ENV` in the
+"Speed"), blocking is within 2-9 % of polling for one run alone on an idle
+machine, and about four times as fast for two runs on two cores, where the
+polling side takes the CPU its peer needs to answer (an adaptive spin that
+paused after a preempted poll, the default until this was measured on a quiet
+machine, still gave 0.70x of one worker's throughput at two workers against
+blocking's 1.16x).  :data:`SPIN_ENV` in the
 environment (seconds) sets a spin for this process and the controller process
 it starts, for a run that has cores to spare and wants the lowest latency.
 

@@ -43,17 +43,14 @@ class WallsModel:
     def __init__(self, spec: Walls, plant: Mapping[str, float], seed: int, h_s: float):
         self.spec = spec
         self.inner_m = (POOL_LENGTH_M / 2 - spec.hull_radius_m, POOL_WIDTH_M / 2 - spec.hull_radius_m)
-        self.touching = False               #: whether the last step touched a wall
         self.contact_s = 0.0                #: time in contact with a wall over the run (s)
 
     def add(self, t: float, h: float, m: Motion, acc: list[float]) -> None:
         inner_x, inner_y = self.inner_m
         if -inner_x <= m.x <= inner_x and -inner_y <= m.y <= inner_y:
-            self.touching = False
             return
         k, c = self.spec.stiffness_N_per_m, self.spec.damping_N_s_per_m
         vx, vy, _ = m.velocity_n()
         acc[0] += push_N(m.x, vx, inner_x, k, c)
         acc[1] += push_N(m.y, vy, inner_y, k, c)
-        self.touching = True
         self.contact_s += h
