@@ -55,12 +55,12 @@ def test_the_velocity_is_the_robot_s_in_the_pool_frame():
     assert force(model, y=inner_y + 0.01, psi=1.5707963267948966, u=0.1)[1] == pytest.approx(-(2.0 + 8.0))
 
 
-def drive(model: WallsModel, x: float, u: float, push_N: float, steps: int = 6000) -> tuple[float, float, float]:
-    """A point of the robot's 9 kg in surge pushed by ``push_N`` along {n} x, stepped as the
+def drive(model: WallsModel, x: float, u: float, applied_N: float, steps: int = 6000) -> tuple[float, float, float]:
+    """A point of the robot's 9 kg in surge pushed by ``applied_N`` along {n} x, stepped as the
     co-simulation holds forces: (x, u, the deepest penetration) at the end."""
     mass, inner, deepest = PLANT["m"] + PLANT["X_udot"], POOL_LENGTH_M / 2 - 0.25, 0.0
     for _ in range(steps):
-        u += (push_N + force(model, x=x, u=u)[0]) / mass * H
+        u += (applied_N + force(model, x=x, u=u)[0]) / mass * H
         x += u * H
         deepest = max(deepest, x - inner)
     return x - inner, u, deepest
@@ -68,7 +68,7 @@ def drive(model: WallsModel, x: float, u: float, push_N: float, steps: int = 600
 
 def test_a_robot_driven_into_a_wall_stops_where_the_spring_holds_the_force():
     """A constant 1 N toward the wall: at rest 1 / k past the contact line, not through the wall."""
-    depth, u, deepest = drive(WallsModel(SPEC, PLANT, 1, H), x=POOL_LENGTH_M / 2 - 0.25, u=0.0, push_N=1.0)
+    depth, u, deepest = drive(WallsModel(SPEC, PLANT, 1, H), x=POOL_LENGTH_M / 2 - 0.25, u=0.0, applied_N=1.0)
     assert depth == pytest.approx(1.0 / 200.0, rel=1e-3) and abs(u) < 1e-6
     assert deepest < 1.1 * depth                                       # near critical damping: no overshoot to speak of
 
@@ -78,7 +78,8 @@ def test_a_robot_that_hits_a_wall_bounces_off_no_faster_than_it_came():
     and the robot leaves slower than it came (the damper took energy)."""
     mass = PLANT["m"] + PLANT["X_udot"]
     omega = (200.0 / mass) ** 0.5
-    depth, u, deepest = drive(WallsModel(SPEC, PLANT, 1, H), x=POOL_LENGTH_M / 2 - 0.25, u=0.2, push_N=0.0, steps=300)
+    depth, u, deepest = drive(WallsModel(SPEC, PLANT, 1, H), x=POOL_LENGTH_M / 2 - 0.25, u=0.2, applied_N=0.0,
+                              steps=300)
     assert 0.5 * 0.2 / (omega * 2.718281828) < deepest < 1.2 * 0.2 / (omega * 2.718281828)
     assert depth < 0.0 and -0.2 < u < 0.0                              # out again, moving away, slower
 
