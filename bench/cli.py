@@ -93,12 +93,18 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
-    from .calibration.run import CalibrationOptions, calibrate, recorded
+    from .calibration.run import CalibrationOptions, calibrate, record, recorded
     from .sweep.runner import SweepOptions
 
+    if args.record is not None and not args.tables:
+        raise BadInput("--record: expected --tables DIR... (the calibrations to record)")
     if args.tables:
-        status, text = recorded([Path(f) for f in args.tables])
+        folders = [Path(f) for f in args.tables]
+        status, text = recorded(folders)
         print(text)
+        if args.record is not None:
+            path = record(folders, Path(args.record) if args.record else None)
+            print(f"recorded: {path}")
         return status
     if args.seeds < 1:
         raise BadInput(f"--seeds {args.seeds}: expected a number of seeds >= 1")
@@ -112,6 +118,8 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
                                                      objects=tuple(args.objects), fixed=fixed))
     print(text)
     print(f"calibration: {out / 'calibration.md'}")
+    if not fixed and args.profile == "pool":
+        print(f"to make it what runs of the procedures report: bench calibrate --tables {out} --record")
     return status
 
 
@@ -238,7 +246,11 @@ def build_parser() -> argparse.ArgumentParser:
     cal.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     cal.add_argument("--set", action="append", metavar="KEY=VALUE", help="set a scenario key in every run")
     cal.add_argument("--tables", nargs="+", metavar="DIR", help="run nothing: print the tables of calibrations "
-                     "already in these folders, joined (each object's seeds from one folder) and judged anew")
+                     "already in these folders, joined (an object's seeds pooled over them) and judged anew")
+    cal.add_argument("--record", nargs="?", const="", metavar="FILE", help="with --tables: write them as the "
+                     "shipped procedures' calibration, which every run of them then reports on its RMS bounds "
+                     "(default FILE: bench/calibration/shipped.json); refused unless the runs are of the "
+                     "shipped scenarios as they are now")
     cal.set_defaults(func=cmd_calibrate)
 
     listing = sub.add_parser("list", help="list the shipped scenarios (the fault and profile ones too)")

@@ -34,7 +34,8 @@ def test_the_wheel_holds_every_module_the_scenarios_and_the_fmu_sources(wheel):
     names = set(zipfile.ZipFile(wheel).namelist())
     modules = {p.relative_to(ROOT).as_posix() for p in (ROOT / "bench").rglob("*.py")}
     assert modules - names == set()
-    assert {"bench/report/report.html", "bench/report/tsplot.js", "bench/udrobot.toml"} <= names    # package data
+    assert {"bench/report/report.html", "bench/report/tsplot.js", "bench/udrobot.toml",
+            "bench/calibration/shipped.json"} <= names                                          # package data
     scenarios = repository_files("scenarios", "**/*.toml")
     assert {"ball.toml", "bottle.toml", "plant.toml", "faults/esc_dead.toml"} <= scenarios
     assert {f"bench/_shipped/scenarios/{s}" for s in scenarios} <= names

@@ -19,11 +19,12 @@ import numpy as np
 from .. import __version__
 from ..errors import BadInput
 from ..report.telemetry import Telemetry, TelemetryError
+from ..scenario.loader import load
 from ..scenario.resolve import resolve_scenario
 from ..sweep.runner import SweepOptions, run_sweep
 from ..sweep.spec import Header, Sweep
 from ..sweep.stats import Requirement
-from . import paper
+from . import paper, trust
 from .behaviours import BEHAVIOURS
 
 DEFAULT_SEEDS = 10
@@ -202,6 +203,15 @@ def recorded(folders: Sequence[Path]) -> tuple[int, str]:
     header = (f"Tables of the recorded calibration{'s' if len(folders) > 1 else ''} "
               f"{', '.join(f'`{f}`' for f in folders)}, judged by bench {__version__}")
     return _status(t), markdown(t, header)
+
+
+def record(folders: Sequence[Path], path: Path | None = None) -> Path:
+    """Write the recorded calibrations as the shipped procedures' (:mod:`.trust`; default its ``RECORD``)."""
+    path = path or trust.RECORD
+    shipped = {o: load(resolve_scenario(o)) for o in paper.OBJECTS}
+    doc = trust.make_record(folders, tables(join(folders)), shipped)
+    path.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
+    return path
 
 
 def calibrate(options: CalibrationOptions = CalibrationOptions()) -> tuple[int, Path, str]:

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..calibration import trust
 from ..report.metrics import evaluate, summary_metrics
 from ..report.telemetry import Telemetry, TelemetryError
 from ..scenario.bounds import Bound, BoundResult
@@ -124,13 +125,15 @@ def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
     status = verdict.exit_status
     metrics = summary_metrics(telemetry, context(record.scenario)) if telemetry is not None and len(telemetry) else {}
     pilot = record.scenario.pilot
+    judged = [b.as_dict() for b in bounds]
+    trust.annotate(record.scenario, judged, trust.load_record())    # what each RMS bound is worth here
     summary = {
         "scenario": record.scenario.name,
         "scenario_file": str(record.scenario.path),
         "verdict": verdict.value,
         "expect": record.scenario.info.expect,
         "error": record.error,
-        "bounds": [b.as_dict() for b in bounds],
+        "bounds": judged,
         "metrics": metrics,
         "grasp_tries": record.grasp_tries,
         "sim_time_s": round(record.sim_time_s, 6),

@@ -119,6 +119,10 @@ def bounds_table(bounds: Sequence[Mapping]) -> str:
         verdict = ('<span class="ok">PASS</span>' if passed else '<span class="ko">FAIL</span>'
                    if passed is not None else '<span class="na">not evaluated</span>')
         name = fmt(b.get("name")) + (f'<br><span class="na">{fmt(b["doc"])}</span>' if b.get("doc") else "")
+        calibration = b.get("calibration") or {}
+        if calibration.get("note"):         # what the bound is worth in this pool (bench.calibration.trust)
+            kind = "na" if calibration.get("judges") else "warn"
+            name += f'<br><span class="{kind}">{fmt(calibration["note"])}</span>'
         rows.append([name, f"<code>{fmt(b.get('metric'))}</code>", fmt(b.get("value")),
                      limit_text(b), fmt(b.get("unit")), verdict])
         classes.append("failed" if passed is False else "")

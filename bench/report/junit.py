@@ -89,6 +89,8 @@ def build(summary: Mapping) -> ET.ElementTree:
             if isinstance(value, (list, tuple)):
                 value = f"[{', '.join(_number(v) for v in value)}]"
             ET.SubElement(props, "property", {"name": name, "value": "undefined" if value is None else _number(value)})
+        if (b.get("calibration") or {}).get("note"):      # what the bound is worth in this pool
+            ET.SubElement(props, "property", {"name": "calibration", "value": b["calibration"]["note"]})
         if outcome is not None and outcome[0] == "failure":
             failure = ET.SubElement(case, "failure", {"message": outcome[1], "type": "BoundViolated"})
             failure.text = outcome[1]
