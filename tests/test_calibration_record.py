@@ -123,3 +123,27 @@ def test_bench_calibrate_record_needs_the_tables_and_writes_where_it_is_told(tmp
     main(["calibrate", "--tables", str(folder), "--record", str(out)])
     assert f"recorded: {out}" in capsys.readouterr().out
     assert trust.load_record(out)["objects"]["ball"]["fingerprint"] == trust.fingerprint(load(resolve_scenario("ball")))
+
+
+def test_a_sweep_keeps_the_note_of_each_bound_that_does_not_judge():
+    from types import SimpleNamespace
+
+    from bench.sweep.html import _pass_rates
+    from bench.sweep.results import not_judging, run_record
+
+    def bound(name, metric, judges=None):
+        b = {"name": name, "metric": metric, "value": 0.01, "limit": 0.0685, "comparator": "le", "unit": "rad",
+             "passed": True}
+        if judges is not None:
+            b["calibration"] = {"judges": judges, "note": f"{'' if judges else 'not '}calibrated: {name}"}
+        return b
+
+    summary = {"verdict": "pass", "bounds": [bound("pitch RMS error", "rmse_pitch_rad", False),
+                                             bound("depth RMS error", "rmse_depth_m", True),
+                                             bound("grasp within the allowed tries", "grasp_tries")]}
+    plan = SimpleNamespace(id="bottle-0000", scenario="bottle", base="scenarios/bottle.toml", varied={}, seed=1,
+                           hash="0")
+    record = run_record(plan, {"summary": summary, "wall_time_s": 1.0}, "runs/bottle-0000", 1)
+    assert not_judging([record]) == {("bottle", "pitch RMS error"): "not calibrated: pitch RMS error"}
+    table = _pass_rates([record])
+    assert table.count('class="warn"') == 1 and "not calibrated: pitch RMS error" in table

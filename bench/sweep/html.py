@@ -19,12 +19,12 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..report.html import _table, fmt
-from .results import requirement_text
+from .results import not_judging, requirement_text
 from .stats import wilson_interval
 
 STYLE = """body{font-family:sans-serif;margin:2em;max-width:1200px}table{border-collapse:collapse;margin:1em 0}
 td,th{border:1px solid #ccc;padding:3px 8px;font-size:90%}td.num{text-align:right}tr.fail td{background:#fdd}
-tr.error td{background:#fec}tr.pass td{background:#efe}img{max-width:100%}"""
+tr.error td{background:#fec}tr.pass td{background:#efe}img{max-width:100%}.warn{color:#b9770e;font-size:90%}"""
 
 
 def _png(fig: Figure) -> str:
@@ -120,7 +120,7 @@ def worst_runs(runs: Sequence[dict], count: int) -> list[dict]:
 
 
 def _pass_rates(runs: Sequence[dict]) -> str:
-    rows = []
+    rows, notes = [], not_judging(runs)
     for scenario in sorted({r["scenario"] for r in runs}):
         mine = [r for r in runs if r["scenario"] == scenario]
         names = ["verdict"] + sorted({b["name"] for r in mine for b in r["bounds"]})
@@ -128,7 +128,9 @@ def _pass_rates(runs: Sequence[dict]) -> str:
             k = sum((r["verdict"] == "pass") if name == "verdict" else
                     any(b["name"] == name and b["passed"] for b in r["bounds"]) for r in mine)
             low, high = wilson_interval(k, len(mine), 0.95)
-            rows.append([fmt(scenario), fmt(name), f"{k}/{len(mine)}", f"{100 * k / len(mine):.1f} %",
+            note = notes.get((scenario, name))
+            label = fmt(name) + (f'<br><span class="warn">{fmt(note)}</span>' if note else "")
+            rows.append([fmt(scenario), label, f"{k}/{len(mine)}", f"{100 * k / len(mine):.1f} %",
                          f"{100 * low:.1f}-{100 * high:.1f} %"])
     return _table(["scenario", "bound", "passed", "rate", "95 % CI (Wilson)"], rows, numeric=(2, 3, 4))
 

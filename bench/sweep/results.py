@@ -52,7 +52,9 @@ def run_record(plan: RunPlan, result: Mapping, run_dir: str, attempts: int) -> d
         "seed": plan.seed, "hash": plan.hash,
         "verdict": "error" if error or not summary else summary["verdict"], "error": error,
         "bounds": [{"name": b["name"], "metric": b["metric"], "value": b["value"], "limit": b["limit"],
-                    "comparator": b["comparator"], "unit": b["unit"], "passed": b["passed"]}
+                    "comparator": b["comparator"], "unit": b["unit"], "passed": b["passed"],
+                    **({"judges": b["calibration"]["judges"], "note": b["calibration"]["note"]}
+                       if b.get("calibration") else {})}
                    for b in summary.get("bounds") or ()],
         "metrics": flat_metrics(summary),
         "sim_time_s": summary.get("sim_time_s"), "wall_time_s": round(float(result.get("wall_time_s") or 0.0), 3),
@@ -60,6 +62,13 @@ def run_record(plan: RunPlan, result: Mapping, run_dir: str, attempts: int) -> d
         "real_time_factor": summary.get("real_time_factor"), "worker": result.get("worker"), "attempts": attempts,
         "dir": run_dir, "report": f"{run_dir}/report.html",
     }
+
+
+def not_judging(runs: Sequence[dict]) -> dict[tuple[str, str], str]:
+    """(scenario, bound name): the note of each bound that does not judge a controller in its calibrated
+    pool (:mod:`bench.calibration.trust`), as the runs recorded it."""
+    return {(r["scenario"], b["name"]): b["note"] for r in sorted(runs, key=lambda r: r["id"])
+            for b in r["bounds"] if b.get("judges") is False}
 
 
 def _write(path: Path, text: str) -> Path:

@@ -21,7 +21,8 @@ from ..errors import BadInput
 from .engines import engine
 from .plan import RunPlan, expand
 from .progress import SweepProgress
-from .results import load_sweep_json, requirement_text, run_record, write_junit, write_runs_csv, write_sweep_json
+from .results import (load_sweep_json, not_judging, requirement_text, run_record, write_junit, write_runs_csv,
+                      write_sweep_json)
 from .spec import Sweep
 from .stats import Requirement
 from .tomlwrite import dumps
@@ -248,6 +249,8 @@ def _print(state: _Sweep, requirements: list[dict], status: str, stream=None) ->
           f"{time.perf_counter() - state.wall0:.1f} s", file=stream)
     for q in requirements:
         print(f"  {'PASS' if q['passed'] else 'FAIL'}  {requirement_text(q)}", file=stream)
+    for (scenario, name), note in not_judging(runs).items():
+        print(f"  note: {scenario}: {name}: {note}", file=stream)
     print(f"{status}: {state.out / 'sweep.json'}"
           + ("" if status != "complete" else f"  report: {state.out / 'report.html'}"),
           file=stream)
