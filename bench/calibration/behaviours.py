@@ -83,7 +83,7 @@ def yaw_reference_correlation(t: Telemetry, summary: Mapping) -> float:
     """Correlation of the sensed yaw with its reference (6.2.2: 'no relationship with the reference')."""
     mask = _procedure(t)
     psi, ref = np.unwrap(t.ahrs_yaw_rad[mask]), t.ref_yaw_rad[mask]
-    if np.std(ref) < 1e-9 or np.std(psi) < 1e-9:
+    if len(psi) < 2 or np.std(ref) < 1e-9 or np.std(psi) < 1e-9:
         return math.nan
     return float(np.corrcoef(psi, ref)[0, 1])
 
