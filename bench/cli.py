@@ -93,6 +93,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
+    from .calibration import trust
     from .calibration.run import CalibrationOptions, calibrate, record, recorded
     from .sweep.runner import SweepOptions
 
@@ -118,7 +119,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
                                                      objects=tuple(args.objects), fixed=fixed))
     print(text)
     print(f"calibration: {out / 'calibration.md'}")
-    if not fixed and args.profile == "pool":
+    if not fixed and args.profile == "pool" and args.seeds >= trust.MIN_SEEDS:
         print(f"to make it what runs of the procedures report: bench calibrate --tables {out} --record")
     return status
 

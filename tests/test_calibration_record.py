@@ -87,12 +87,15 @@ def test_a_run_of_another_pool_or_without_a_record_is_not_annotated():
     assert dicts[0]["calibration"]["judges"] is False
 
 
-def _calibration_folder(folder: Path, scenario_text: str) -> Path:
-    run = folder / "runs" / "ball-0000"
-    run.mkdir(parents=True)
-    (run / "scenario.toml").write_text(scenario_text)
-    (folder / "sweep.json").write_text(json.dumps({"runs": [{"scenario": "ball", "seed": 1, "verdict": "pass",
-                                                             "dir": "runs/ball-0000", "bounds": []}]}))
+def _calibration_folder(folder: Path, scenario_text: str, seeds: int = trust.MIN_SEEDS) -> Path:
+    """A calibration folder of the ball at ``seeds`` seeds, every run of ``scenario_text``."""
+    runs = []
+    for seed in range(1, seeds + 1):
+        run = folder / "runs" / f"ball-{seed:04d}"
+        run.mkdir(parents=True)
+        (run / "scenario.toml").write_text(scenario_text)
+        runs.append({"scenario": "ball", "seed": seed, "verdict": "pass", "dir": f"runs/ball-{seed:04d}", "bounds": []})
+    (folder / "sweep.json").write_text(json.dumps({"runs": runs}))
     return folder
 
 
@@ -105,12 +108,15 @@ def test_recording_refuses_runs_that_are_not_of_the_shipped_procedure(tmp_path):
     good = _calibration_folder(tmp_path / "good", text)
     doc = trust.make_record([good], tables(join([good])), shipped)
     assert doc["objects"]["ball"]["fingerprint"] == trust.fingerprint(shipped["ball"])
-    assert doc["objects"]["ball"]["seeds"] == 1
+    assert doc["objects"]["ball"]["seeds"] == trust.MIN_SEEDS
     changed = text.replace("twist_std_Nm = 0.3 ", "twist_std_Nm = 0.5 ")
     assert changed != text
     bad = _calibration_folder(tmp_path / "bad", changed)
     with pytest.raises(BadInput, match=r"the ball runs are not of the shipped .*ball.toml"):
         trust.make_record([bad], tables(join([bad])), shipped)
+    few = _calibration_folder(tmp_path / "few", text, seeds=trust.MIN_SEEDS - 1)
+    with pytest.raises(BadInput, match=rf"{trust.MIN_SEEDS - 1} ball runs; expected at least {trust.MIN_SEEDS}"):
+        trust.make_record([few], tables(join([few])), shipped)
 
 
 def test_bench_calibrate_record_needs_the_tables_and_writes_where_it_is_told(tmp_path, capsys):

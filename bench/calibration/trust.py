@@ -33,6 +33,7 @@ from ..scenario.loader import load
 from . import paper
 
 RECORD = Path(__file__).with_name("shipped.json")
+MIN_SEEDS = 10          # seeds per object a record needs (the calibration's N >= 10)
 #: Fields that describe a part rather than set it: they do not enter the fingerprint.
 _TEXTS = frozenset({"source", "doc", "description", "about"})
 _SECTIONS = ("start", "object", "sensors", "pilot", "profile", "pool", "plant", "faults")
@@ -82,9 +83,12 @@ def make_record(folders: Sequence[Path], tables: Mapping, shipped: Mapping[str, 
             raise BadInput(f"{', '.join(map(str, folders))}: the {obj} runs are not of the shipped "
                            f"{shipped[obj].path} as it is now (fingerprints {', '.join(sorted(found))}, "
                            f"the file's {want}); expected a calibration of the shipped procedures without --set")
+        passes = tables["passes"].get(obj, (0, 0))
+        if passes[1] < MIN_SEEDS:
+            raise BadInput(f"{', '.join(map(str, folders))}: {passes[1]} {obj} runs; expected at least {MIN_SEEDS} "
+                           "seeds per object to record (bench calibrate --seeds N)")
         cells = {c["axis"]: {k: c[k] for k in ("paper", "median", "p10", "p90", "ratio", "in_band")}
                  for c in tables["cells"] if c["object"] == obj}
-        passes = tables["passes"].get(obj, (0, 0))
         objects[obj] = {"fingerprint": want, "seeds": passes[1], "passed": passes[0], "cells": cells}
     return {"what": "the shipped procedures' calibration (bench calibrate --tables ... --record); "
                     "read by every run of them (bench/calibration/trust.py)",
