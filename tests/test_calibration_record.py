@@ -76,6 +76,21 @@ def test_a_run_of_the_calibrated_procedure_says_what_each_rms_bound_is_worth(tmp
     assert notes == [depth["note"], pitch["note"]]
 
 
+def test_a_broken_record_costs_the_notes_not_the_summary(tmp_path, monkeypatch, caplog):
+    record = tmp_path / "record.json"
+    record.write_text("{")
+    monkeypatch.setattr(trust, "RECORD", record)
+    with pytest.raises(BadInput, match=r"record.json: not a calibration record"):
+        trust.load_record()
+    s = scenario("ball", **{"scenario.duration_s": 1.0})
+    summary = run_scenario(s, RunOptions(out_dir=tmp_path / "run", progress=False, report=False,
+                                         table=False)).summary
+    assert summary["verdict"] in ("pass", "fail") and summary["error"] is None
+    assert not any("calibration" in b for b in summary["bounds"])
+    assert json.loads((tmp_path / "run" / "summary.json").read_text())["bounds"] == summary["bounds"]
+    assert "not a calibration record" in caplog.text
+
+
 def test_a_run_of_another_pool_or_without_a_record_is_not_annotated():
     s = load(resolve_scenario("ball"))
     dicts = [{"metric": "rmse_pitch_rad", "limit": 0.0173, "comparator": "le", "unit": "rad"}]

@@ -2,7 +2,7 @@
 
 A procedure's bound on an RMS cell is 1.3 x the paper's value (:mod:`.paper`).  It judges a
 controller only as far as the pool reproduces the paper's error on that cell: where the shipped
-controller's median is 0.18 x the paper's, the bound passes a controller seven times worse than it.
+controller's median is a fifth of the paper's, the bound passes a controller seven times worse.
 A verdict should say so.  ``bench calibrate --tables DIR... --record`` writes the calibration of
 the shipped procedures (``shipped.json``, next to this module): per object, the fingerprint of the
 procedure as calibrated (:func:`fingerprint`) and the four cells (median and 10-90 % range over
@@ -100,7 +100,14 @@ def load_record(path: Path | None = None) -> Mapping | None:
     path = path or RECORD
     if not path.is_file():
         return None
-    return json.loads(path.read_text(encoding="utf-8"))
+    try:
+        record = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise BadInput(f"{path}: not a calibration record ({exc}); expected what bench calibrate --record writes") \
+            from exc
+    if not isinstance(record, Mapping) or not isinstance(record.get("objects"), Mapping):
+        raise BadInput(f"{path}: not a calibration record; expected a JSON object with 'objects'")
+    return record
 
 
 def _axis(metric: str) -> str | None:

@@ -8,16 +8,20 @@ from __future__ import annotations
 import dataclasses
 import enum
 import json
+import logging
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from ..calibration import trust
+from ..errors import BadInput
 from ..report.metrics import evaluate, summary_metrics
 from ..report.telemetry import Telemetry, TelemetryError
 from ..scenario.bounds import Bound, BoundResult
 from ..scenario.loader import POOL_LENGTH_M, POOL_WIDTH_M, Scenario
+
+log = logging.getLogger(__name__)
 
 #: Exit statuses of ``bench run`` (also in the README).
 EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT, EXIT_ABORTED = 0, 1, 2, 3
@@ -126,7 +130,10 @@ def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
     metrics = summary_metrics(telemetry, context(record.scenario)) if telemetry is not None and len(telemetry) else {}
     pilot = record.scenario.pilot
     judged = [b.as_dict() for b in bounds]
-    trust.annotate(record.scenario, judged, trust.load_record())    # what each RMS bound is worth here
+    try:
+        trust.annotate(record.scenario, judged, trust.load_record())    # what each RMS bound is worth here
+    except BadInput as exc:                 # a broken record costs the notes, never the summary
+        log.warning("%s", exc)
     summary = {
         "scenario": record.scenario.name,
         "scenario_file": str(record.scenario.path),
