@@ -103,8 +103,8 @@ def load_record(path: Path | None = None) -> Mapping | None:
     try:
         record = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError) as exc:
-        raise BadInput(f"{path}: not a calibration record ({exc}); expected what bench calibrate --record writes") \
-            from exc
+        raise BadInput(f"{path}: not a calibration record ({exc}); "
+                       "expected what bench calibrate --record writes") from exc
     if not isinstance(record, Mapping) or not isinstance(record.get("objects"), Mapping):
         raise BadInput(f"{path}: not a calibration record; expected a JSON object with 'objects'")
     return record
