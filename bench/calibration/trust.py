@@ -134,6 +134,12 @@ def annotate(scenario, bounds: list[dict], record: Mapping | None) -> None:
                             "note": note(cell, headroom, entry["seeds"], b.get("unit", ""))}
 
 
+def caveat(bound: Mapping) -> str | None:
+    """The note of a bound (of summary.json or sweep.json) that does not judge a controller here, else None."""
+    calibration = bound.get("calibration") or {}
+    return None if calibration.get("judges", True) else calibration.get("note")
+
+
 def note(cell: Mapping, headroom: float, seeds: int, unit: str) -> str:
     """What the bound is worth on this cell, in a sentence for the report."""
     where = (f"the shipped controller's median here is {cell['median']:.3g} {unit} over {seeds} seeds, "

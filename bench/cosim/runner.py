@@ -10,6 +10,7 @@ from pathlib import Path
 
 import can
 
+from ..calibration import trust
 from ..canbus.bus import BusSpec, open_bus
 from ..errors import BadInput, RunAborted
 from ..report import ReportError, write_report
@@ -207,9 +208,9 @@ def print_table(summary: dict, out: Path | None, stream=None) -> None:
         print("  ".join(c.ljust(w) for c, w in zip(r, widths)), file=stream)
         if i == 0:
             print("  ".join("-" * w for w in widths), file=stream)
-    for b in summary["bounds"]:             # the bounds the pool does not give teeth (bench.calibration.trust)
-        if b.get("calibration") and not b["calibration"]["judges"]:
-            print(f"note: {b['name']}: {b['calibration']['note']}", file=stream)
+    for b in summary["bounds"]:             # the bounds the pool does not give teeth
+        if (caveat := trust.caveat(b)) is not None:
+            print(f"note: {b['name']}: {caveat}", file=stream)
     rtf = summary.get("real_time_factor")
     print(f"\nscenario {summary['scenario']}  seed {summary['seed']}  sim {summary['sim_time_s']:.1f} s  "
           f"wall {summary['wall_time_s']:.1f} s  ({rtf if rtf is not None else 'n/a'}x real time)", file=stream)

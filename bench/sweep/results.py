@@ -16,6 +16,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+from ..calibration.trust import caveat
 from ..report.junit import describe
 from .plan import RunPlan
 
@@ -53,7 +54,7 @@ def run_record(plan: RunPlan, result: Mapping, run_dir: str, attempts: int) -> d
         "verdict": "error" if error or not summary else summary["verdict"], "error": error,
         "bounds": [{"name": b["name"], "metric": b["metric"], "value": b["value"], "limit": b["limit"],
                     "comparator": b["comparator"], "unit": b["unit"], "passed": b["passed"],
-                    **({"judges": b["calibration"]["judges"], "note": b["calibration"]["note"]}
+                    **({"calibration": {k: b["calibration"][k] for k in ("judges", "note")}}
                        if b.get("calibration") else {})}
                    for b in summary.get("bounds") or ()],
         "metrics": flat_metrics(summary),
@@ -67,8 +68,8 @@ def run_record(plan: RunPlan, result: Mapping, run_dir: str, attempts: int) -> d
 def not_judging(runs: Sequence[dict]) -> dict[tuple[str, str], str]:
     """(scenario, bound name): the note of each bound that does not judge a controller in its calibrated
     pool (:mod:`bench.calibration.trust`), as the runs recorded it."""
-    return {(r["scenario"], b["name"]): b["note"] for r in sorted(runs, key=lambda r: r["id"])
-            for b in r["bounds"] if b.get("judges") is False}
+    return {(r["scenario"], b["name"]): caveat(b) for r in sorted(runs, key=lambda r: r["id"])
+            for b in r["bounds"] if caveat(b)}
 
 
 def _write(path: Path, text: str) -> Path:
