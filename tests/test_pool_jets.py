@@ -116,29 +116,33 @@ def test_a_swinging_object_is_where_its_rope_is():
     np.testing.assert_allclose(acc[3:], np.cross(env.swing.pivot_b, acc[:3]), atol=1e-12)
 
 
-def test_the_stem_passes_its_share_of_the_jets_moment_about_the_fingers():
-    """stem_moment_fraction beta: 0 is the rope (force at the pivot only), 1 the rigid hold's load (the
-    same force and moment as the object held where it hangs), and the moment is linear in between."""
+def test_the_stem_passes_its_share_of_the_jets_moment_about_the_axes_it_is_clamped_on():
+    """stem_moment_fraction beta, about the axes the hold clamps: a rope clamps none (force at the pivot
+    only, whatever beta); a stem ({b} y and z) passes beta of the jets' moment about the pivot there,
+    1 the rigid hold's load, and nothing more about {b} x, the axis it turns on."""
     y = outputs(z=1.0, thrust1=-5.0, thrust2=-4.0, thrust3=-6.0, thrust4=3.0)
 
     class Caught:
         offset_b = (0.0, -0.02, 0.45)
 
-    def load_of(beta: float | None) -> np.ndarray:
-        pool = {"jets": {"stem_moment_fraction": beta or 0.0}, **({"swing": {}} if beta is not None else {})}
+    def load_of(beta: float, hold: str | None) -> np.ndarray:
+        pool = {"jets": {"stem_moment_fraction": beta}, **({"swing": {"hold": hold}} if hold else {})}
         env = Environment(scenario("plant", pool=pool), PLANT, ESC)
         env.hold(Caught(), y)
-        if env.swing is not None:
-            env.swing.u = (0.0, 0.0, 1.0)                       # hanging straight down, at the rigid place
         acc = [0.0] * 6
-        env.jets.add(0.0, H, Motion(y), acc)
+        env.jets.add(0.0, H, Motion(y), acc)                    # hanging straight down, at the rigid place
         return np.array(acc)
 
-    rope, half, clamped, rigid = load_of(0.0), load_of(0.5), load_of(1.0), load_of(None)
+    rope, rope_half = load_of(0.0, "rope"), load_of(0.5, "rope")
+    half, clamped, rigid = load_of(0.5, "stem"), load_of(1.0, "stem"), load_of(0.0, None)
     assert np.abs(rigid[3:5]).max() > 0.05                                    # the jets' moment is there to pass
-    np.testing.assert_allclose(clamped, rigid, atol=1e-12)                    # clamped: the rigid hold
-    np.testing.assert_allclose(rope[:3], rigid[:3], atol=1e-12)               # the same force whatever the hold
-    np.testing.assert_allclose(half[3:], 0.5 * (rope[3:] + clamped[3:]), atol=1e-12)
+    np.testing.assert_allclose(rope_half, rope, atol=1e-12)                   # a rope passes none of it
+    for acc in (half, clamped, rigid):
+        np.testing.assert_allclose(acc[:3], rope[:3], atol=1e-12)             # the same force whatever the hold
+    np.testing.assert_allclose(clamped[4:], rigid[4:], atol=1e-12)            # clamped in pitch and yaw: rigid
+    np.testing.assert_allclose(half[4:], 0.5 * (rope[4:] + rigid[4:]), atol=1e-12)
+    assert abs(rigid[3] - rope[3]) > 0.05
+    assert half[3] == clamped[3] == pytest.approx(rope[3], abs=1e-12)         # free about {b} x: a rope's
 
 
 def test_the_shipped_plant_declares_the_jets_and_the_ideal_profile_switches_them_off():

@@ -1,4 +1,5 @@
-"""[pool.swing]: the object on its rope is a submerged spherical pendulum about the grasp point."""
+"""[pool.swing]: the object on its rope is a submerged spherical pendulum about the grasp point; clamped at
+its stem by fingers that close along {b} x, a planar one across the robot."""
 from __future__ import annotations
 
 import math
@@ -7,11 +8,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from bench.errors import BenchError
+from bench.pool import HOLDS, Environment
 from bench.pool.frames import Motion
-from bench.pool.swing import SwingModel, period_s
+from bench.pool.swing import StemModel, SwingModel, period_s
 from bench.scenario.loader import Object
 from bench.scenario.pool.water import Swing
-from support.pool import PLANT, outputs
+from support.pool import ESC, PLANT, outputs, scenario
 
 H = 0.01
 RHO, G = PLANT["rho"], PLANT["g"]
@@ -29,10 +32,11 @@ class Held:
         self.offset_b = (0.01, -0.02, 0.25 + hang_m)
 
 
-def released(obj: Object, angle: float, damping: float = 0.0, steps: int = 6000, axis: str = "theta"):
+def released(obj: Object, angle: float, damping: float = 0.0, steps: int = 6000, axis: str = "theta",
+             model: type[SwingModel] = SwingModel):
     """Caught while the robot was tilted by ``angle``, then the robot is level and still: the
     object swings freely.  Returns the angle series a (about y) and b (about x), rad."""
-    swing = SwingModel(Swing(source="assumed", damping_ratio=damping), obj, PLANT, H)
+    swing = model(Swing(source="assumed", damping_ratio=damping), obj, PLANT, H)
     swing.hold(Held(obj.hang_m), Motion(outputs(z=1.0, **{axis: angle})))
     level = Motion(outputs(z=1.0))
     series = []
@@ -136,3 +140,71 @@ def test_a_rope_thrown_out_horizontal_stays_on_its_sphere_and_falls_back():
         assert all(math.isfinite(x) and (k == 0 or abs(x) < 5.0) for x in acc)   # (step 0: the jump set above)
         assert math.fsum(c * c for c in swing.u) == pytest.approx(1.0, abs=1e-9)
     np.testing.assert_allclose(swing.direction_n(), [0.0, 0.0, 1.0], atol=1e-3)
+
+
+def test_a_stem_swings_across_the_robot_with_the_pendulums_period_and_not_along_it():
+    """Clamped at its stem (hold = "stem"), the plant swings about {b} x with the submerged pendulum's
+    period, as on a rope; caught under a pitched robot it does not swing about y at all."""
+    T = period_s(PLANT_OBJECT, RHO, G)
+    stem = StemModel(Swing(source="assumed", damping_ratio=0.0), replace(PLANT_OBJECT, drag_Kq=0.0), PLANT, H)
+    level = Motion(outputs(z=1.0))
+    stem.hold(Held(PLANT_OBJECT.hang_m), level)
+    stem.phi = 0.03                                             # swung toward starboard, let go
+    across = []
+    for k in range(6000):
+        stem.add(k * H, H, level, [0.0] * 6)
+        across.append(stem.angles())
+    across = np.array(across)
+    assert measured_period(across[:, 1]) == pytest.approx(T, rel=0.01)
+    assert np.abs(across[:, 1]).max() == pytest.approx(0.03, rel=0.01)
+    np.testing.assert_allclose(across[:, 0], 0.0, atol=1e-12)
+    along = released(PLANT_OBJECT, 0.03, model=StemModel)
+    np.testing.assert_allclose(along, 0.0, atol=1e-12)          # caught pitched, it levelled with the robot
+
+
+def test_a_stem_moves_with_the_robot_in_pitch_and_hangs_plumb_in_roll():
+    """Under a robot pitched by theta the clamped stem stays along {b} z: the FMU's rigid payload is all
+    there is, nothing added (the rope adds (0, L W sin theta, 0)).  Under a rolled robot it settles plumb,
+    as the rope does: (L W sin phi, 0, 0)."""
+    W = (PLANT_OBJECT.mass_kg - RHO * PLANT_OBJECT.volume_m3) * G
+    L = PLANT_OBJECT.hang_m
+
+    def settled(model, **tilt):
+        swing = model(Swing(source="assumed", damping_ratio=0.5), PLANT_OBJECT, PLANT, H)
+        swing.hold(Held(L), Motion(outputs(z=1.0)))
+        tilted = Motion(outputs(z=1.0, **tilt))
+        for k in range(6000):
+            acc = [0.0] * 6
+            swing.add(k * H, H, tilted, acc)
+        return swing, np.array(acc)
+
+    stem, acc = settled(StemModel, theta=0.2)
+    np.testing.assert_allclose(acc, 0.0, atol=1e-9)
+    np.testing.assert_allclose(stem.direction_n(), Motion(outputs(z=1.0, theta=0.2)).to_n((0, 0, 1)), atol=1e-9)
+    _, rope = settled(SwingModel, theta=0.2)
+    assert rope[4] == pytest.approx(L * W * math.sin(0.2), rel=1e-6)
+    stem, acc = settled(StemModel, phi=0.2)
+    np.testing.assert_allclose(acc, [0.0, 0.0, 0.0, L * W * math.sin(0.2), 0.0, 0.0], rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(stem.direction_n(), [0.0, 0.0, 1.0], atol=1e-6)         # plumb
+
+
+def test_a_stem_lags_a_robot_that_rolls_or_moves_sideways_but_not_one_that_moves_forward():
+    forward, sideways, rolling = (Motion(outputs(z=1.0, **a)) for a in ({"du": 0.5}, {"dv": 0.5}, {"dp": 1.0}))
+    for motion, lags in ((forward, False), (sideways, True), (rolling, True)):
+        stem = StemModel(Swing(source="assumed"), PLANT_OBJECT, PLANT, H)
+        stem.hold(Held(PLANT_OBJECT.hang_m), Motion(outputs(z=1.0)))
+        for k in range(20):
+            acc = [0.0] * 6
+            stem.add(k * H, H, motion, acc)
+        assert (abs(stem.phi) > 1e-3) is lags
+        assert (abs(acc[1]) > 1e-6) is lags and abs(acc[0]) < 1e-12       # the reaction: across only
+    assert stem.phi > 0.0                     # rolling starboard down, the free bob is left behind toward +y
+
+
+def test_the_hold_picks_the_model_and_an_unknown_hold_names_the_key():
+    assert set(HOLDS) == {"rope", "stem"}
+    for hold, cls in HOLDS.items():
+        env = Environment(scenario("plant", pool={"swing": {"hold": hold}}), PLANT, ESC)
+        assert type(env.swing) is cls
+    with pytest.raises(BenchError, match="hold"):
+        scenario("plant", pool={"swing": {"hold": "chain"}})

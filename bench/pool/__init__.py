@@ -26,12 +26,15 @@ from .frames import Motion
 from .jets import JetsModel
 from .mass import MassModel
 from .power import Supply
-from .swing import SwingModel
+from .swing import StemModel, SwingModel
 from .tether import TetherModel
 from .walls import WallsModel
 from .waves import WavesModel
 
 __all__ = ["Environment"]
+
+#: [pool.swing].hold -> the model of the held object's swing
+HOLDS = {"rope": SwingModel, "stem": StemModel}
 
 
 class Environment:
@@ -40,7 +43,7 @@ class Environment:
     def __init__(self, scenario: Scenario, plant: Mapping[str, float], esc: Mapping[str, float]):
         pool, seed, h = scenario.pool, scenario.info.seed, scenario.info.step_s
         self.mass = MassModel(spec) if (spec := pool.get("mass")) else None
-        self.swing = SwingModel(spec, scenario.object, plant, h) if (spec := pool.get("swing")) else None
+        self.swing = HOLDS[spec.hold](spec, scenario.object, plant, h) if (spec := pool.get("swing")) else None
         builders = (("tether", TetherModel), ("current", CurrentModel), ("waves", WavesModel), ("walls", WallsModel))
         self.forces = [cls(spec, plant, seed, h) for name, cls in builders if (spec := pool.get(name))]
         self.walls = next((m for m in self.forces if isinstance(m, WallsModel)), None)

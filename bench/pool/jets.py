@@ -18,10 +18,11 @@ roll and pitch rows put them, (x_i, y_i) = (-B_5i, B_4i) / cos(alpha): (-x_bar, 
 (x_bar, -y_bar), (x_bar, y_bar), (-x_bar, y_bar) in {b}.  The object's centre is where it is held (``obj.offset_b``), or
 where it swings with ``[pool.swing]``.  Held rigidly, the object passes the lost share to the
 frame on the jet's line (the moment of B_i too); swinging about the fingers, it passes the force at
-the pivot and the share beta (``stem_moment_fraction``) of the jets' moment about the pivot,
-beta (M_lost - r_p x F_lost): 0 for an object on a rope (it turns freely about the pivot), 1 for
-one clamped rigidly (the rigid hold's moment); a stem in the fingers lies between.  The rest of
-that moment, which would swing the object, is not modelled.  The controller knows nothing of it.
+the pivot and, about the axes the hold clamps (``[pool.swing].hold``: a rope none, a stem {b} y and
+z), the share beta (``stem_moment_fraction``) of the jets' moment about the pivot,
+beta (M_lost - r_p x F_lost): the leaves bend under the jets, so a clamped stem passes part of what a
+rigid disc would (beta = 1: the rigid hold's moment on those axes).  The rest of that moment, which
+would swing the object, is not modelled.  The controller knows nothing of it.
 """
 from __future__ import annotations
 
@@ -97,10 +98,11 @@ class JetsModel:
             pivot = self.swing.pivot_b
             add_at(acc, m, F_n, pivot)                       # through the rope: at the pivot
             beta = self.spec.stem_moment_fraction
-            if beta > 0.0:                                   # the share of the jets' moment about it the stem passes
+            clamped = self.swing.clamped_axes
+            if beta > 0.0 and any(clamped):                  # the share of the jets' moment about it the hold passes
                 r_x_F = cross(pivot, lost[:3])
                 for j in range(3):
-                    acc[3 + j] += beta * (lost[3 + j] - r_x_F[j])
+                    acc[3 + j] += beta * clamped[j] * (lost[3 + j] - r_x_F[j])
             return
         for j, value in enumerate((*F_n, *lost[3:])):        # held rigidly: on the jets' lines, B_i's moments
             acc[j] += value

@@ -1,4 +1,5 @@
-"""``[pool.swing]``: an object hanging on a rope swings as a damped spherical pendulum.
+"""``[pool.swing]``: an object hanging on a rope swings as a damped spherical pendulum (``hold =
+"rope"``); clamped at a stem (``"stem"``, :class:`StemModel`), as a planar one across the robot.
 
 The FMU holds the payload rigidly, ``hang_m`` below the grasp point along {b} z.  Here the
 object (mass m, volume V, added mass m_a, drag K_q: [object]) swings about the grasp point
@@ -55,6 +56,8 @@ class SwingModel:
     """The pendulum of the held object for one run: :meth:`hold`, :meth:`release`, ``add`` each step."""
 
     name = "swing"
+    #: the components ({b} x, y, z) of a moment about the pivot that the hold passes to the robot: a rope, none
+    clamped_axes = (0.0, 0.0, 0.0)
 
     def __init__(self, spec: Swing, obj: Object, plant: Mapping[str, float], h_s: float):
         self.spec, self.obj = spec, obj
@@ -139,6 +142,59 @@ class SwingModel:
         add_at(acc, m, (f * (after[0] - before[0]), f * (after[1] - before[1]), f * (after[2] - before[2])),
                self.pivot_b)
         u_b, e_b, L, W = m.to_b(u), m.down_b, self.L, self.weight_N
+        moment = cross((L * u_b[0], L * u_b[1], L * (u_b[2] - 1.0)), (W * e_b[0], W * e_b[1], W * e_b[2]))
+        acc[3] += moment[0]
+        acc[4] += moment[1]
+        acc[5] += moment[2]
+
+
+class StemModel(SwingModel):
+    """A stem clamped between fingers that close along {b} x (``[pool.swing].hold = "stem"``): the object
+    turns only about the line through the two contacts, {b} x, as a planar pendulum across the robot, and
+    moves with the robot in pitch and yaw.  Its angle phi from {b} z toward {b} y, relative to the body,
+    u_b = (0, sin phi, cos phi), t_b = (0, cos phi, -sin phi):
+
+        L phi'' = g_e,b . t_b + L p' - (c + k L |phi'|) L phi'
+
+    (g_e,b = gamma g e_b - a_p,b the effective gravity in {b}; p' the robot's roll acceleration, which
+    the free bob does not follow).  The FMU's rigid payload already carries the object in pitch and yaw;
+    what is added is the swing's: the weight at the swung position (as the rope's) and the reaction of
+    the bob's motion relative to the body, -(m + m_a) L (phi'' t_b - phi'^2 u_b), at the pivot (in the
+    {b} y-z plane: no moment about the pivot but its {b} x one, which the hinge does not pass)."""
+
+    #: the components ({b} x, y, z) of a moment about the pivot that the hold passes to the robot
+    clamped_axes = (0.0, 1.0, 1.0)
+
+    def hold(self, obj, m: Motion) -> None:
+        super().hold(obj, m)
+        self.phi, self.dphi = 0.0, 0.0
+        self._v_rel_b = (0.0, 0.0, 0.0)
+
+    def _u_b(self) -> tuple[float, float, float]:
+        return (0.0, math.sin(self.phi), math.cos(self.phi))
+
+    def add(self, t: float, h: float, m: Motion, acc: list[float]) -> None:
+        if self.u is None:
+            return
+        a_p = m.to_b(m.point_acceleration_n(self.pivot_b))
+        e_b, W, L, gg = m.down_b, self.weight_N, self.L, self.gamma_g
+        ge = (gg * e_b[0] - a_p[0], gg * e_b[1] - a_p[1], gg * e_b[2] - a_p[2])
+        dp = m.nu_dot[3]
+        c, k = self.c_lin, self.k_quad
+        phi, dphi = self.phi, self.dphi
+        n = max(1, math.ceil(max(self.omega0, abs(dphi)) * h / _MAX_OMEGA_DT))
+        dt = h / n
+        for _ in range(n):
+            tangential = ge[1] * math.cos(phi) - ge[2] * math.sin(phi)
+            dphi += dt * (tangential / L + dp - (c + k * L * abs(dphi)) * dphi)
+            phi += dt * dphi
+        self.phi, self.dphi = phi, dphi
+        u_b = self._u_b()
+        self.u = m.to_n(u_b)
+        after = (0.0, L * dphi * math.cos(phi), -L * dphi * math.sin(phi))
+        before, self._v_rel_b = self._v_rel_b, after
+        f = -self.mass_kg / h
+        add_at(acc, m, m.to_n((0.0, f * (after[1] - before[1]), f * (after[2] - before[2]))), self.pivot_b)
         moment = cross((L * u_b[0], L * u_b[1], L * (u_b[2] - 1.0)), (W * e_b[0], W * e_b[1], W * e_b[2]))
         acc[3] += moment[0]
         acc[4] += moment[1]

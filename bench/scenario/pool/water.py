@@ -94,14 +94,22 @@ class Mass(PoolModel):
         "where the held object sits across the fingers, in {b} y (negative: left of their centre)")))
 
 
+HOLDS = ("rope", "stem")
+
+
 @dataclass(frozen=True, kw_only=True)
 class Swing(PoolModel):
-    """An object hanging on a rope ([object].hang_m > 0, the bottle's rope) swings as a damped
-    spherical pendulum about the grasp point instead of being held rigidly."""
+    """An object hanging below the fingers ([object].hang_m > 0: the bottle's rope, the plant's stem) swings
+    about the grasp point instead of being held rigidly: on a rope as a damped spherical pendulum, clamped
+    at a stem as a planar one across the robot."""
 
     damping_ratio: float = field(default=0.02, metadata=rule(float, "1", minimum=0.0, maximum=2.0, doc=(
         "linear damping of the swing (the rope, the fingers), on top of the object's own drag "
         "[object].drag_Kq")))
+    hold: str = field(default="rope", metadata=rule(str, choices=HOLDS, doc=(
+        "how the fingers hold the object: rope (it turns freely about the grasp point, a spherical pendulum); "
+        "stem (fingers closing along {b} x clamp it: it turns only about {b} x, a pendulum across the robot, "
+        "and moves with the robot in pitch and yaw)")))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -118,8 +126,9 @@ class Jets(PoolModel):
         "radius of a jet where it meets the object (the T200's 76 mm propeller, its jet spreading over the "
         "0.25 m down to the fingers: assumed)")))
     stem_moment_fraction: float = field(default=0.0, metadata=rule(float, "1", minimum=0.0, maximum=1.0, doc=(
-        "with [pool.swing]: the share of the jets' moment about the fingers that the object's hold passes to "
-        "the robot (0: a rope, it turns freely; 1: clamped rigidly; a plant's stem in the fingers between)")))
+        "with [pool.swing]: the share of the jets' moment about the fingers that the hold passes to the robot "
+        "about the axes it clamps ([pool.swing].hold: a rope, none; a stem, {b} y and z): the leaves bend under "
+        "the jets (0: none of it; 1: as a rigid disc)")))
 
 
 @dataclass(frozen=True, kw_only=True)
