@@ -141,7 +141,11 @@ class SwingModel:
         f = -self.mass_kg / h
         add_at(acc, m, (f * (after[0] - before[0]), f * (after[1] - before[1]), f * (after[2] - before[2])),
                self.pivot_b)
-        u_b, e_b, L, W = m.to_b(u), m.down_b, self.L, self.weight_N
+        self._add_weight_moved(acc, m, m.to_b(u))
+
+    def _add_weight_moved(self, acc: list[float], m: Motion, u_b) -> None:
+        """The net weight at the swung position instead of the rigid one: L (u_b - e_3) x W e_b."""
+        e_b, L, W = m.down_b, self.L, self.weight_N
         moment = cross((L * u_b[0], L * u_b[1], L * (u_b[2] - 1.0)), (W * e_b[0], W * e_b[1], W * e_b[2]))
         acc[3] += moment[0]
         acc[4] += moment[1]
@@ -170,14 +174,11 @@ class StemModel(SwingModel):
         self.phi, self.dphi = 0.0, 0.0
         self._v_rel_b = (0.0, 0.0, 0.0)
 
-    def _u_b(self) -> tuple[float, float, float]:
-        return (0.0, math.sin(self.phi), math.cos(self.phi))
-
     def add(self, t: float, h: float, m: Motion, acc: list[float]) -> None:
         if self.u is None:
             return
         a_p = m.to_b(m.point_acceleration_n(self.pivot_b))
-        e_b, W, L, gg = m.down_b, self.weight_N, self.L, self.gamma_g
+        e_b, L, gg = m.down_b, self.L, self.gamma_g
         ge = (gg * e_b[0] - a_p[0], gg * e_b[1] - a_p[1], gg * e_b[2] - a_p[2])
         dp = m.nu_dot[3]
         c, k = self.c_lin, self.k_quad
@@ -189,13 +190,10 @@ class StemModel(SwingModel):
             dphi += dt * (tangential / L + dp - (c + k * L * abs(dphi)) * dphi)
             phi += dt * dphi
         self.phi, self.dphi = phi, dphi
-        u_b = self._u_b()
+        u_b = (0.0, math.sin(phi), math.cos(phi))
         self.u = m.to_n(u_b)
-        after = (0.0, L * dphi * math.cos(phi), -L * dphi * math.sin(phi))
+        after = (0.0, L * dphi * math.cos(phi), -L * dphi * math.sin(phi))     # L phi' t_b
         before, self._v_rel_b = self._v_rel_b, after
         f = -self.mass_kg / h
         add_at(acc, m, m.to_n((0.0, f * (after[1] - before[1]), f * (after[2] - before[2]))), self.pivot_b)
-        moment = cross((L * u_b[0], L * u_b[1], L * (u_b[2] - 1.0)), (W * e_b[0], W * e_b[1], W * e_b[2]))
-        acc[3] += moment[0]
-        acc[4] += moment[1]
-        acc[5] += moment[2]
+        self._add_weight_moved(acc, m, u_b)
