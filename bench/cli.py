@@ -93,7 +93,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
-    from .calibration import trust
+    from .calibration import paper, trust
     from .calibration.run import CalibrationOptions, calibrate, record, recorded
     from .sweep.runner import SweepOptions
 
@@ -105,7 +105,13 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
         print(text)
         if args.record is not None:
             path = record(folders, Path(args.record) if args.record else None)
+            objects = trust.load_record(path)["objects"]
             print(f"recorded: {path}")
+            for obj in paper.OBJECTS:
+                entry = objects.get(obj)
+                where = (", ".join(entry.get("folders") or ["(its folders not recorded)"]) if entry
+                         else "none (not calibrated as it is now)")
+                print(f"  {obj}: {where}")
         return status
     if args.seeds < 1:
         raise BadInput(f"--seeds {args.seeds}: expected a number of seeds >= 1")

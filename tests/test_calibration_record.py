@@ -146,6 +146,26 @@ def test_bench_calibrate_record_needs_the_tables_and_writes_where_it_is_told(tmp
     assert trust.load_record(out)["objects"]["ball"]["fingerprint"] == trust.fingerprint(load(resolve_scenario("ball")))
 
 
+def test_recording_one_object_keeps_the_others_while_they_are_of_the_shipped_procedures(tmp_path, capsys):
+    """bench calibrate --objects plant, then --record: the ball's and the bottle's entries stay, unless
+    their scenario changed since (then they are dropped, and the command says so)."""
+    from bench.cli import main
+
+    shipped = trust.load_record()
+    out = tmp_path / "record.json"
+    stale = {**shipped["objects"]["plant"], "fingerprint": "0" * 16}
+    out.write_text(json.dumps({"objects": {"bottle": shipped["objects"]["bottle"], "plant": stale,
+                                           "ball": {**shipped["objects"]["ball"], "seeds": 99}}}))
+    folder = _calibration_folder(tmp_path / "cal", resolve_scenario("ball").read_text())
+    main(["calibrate", "--tables", str(folder), "--record", str(out)])
+    printed = capsys.readouterr().out
+    objects = trust.load_record(out)["objects"]
+    assert sorted(objects) == ["ball", "bottle"]
+    assert objects["ball"]["seeds"] == trust.MIN_SEEDS and objects["ball"]["folders"] == ["cal"]   # recorded anew
+    assert objects["bottle"]["cells"] == shipped["objects"]["bottle"]["cells"]                      # kept
+    assert "  ball: cal" in printed and "  plant: none (not calibrated as it is now)" in printed
+
+
 def test_a_sweep_keeps_the_note_of_each_bound_that_does_not_judge():
     from types import SimpleNamespace
 

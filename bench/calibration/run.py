@@ -206,10 +206,12 @@ def recorded(folders: Sequence[Path]) -> tuple[int, str]:
 
 
 def record(folders: Sequence[Path], path: Path | None = None) -> Path:
-    """Write the recorded calibrations as the shipped procedures' (:mod:`.trust`; default its ``RECORD``)."""
+    """Write the recorded calibrations as the shipped procedures' (:mod:`.trust`; default its ``RECORD``),
+    keeping the entries of the record already there for the objects the folders do not hold, while they
+    are of the shipped scenarios as they are now."""
     path = path or trust.RECORD
     shipped = {o: load(resolve_scenario(o)) for o in paper.OBJECTS}
-    doc = trust.make_record(folders, tables(join(folders)), shipped)
+    doc = trust.make_record(folders, tables(join(folders)), shipped, trust.load_record(path))
     path.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
     return path
 

@@ -62,9 +62,12 @@ def fingerprint(scenario) -> str:
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:16]
 
 
-def make_record(folders: Sequence[Path], tables: Mapping, shipped: Mapping[str, Any]) -> dict:
+def make_record(folders: Sequence[Path], tables: Mapping, shipped: Mapping[str, Any],
+                previous: Mapping | None = None) -> dict:
     """The record of recorded calibrations (``tables``: :func:`bench.calibration.run.tables` of their
-    runs): refused unless every run of an object is of ``shipped[object]``, the shipped scenario."""
+    runs): refused unless every run of an object is of ``shipped[object]``, the shipped scenario.  An
+    object the folders do not hold keeps its entry of the ``previous`` record while that entry is of the
+    shipped scenario as it is now (so one procedure can be calibrated and recorded again alone)."""
     prints: dict[str, set[str]] = {}
     for folder in folders:
         doc = json.loads((folder / "sweep.json").read_text())
@@ -89,10 +92,14 @@ def make_record(folders: Sequence[Path], tables: Mapping, shipped: Mapping[str, 
                            "seeds per object to record (bench calibrate --seeds N)")
         cells = {c["axis"]: {k: c[k] for k in ("paper", "median", "p10", "p90", "ratio", "in_band")}
                  for c in tables["cells"] if c["object"] == obj}
-        objects[obj] = {"fingerprint": want, "seeds": passes[1], "passed": passes[0], "cells": cells}
+        objects[obj] = {"fingerprint": want, "seeds": passes[1], "passed": passes[0], "cells": cells,
+                        "folders": [Path(f).name for f in folders]}
+    for obj, entry in ((previous or {}).get("objects") or {}).items():
+        if obj in shipped and obj not in objects and entry.get("fingerprint") == fingerprint(shipped[obj]):
+            objects[obj] = {**entry, "folders": entry.get("folders", previous.get("folders", []))}
     return {"what": "the shipped procedures' calibration (bench calibrate --tables ... --record); "
                     "read by every run of them (bench/calibration/trust.py)",
-            "folders": [Path(f).name for f in folders], "objects": objects}
+            "objects": dict(sorted(objects.items()))}
 
 
 def load_record(path: Path | None = None) -> Mapping | None:
