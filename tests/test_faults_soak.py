@@ -15,14 +15,17 @@ def test_soak_is_registered_but_not_in_the_default_set():
 
 @pytest.mark.skipif(soak.rss_mb() is None, reason="reads /proc (Linux)")
 def test_a_short_soak_reports_memory_and_descriptors_of_bench_and_controller(capsys):
-    f = soak.run(sim_seconds=12.0, sample_s=0.05)     # the run takes well under a second of wall clock
+    # A sample is kept only between two growths of telemetry.csv, which grows a block at a time: 12 s
+    # gave 1-3 samples at 0.05 s looks on a quiet machine (the run took 0.9 s), one too few at times;
+    # 30 s at 0.01 s gives 6-9 there, and more looks on a loaded machine, where the run is slower.
+    f = soak.run(sim_seconds=30.0, sample_s=0.01)
     out = capsys.readouterr().out
-    assert f["sim_time_s"] == 12.0 and f["samples"] >= 2
+    assert f["sim_time_s"] == 30.0 and f["samples"] >= 2
     assert all(v is not None and v > 10 for v in (*f["bench_rss_mb"], *f["controller_rss_mb"]))
     assert f["bench_fds"][1] == f["bench_fds"][0] and f["controller_fds"][1] == f["controller_fds"][0]  # no growth
     assert f["bench_before_after"]["fds"][0] == f["bench_before_after"]["fds"][1]    # all closed again
     assert abs(f["bench_growth_mb"]) < soak.TARGET_GROWTH_MB
-    assert "soak ball: 12 s simulated" in out and out.count("RSS") == 3
+    assert "soak ball: 30 s simulated" in out and out.count("RSS") == 3
     assert "verdict:" not in out                                                    # the bounds table is kept out
 
 
