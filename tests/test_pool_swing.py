@@ -13,6 +13,7 @@ from bench.pool import HOLDS, Environment
 from bench.pool.frames import Motion
 from bench.pool.swing import StemModel, SwingModel, period_s
 from bench.scenario.loader import Object
+from bench.scenario.pool import water
 from bench.scenario.pool.water import Swing
 from support.pool import ESC, PLANT, outputs, scenario
 
@@ -202,7 +203,7 @@ def test_a_stem_lags_a_robot_that_rolls_or_moves_sideways_but_not_one_that_moves
 
 
 def test_the_hold_picks_the_model_and_an_unknown_hold_names_the_key():
-    assert set(HOLDS) == {"rope", "stem"}
+    assert set(HOLDS) == set(water.HOLDS) == {"rope", "stem"}        # a model for every hold the schema allows
     for hold, cls in HOLDS.items():
         env = Environment(scenario("plant", pool={"swing": {"hold": hold}}), PLANT, ESC)
         assert type(env.swing) is cls
