@@ -206,6 +206,17 @@ def test_release_distance_at_end_and_after_settle():
     assert evaluate(tel, "release_in_zone", target_x_m=1.0, target_y_m=0.5, radius_m=0.4) == 0.0
 
 
+def test_carry_distance_is_from_where_the_object_was_taken_to_where_it_lies_after_the_release():
+    tel = grasp_run()                     # taken at (0, 1) (sample 400), released at sample 800, at (1, 1) in the end
+    assert evaluate(tel, "carry_distance_m") == pytest.approx(1.0)
+    assert evaluate(tel, "carry_distance_m", settle_s=1.0) == pytest.approx(tel.object_x_m[900])
+    dropped = telemetry(1000, **{"try": np.ones(1000)}, payload_attached=tel.payload_attached,
+                        object_x_m=np.full(1000, 0.5), object_y_m=np.full(1000, -0.4))
+    assert evaluate(dropped, "carry_distance_m") == 0.0                  # let go where it was taken
+    assert math.isnan(evaluate(grasp_run(grasp_at=2000, release_at=3000), "carry_distance_m"))   # never taken
+    assert math.isnan(evaluate(grasp_run(release_at=2000), "carry_distance_m"))                 # never released
+
+
 def test_floor_impact_speed_is_the_depth_rate_at_touchdown():
     n = 500
     contact = (np.arange(n) >= 300).astype(float)

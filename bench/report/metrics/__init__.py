@@ -39,8 +39,10 @@ __all__ = [
 SUMMARY_METRICS = (
     "max_overshoot_pct", "max_settling_time_s", "max_abs_depth_error_m", "max_depth_m", "grasp_tries",
     "grasp_time_s", "floor_impact_speed_mps", "max_floor_force_N", "saturation_fraction",
-    "max_stage_saturation_fraction", "stages_reached", "duration_s",
+    "max_stage_saturation_fraction", "stages_reached", "duration_s", "carry_distance_m",
 )
+#: And those that need the pilot's release point (``target_x_m``, ``target_y_m`` in the context of a run).
+TARGET_METRICS = ("release_distance_m",)
 
 
 def json_safe(value):
@@ -63,7 +65,8 @@ SENSED_COLUMNS = ("sensor_depth_m", "ahrs_roll_rad", "ahrs_pitch_rad", "ahrs_yaw
 def summary_metrics(telemetry: Telemetry, context: Mapping[str, float] | None = None) -> dict:
     """The ``metrics`` block of summary.json: ``rmse`` per axis on the true state, ``rmse_sensed`` on the
     sensed signals (both stages 1-4), ``signals`` (what each block is computed on), the depth step
-    responses and every metric of :data:`SUMMARY_METRICS` with its default parameters.
+    responses and every metric of :data:`SUMMARY_METRICS` with its default parameters (and of
+    :data:`TARGET_METRICS` when the context holds the pilot's release point).
 
     ``context``: the scenario's [plant] overrides (see :func:`evaluate`).  Ready
     for ``json.dumps(..., allow_nan=False)``: undefined values are None.
@@ -77,4 +80,6 @@ def summary_metrics(telemetry: Telemetry, context: Mapping[str, float] | None = 
         "depth_steps": [asdict(step) for step in step_responses(telemetry, "depth")],
     }
     result.update({name: evaluate(telemetry, name, context) for name in SUMMARY_METRICS})
+    if context and {"target_x_m", "target_y_m"} <= set(context):
+        result.update({name: evaluate(telemetry, name, context) for name in TARGET_METRICS})
     return json_safe(result)

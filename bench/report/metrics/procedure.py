@@ -1,4 +1,4 @@
-"""Procedure metrics (Section 5.1): grasp tries, release position, floor impact, saturation.
+"""Procedure metrics (Section 5.1): grasp tries, release position, carry distance, floor impact, saturation.
 
 All from the recorded telemetry; undefined values are ``nan`` (e.g. the
 release distance of a run that never released), so bounds on them fail.
@@ -67,6 +67,16 @@ def first_release_index(telemetry: Telemetry) -> int | None:
     return int(fall[0]) if fall.size else None
 
 
+def released_object_index(telemetry: Telemetry, settle_s: float | None = None) -> int | None:
+    """The sample where the released object is looked at: the last one, or ``settle_s`` seconds after the
+    first release when given (clipped to the last sample); None if the object was never released."""
+    k = first_release_index(telemetry)
+    if k is None:
+        return None
+    t = telemetry.time_s
+    return len(t) - 1 if settle_s is None else min(int(np.searchsorted(t, t[k] + settle_s)), len(t) - 1)
+
+
 @metric("grasp_tries", "1")
 def grasp_tries(telemetry: Telemetry) -> float:
     """Grasp try number (``try``) at the first capture (payload_attached 0 -> 1); nan if never captured.
@@ -93,12 +103,26 @@ def release_distance_m(telemetry: Telemetry, target_x_m: float, target_y_m: floa
     after the first release when given (clipped to the last sample).  nan if
     the object was never released after a grasp.
     """
-    k = first_release_index(telemetry)
-    if k is None:
+    at = released_object_index(telemetry, settle_s)
+    if at is None:
         return math.nan
-    t = telemetry.time_s
-    at = len(t) - 1 if settle_s is None else min(int(np.searchsorted(t, t[k] + settle_s)), len(t) - 1)
     return float(math.hypot(telemetry.object_x_m[at] - target_x_m, telemetry.object_y_m[at] - target_y_m))
+
+
+@metric("carry_distance_m", "m")
+def carry_distance_m(telemetry: Telemetry, settle_s: float | None = None) -> float:
+    """Horizontal distance (m) the object was carried: from where it lay when first grasped to where
+    it lies after the release (position as for ``release_distance_m``); nan if never released.
+
+    Section 5.1, stage 4: "the pilot makes a decision about where to release the object"; "it was not
+    necessary to complete any particular path".  So the procedure asks that the object be released
+    elsewhere, not at a point planned before the test.
+    """
+    grasp, at = first_grasp_index(telemetry), released_object_index(telemetry, settle_s)
+    if at is None:
+        return math.nan
+    return float(math.hypot(telemetry.object_x_m[at] - telemetry.object_x_m[grasp],
+                            telemetry.object_y_m[at] - telemetry.object_y_m[grasp]))
 
 
 @metric("release_in_zone", "1")
