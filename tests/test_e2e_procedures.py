@@ -51,6 +51,10 @@ def test_procedure_meets_its_bounds(tmp_path, name):
     assert set(telemetry.stage) >= {1, 2, 3, 4}                    # all four stages were played
     assert telemetry.payload_attached.max() == 1 and telemetry.payload_attached[-1] == 0   # grasped, released
     assert 1 <= on_disk["grasp_tries"] <= scenario.pilot.max_tries
+    # without the pool's disturbances the pilot gets the object into the zone he flew it to (the procedures ask
+    # only that it be carried elsewhere, as the paper's stage 4 did; the zone is this regression test's)
+    assert on_disk["metrics"]["release_distance_m"] <= scenario.pilot.release_radius_m
+    assert on_disk["metrics"]["carry_distance_m"] >= 0.5
     for f in ("telemetry.csv", "bus.log", "controller.log", "report.html", "junit.xml",
               "depth.png", "attitude.png", "thrusters.png", "path.png"):
         assert (tmp_path / f).stat().st_size > 0, f

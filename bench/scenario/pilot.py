@@ -102,7 +102,9 @@ class Pilot:
     release_x_m: float = field(default=0.0, metadata=rule(float, "m"))
     release_y_m: float = field(default=0.0, metadata=rule(float, "m"))
     release_depth_m: float = field(default=1.2, metadata=_m("depth of the release"))
-    release_radius_m: float = field(default=0.3, metadata=_m("target zone of the release", exclusive_minimum=True))
+    release_radius_m: float = field(default=0.3, metadata=_m(
+        "zone of the release point: the pilot opens, steady, within a third of it (or after carry_timeout_s "
+        "wherever he is); the report draws it", exclusive_minimum=True))
     carry_timeout_s: float = field(default=150.0, metadata=_s(
         "the pilot opens the gripper after this long flying to the release point, steady or not", minimum=1.0))
     release_watch_s: float = field(default=10.0, metadata=_s(
