@@ -35,7 +35,7 @@ MIN_LABELLED_SHARE = 0.04
 
 @dataclass(frozen=True)
 class Zone:
-    """A circular target zone on the pool floor: centre (m) and radius (m)."""
+    """A circular zone on the pool floor (the pilot's release point and its radius): centre (m) and radius (m)."""
 
     x_m: float
     y_m: float
@@ -361,7 +361,7 @@ def gripper_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
 
 @plot("path")
 def path_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
-    """Top view of the pool (x north, y east, NED seen from above): path per stage, object, target zone."""
+    """Top view of the pool (x north, y east, NED seen from above): path per stage, object, the release zone."""
     figure = Figure(figsize=(10.0, 4.4), dpi=options.dpi, layout="constrained")
     ax = figure.subplots()
     figure.suptitle(f"{options.title}: Top view" if options.title else "Top view", fontsize=12, fontweight="bold")
@@ -370,7 +370,7 @@ def path_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     if options.target is not None:
         z = options.target
         ax.add_patch(Circle((z.x_m, z.y_m), z.radius_m, fc="#f9e79f", ec="#b7950b", ls="--", lw=1.5,
-                            alpha=0.8, label="target zone"))
+                            alpha=0.8, label="release zone (the pilot's aim)"))
     x, y = telemetry.x_m, telemetry.y_m
     stage = telemetry.stage.astype(int) if "stage" in telemetry else np.zeros(len(x), int)
     for s in sorted(set(stage.tolist())):
