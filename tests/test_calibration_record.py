@@ -36,8 +36,8 @@ def test_the_shipped_record_is_of_the_shipped_procedures_as_they_are_now():
 def test_the_shipped_controller_passed_every_pool_procedure_at_most_of_the_recorded_seeds():
     """The record is of the shipped procedures as they are (above), so its pass counts are the shipped
     controller's in the calibrated pool: a pool or a procedure that it fails at half the seeds or more cannot
-    be recorded without this test failing.  (The plant passes 11 of 20: the Wilson bound at 90 % is under
-    half; bench sweep sweeps/procedures.toml judges it on 20 more seeds, docs/calibration.md.)"""
+    be recorded without this test failing.  (A point estimate: bench sweep sweeps/procedures.toml judges the
+    pass rates with their confidence, on other seeds; docs/calibration.md.)"""
     for obj, entry in trust.load_record()["objects"].items():
         assert entry["passed"] > entry["seeds"] / 2, (obj, entry["passed"], entry["seeds"])
 
