@@ -54,7 +54,7 @@ def test_procedure_meets_its_bounds(tmp_path, name):
     # without the pool's disturbances the pilot gets the object into the zone he flew it to (the procedures ask
     # only that it be carried elsewhere, as the paper's stage 4 did; the zone is this regression test's)
     assert on_disk["metrics"]["release_distance_m"] <= scenario.pilot.release_radius_m
-    carried = next(b for b in scenario.bounds if b.metric == "carry_distance_m")     # the procedure's "released elsewhere"
+    carried = next(b for b in scenario.bounds if b.metric == "carry_distance_m")    # "released elsewhere"
     assert on_disk["metrics"]["carry_distance_m"] >= carried.min
     for f in ("telemetry.csv", "bus.log", "controller.log", "report.html", "junit.xml",
               "depth.png", "attitude.png", "thrusters.png", "path.png"):
