@@ -39,6 +39,16 @@ def test_a_leftward_centre_of_mass_gives_a_negative_roll_of_atan_y_over_z(fmu_pa
         assert plant.outputs.phi == pytest.approx(math.atan(-0.001 / PLANT["r_com_z"]), rel=1e-3)
 
 
+def test_a_forward_centre_of_mass_gives_a_nose_down_pitch_of_atan_x_over_z(fmu_path):
+    """The bottle test's trim (com_x_m forward): the passive robot settles nose down (negative pitch),
+    tan(theta) = -r_com_x / r_com_z, and not in roll."""
+    env = Environment(scenario(pool={"mass": {"com_x_m": 0.001, "com_y_m": 0.0}}), PLANT, ESC)
+    with Plant(fmu_path, {**neutral(), **env.plant_parameters(PLANT)}, {"z": 1.0}) as plant:
+        run(plant, 120.0)
+        assert plant.outputs.theta == pytest.approx(math.atan(-0.001 / PLANT["r_com_z"]), rel=1e-3)
+        assert plant.outputs.phi == pytest.approx(0.0, abs=1e-9)
+
+
 def test_the_object_held_left_of_the_fingers_rolls_the_robot_further_to_port(fmu_path):
     """The bottle's net weight (m - rho V) g at y = payload_y_m below the robot: roll where the moments of
     the robot's and the object's weights balance (moment balance about the body origin, level yaw)."""
