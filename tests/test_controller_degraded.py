@@ -17,6 +17,7 @@ from bench.controller.gains import AXES, axis_models, closed_loop, step_overshoo
 
 DATA = Path(__file__).resolve().parent / "data" / "controllers"
 NO_ACCEL, HALF_DAMPING = DATA / "no_accel_feedback.toml", DATA / "half_depth_damping.toml"
+SOFT_PITCH = DATA / "soft_pitch.toml"
 
 
 def test_no_acceleration_feedback_keeps_the_gains_and_drops_the_inner_loop():
@@ -93,3 +94,31 @@ def test_the_pool_ball_bounds_have_teeth_against_a_degraded_controller(tmp_path,
     assert overshoot in failed
     assert degraded.bound("depth RMS error")["value"] > shipped.bound("depth RMS error")["value"]
     assert degraded.bound(overshoot)["value"] > 2 * shipped.bound(overshoot)["value"]     # 33 % against 12 %
+
+
+def test_soft_pitch_halves_the_pitch_loops_stiffness_through_algorithm_1():
+    """omega_b over sqrt 2: omega_n^2 halves, so the loop's stiffness K_p + k does (k, the restoring moment,
+    is the robot's); the other axes as shipped."""
+    base, degraded = default_config().gains(), load_config(SOFT_PITCH).gains()
+    ratio = (load_config(SOFT_PITCH).axes["pitch"].omega_b / default_config().axes["pitch"].omega_b) ** 2
+    assert ratio == pytest.approx(0.5, rel=2e-3)                   # 2.83 / 4.0 rad/s
+    stiffness = {name: g["pitch"].K_p + g["pitch"].k for name, g in (("base", base), ("degraded", degraded))}
+    assert stiffness["degraded"] == pytest.approx(ratio * stiffness["base"], rel=1e-9)
+    assert degraded["pitch"].k == base["pitch"].k and degraded["pitch"].K_p < 0.3 * base["pitch"].K_p
+    assert all(degraded[a] == base[a] for a in AXES if a != "pitch")
+
+
+def test_the_pool_bottle_pitch_bound_has_teeth_against_a_soft_pitch_loop(tmp_path, monkeypatch):
+    """The bottle test's trim (its centre of mass 3.3 mm forward) is a steady pitch moment from the first
+    second: over the first 90 s of the pool's bottle at its own seed the shipped controller's sensed pitch
+    RMS is under the bound (1.3 x the paper's 0.0527 rad), the soft pitch loop's over it (about twice the
+    shipped one's).  Over seeds 1-4 of the whole test (docs/calibration.md): 0.106-0.108 rad, 0 of 4 pass."""
+    monkeypatch.setenv("PATH", f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
+    first = {"scenario.duration_s": 90.0}
+    shipped = api.run(api.load("bottle", first), out=tmp_path / "shipped", report=False)
+    soft = api.run(api.load("bottle", {**first, "run.controller": f"udrobot-controller --config {SOFT_PITCH}"}),
+                   out=tmp_path / "soft", report=False)
+    assert shipped.summary["error"] is None and soft.summary["error"] is None
+    pitch = "pitch RMS error"
+    assert shipped.bound(pitch)["passed"] and not soft.bound(pitch)["passed"]
+    assert soft.bound(pitch)["value"] > 1.6 * shipped.bound(pitch)["value"]
