@@ -99,12 +99,13 @@ def test_the_pool_ball_bounds_have_teeth_against_a_degraded_controller(tmp_path,
 def test_soft_pitch_halves_the_pitch_loops_stiffness_through_algorithm_1():
     """omega_b over sqrt 2: omega_n^2 halves, so the loop's stiffness K_p + k does (k, the restoring moment,
     is the robot's); the other axes as shipped."""
-    base, degraded = default_config().gains(), load_config(SOFT_PITCH).gains()
-    ratio = (load_config(SOFT_PITCH).axes["pitch"].omega_b / default_config().axes["pitch"].omega_b) ** 2
+    shipped, soft = default_config(), load_config(SOFT_PITCH)
+    base, degraded = shipped.gains(), soft.gains()
+    ratio = (soft.axes["pitch"].omega_b / shipped.axes["pitch"].omega_b) ** 2
     assert ratio == pytest.approx(0.5, rel=2e-3)                   # 2.83 / 4.0 rad/s
-    stiffness = {name: g["pitch"].K_p + g["pitch"].k for name, g in (("base", base), ("degraded", degraded))}
-    assert stiffness["degraded"] == pytest.approx(ratio * stiffness["base"], rel=1e-9)
-    assert degraded["pitch"].k == base["pitch"].k and degraded["pitch"].K_p < 0.3 * base["pitch"].K_p
+    b, d = base["pitch"], degraded["pitch"]
+    assert d.K_p + d.k == pytest.approx(ratio * (b.K_p + b.k), rel=1e-9)
+    assert d.k == b.k and d.K_p < 0.3 * b.K_p                      # 0.72 against 2.62 N m/rad
     assert all(degraded[a] == base[a] for a in AXES if a != "pitch")
 
 
