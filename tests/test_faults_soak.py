@@ -69,7 +69,9 @@ def test_the_pool_cost_benchmark_runs_the_same_scenario_with_and_without_the_poo
     short = tmp_path / "ball_short.toml"
     short.write_text((Path(__file__).resolve().parent.parent / "scenarios" / "ball.toml").read_text()
                      .replace("duration_s = 624.0", "duration_s = 6.0"))
-    f = run.pool_cost(str(short))
+    f = run.pool_cost(str(short), pairs=2)
     out = capsys.readouterr().out
     assert f["pool_step_us"] > 0 and f["ideal_step_us"] > 0
-    assert f"pool {short}: a step costs" in out and "target < 10 %" in out
+    assert f["ideal_cpu_us"] > 0 and f["pool_cpu_us"] > 0          # the runs' counters.loop_cpu_s, per step
+    assert len(f["pool_cpu_deltas_us"]) == 2
+    assert f"pool {short}: 2 pairs, the least of each: a step costs" in out and "target < 10 %" in out

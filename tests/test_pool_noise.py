@@ -1,4 +1,5 @@
-"""The Gauss-Markov process of the pool models: its statistics, and one generator per process."""
+"""The random processes of the pool models: the Gauss-Markov process, its statistics, one generator per process, and
+normals drawn in blocks."""
 from __future__ import annotations
 
 import math
@@ -6,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from bench.pool.noise import GaussMarkov, stream
+from bench.pool.noise import BLOCK, GaussMarkov, Normals, stream
 
 H = 0.01                 # s, the bench's step
 
@@ -71,3 +72,13 @@ def test_each_step_is_the_recursion_with_white_standard_normal_innovations():
     w = (x[1:] - a * x[:-1]) / (sigma * math.sqrt(1 - a * a))
     assert w.mean() == pytest.approx(0.0, abs=0.01) and w.std() == pytest.approx(1.0, rel=0.01)
     assert abs(autocorrelation(w, 1)) < 0.01 and abs(autocorrelation(w, 512)) < 0.01
+
+
+def test_normals_drawn_in_blocks_are_the_generator_s_own_draws_in_order():
+    """Normals.take() gives what rng.standard_normal(width) would at each take, across a block's end,
+    so drawing in blocks leaves a recorded run's sensor noise as it was."""
+    block, one_by_one = np.random.default_rng(11), np.random.default_rng(11)
+    normals = Normals(block, 12)
+    takes = [normals.take() for _ in range(BLOCK + 3)]
+    assert all(len(z) == 12 for z in takes)
+    assert np.array_equal(np.array(takes), np.array([one_by_one.standard_normal(12) for _ in range(BLOCK + 3)]))

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import math
 import sys
 import tempfile
 import time
@@ -39,6 +40,7 @@ def run(scenario: str = "ball", profile: str | None = None, quiet: bool = False)
         "steps_per_s": steps / loop,
         "frames_per_step": (counters.get("frames_received", 0)) / max(steps, 1),
         "bench_us_per_step": (loop - counters.get("lockstep_wait_wall_s", 0.0)) / max(steps, 1) * 1e6,
+        "bench_cpu_us_per_step": counters.get("loop_cpu_s", math.nan) / max(steps, 1) * 1e6,
         "lockstep_wait_us_per_step": counters.get("lockstep_wait_wall_s", 0.0) / max(steps, 1) * 1e6,
         "verdict": summary["verdict"],
         "profile": s.info.profile,
@@ -56,24 +58,37 @@ def run(scenario: str = "ball", profile: str | None = None, quiet: bool = False)
     return figures
 
 
-def pool_cost(scenario: str = "ball") -> dict:
-    """What the pool's models cost: the same scenario and seed with ``profile = "pool"`` and
-    ``"ideal"`` (every [pool.*] model off), the bench's microseconds per step outside the lockstep
-    wait and the whole step, and the difference as a share of the ideal step (issue 12's budget:
-    under 10 %).  Run on a quiet machine: the figures are wall-clock ones."""
-    ideal, pool = run(scenario, "ideal", quiet=True), run(scenario, "pool", quiet=True)
-    step = {name: 1e6 / f["steps_per_s"] for name, f in (("ideal", ideal), ("pool", pool))}
-    cost = pool["bench_us_per_step"] - ideal["bench_us_per_step"]
-    figures = {"scenario": scenario, "ideal_step_us": step["ideal"], "pool_step_us": step["pool"],
-               "ideal_bench_us": ideal["bench_us_per_step"], "pool_bench_us": pool["bench_us_per_step"],
-               "pool_cost_us": cost, "pool_cost_pct_of_step": 100.0 * (step["pool"] - step["ideal"]) / step["ideal"],
-               "ideal_real_time_factor": ideal["loop_real_time_factor"],
-               "pool_real_time_factor": pool["loop_real_time_factor"]}
-    print(f"pool {scenario}: a step costs {step['ideal']:.0f} us ideal, {step['pool']:.0f} us with the pool "
-          f"({figures['pool_cost_pct_of_step']:+.1f} %; target < 10 %); the bench's own work outside the "
-          f"lockstep wait {ideal['bench_us_per_step']:.0f} -> {pool['bench_us_per_step']:.0f} us "
-          f"({cost:+.0f} us: the [pool.*] forces and sensors); real time x{ideal['loop_real_time_factor']:.1f} "
-          f"-> x{pool['loop_real_time_factor']:.1f}")
+def pool_cost(scenario: str = "ball", pairs: int = 3) -> dict:
+    """What the pool's models cost: the same scenario and seed with ``profile = "ideal"`` (every
+    [pool.*] model off) and ``"pool"``, ``pairs`` times, alternated so that a change in the machine's
+    load falls on both.  The measure is the bench process's CPU time per step (the models are its
+    work; the wall clock also counts the scheduler and the controller's process), and the estimate the
+    least of each profile's runs (a shared machine only ever adds time), as a share of the ideal
+    step's least wall time (issue 12's budget: under 10 %); each pair's difference shows the spread."""
+    runs: dict[str, list[dict]] = {"ideal": [], "pool": []}
+    for _ in range(pairs):
+        for profile in runs:
+            runs[profile].append(run(scenario, profile, quiet=True))
+
+    def least(profile: str, key: str) -> float:
+        return min(f[key] for f in runs[profile])
+
+    step = {p: min(1e6 / f["steps_per_s"] for f in runs[p]) for p in runs}
+    cpu = {p: least(p, "bench_cpu_us_per_step") for p in runs}
+    cost = cpu["pool"] - cpu["ideal"]
+    figures = {"scenario": scenario, "pairs": pairs, "ideal_step_us": step["ideal"], "pool_step_us": step["pool"],
+               "ideal_cpu_us": cpu["ideal"], "pool_cpu_us": cpu["pool"], "pool_cost_us": cost,
+               "pool_cost_pct_of_step": 100.0 * cost / step["ideal"],
+               "pool_cpu_deltas_us": [p["bench_cpu_us_per_step"] - i["bench_cpu_us_per_step"]
+                                      for i, p in zip(runs["ideal"], runs["pool"])],
+               "ideal_real_time_factor": max(f["loop_real_time_factor"] for f in runs["ideal"]),
+               "pool_real_time_factor": max(f["loop_real_time_factor"] for f in runs["pool"])}
+    deltas = ", ".join(f"{d:+.0f}" for d in figures["pool_cpu_deltas_us"])
+    print(f"pool {scenario}: {pairs} pairs, the least of each: a step costs {step['ideal']:.0f} us ideal, "
+          f"{step['pool']:.0f} us with the pool (wall clock); the bench's CPU time {cpu['ideal']:.0f} -> "
+          f"{cpu['pool']:.0f} us per step ({cost:+.0f} us: the [pool.*] forces and sensors; pair by pair "
+          f"{deltas} us), {figures['pool_cost_pct_of_step']:+.1f} % of the ideal step (target < 10 %); "
+          f"real time x{figures['ideal_real_time_factor']:.1f} -> x{figures['pool_real_time_factor']:.1f}")
     return figures
 
 

@@ -22,7 +22,7 @@ follows step 3.
 
 Simulated time is k h (no accumulation).  The wall clock is read only for
 timeouts, the progress bar, the run time (and how much of it the lockstep
-waited, for ``bench benchmark run``), and to pace ``realtime`` runs.  A
+waited, with the bench's CPU time, for ``bench benchmark run``), and to pace ``realtime`` runs.  A
 real-time run (``--realtime``, ``--real-esc``) is paced on absolute deadlines
 and watched every step, after what arrived is handled and before the plant
 steps (:mod:`bench.hil.watch`): a real ESC silent for ``[run].esc_timeout_s``,
@@ -214,7 +214,7 @@ class CoSimulation:
         steps = int(round(self.s.info.duration_s / h))
         ahead = self._steps_ahead(restbus)
         rec.counters["plant_steps_while_controller_answers"] = int(ahead)
-        loop0 = time.perf_counter()
+        loop0, cpu0 = time.perf_counter(), time.process_time()
         pacer = Pacer(h) if self.realtime else None
         watch = Watch(restbus.real_escs, self.s.run.esc_timeout_s, controller, self.s.run.lockstep_timeout_s,
                       rec.events) if self.realtime else None
@@ -228,6 +228,7 @@ class CoSimulation:
                 rec.bounds.append(_esc_health_bound(watch.esc_health))
         self.t = steps * h
         rec.counters["loop_wall_s"] = round(time.perf_counter() - loop0, 3)
+        rec.counters["loop_cpu_s"] = round(time.process_time() - cpu0, 3)     # the bench process's CPU time
         rec.counters["lockstep_wait_wall_s"] = round(self._waited, 3)
         rec.sim_time_s = self.t
         rec.grasp_tries = pilot.tries_at_capture

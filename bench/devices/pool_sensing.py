@@ -18,6 +18,7 @@ import numpy as np
 
 from bench.devices.sensors import DepthSensorModel, ImuAhrsModel
 from bench.fmu.variables import INDEX
+from bench.pool.noise import Normals
 
 I_W, I_P, I_Q = INDEX["w"], INDEX["p"], INDEX["q"]
 I_THRUST = tuple(INDEX[f"thrust{i}"] for i in range(1, 5))
@@ -69,15 +70,15 @@ class AhrsPoolError:
     """
 
     def __init__(self, model: Any, rng: np.random.Generator, period_s: float) -> None:
-        self.rng = rng
         self.reference_rpm = model.reference_rpm
         self.vibration = (model.gyro_vibration_radps, model.accel_vibration_mps2, model.attitude_vibration_rad)
         sigma = (model.tilt_drift_rad, model.tilt_drift_rad, model.yaw_drift_rad)
         self.drift = GaussMarkov(sigma, model.drift_correlation_s, period_s, rng.standard_normal(3).tolist())
+        self.normals = Normals(rng, 12)      # after the drift's start: the generator's next draws
 
     def sample(self, rpm: Sequence[float]) -> tuple[list[float], list[float], list[float]]:
         """(gyro rad/s, specific force m/s^2, Euler angles rad) errors of one sample at rotor speeds ``rpm``."""
-        z = self.rng.standard_normal(12).tolist()
+        z = self.normals.take()
         s = vibration_scale(rpm, self.reference_rpm)
         g, a, e = (s * sigma for sigma in self.vibration)
         d = self.drift.step(z[9:])
@@ -96,11 +97,11 @@ class DepthPoolError:
     """
 
     def __init__(self, model: Any, rng: np.random.Generator, period_s: float, plant: Mapping[str, float]) -> None:
-        self.rng = rng
         self.half_rho_cp = 0.5 * plant["rho"] * model.pressure_coefficient      # Pa s^2/m^2
         self.r_x, self.r_y = plant["sensor_x"], plant["sensor_y"]
         self.wash = [model.wash_Pa_per_N * w for w in model.wash_weights]       # Pa/N per thruster
         self.drift = GaussMarkov((model.drift_Pa,), model.drift_correlation_s, period_s, (rng.standard_normal(),))
+        self.normals = Normals(rng, 1)
 
     def port_speed_up_mps(self, y: Sequence[float]) -> float:
         """v_n (m/s): the port's velocity along -z_b, from nu of the plant outputs ``y``."""
@@ -115,7 +116,7 @@ class DepthPoolError:
 
     def error_Pa(self, y: Sequence[float]) -> float:
         """The pool's pressure error (Pa) of one sample taken at the plant outputs ``y``."""
-        drift = self.drift.step((self.rng.standard_normal(),))[0]
+        drift = self.drift.step(self.normals.take())[0]
         return self.dynamic_Pa(y) + self.wash_Pa(y) + drift
 
 

@@ -22,6 +22,26 @@ def stream(seed: int, model: str, channel: str = "") -> np.random.Generator:
     return np.random.default_rng([int(seed), zlib.crc32(model.encode()), zlib.crc32(channel.encode())])
 
 
+class Normals:
+    """Standard normal variates of one generator, ``width`` per :meth:`take`, drawn ``BLOCK`` takes at a
+    time: the same numbers in the same order as ``rng.standard_normal(width)`` at each take (numpy's
+    generators draw a block as the concatenation of its rows), at a list lookup per take."""
+
+    def __init__(self, rng: np.random.Generator, width: int):
+        self._rng, self.width = rng, int(width)
+        self._rows: list[list[float]] = []
+        self._i = 0
+
+    def take(self) -> list[float]:
+        """The next ``width`` standard normals."""
+        i = self._i
+        if i >= len(self._rows):
+            self._rows = self._rng.standard_normal((BLOCK, self.width)).tolist()
+            i = 0
+        self._i = i + 1
+        return self._rows[i]
+
+
 class GaussMarkov:
     """First-order Gauss-Markov processes (``channels`` independent ones of the same time constant).
 
