@@ -82,6 +82,19 @@ class _Rig(NamedTuple):
     obj: GraspObject
     gripper_b: tuple[float, float, float]     # the gripper's position in {b} (m)
     pool: Environment                         # the [pool.*] models acting on the robot
+    port: BenchPort                           # the bench's end of the bus
+    telemetry: TelemetryRecorder
+    faults: FaultInjector
+    lockstep: Lockstep
+    controller: ControllerProcess | None      # None: firmware already on the bus
+
+
+class _Pace(NamedTuple):
+    """How the loop keeps time: lockstep on simulated time, or paced and watched in real time."""
+
+    ahead: bool                               # the plant steps while the controller answers
+    pacer: Pacer | None                       # real time: absolute deadlines
+    watch: Watch | None                       # real time: silent ESCs and controller
 
 
 def viewer_command(spec: BusSpec) -> str:
@@ -174,8 +187,8 @@ class CoSimulation:
                     await_escs(port, handshake, restbus.real_escs, self.s.run.startup_timeout_s)
                     await_controller(port, handshake, controller, self.s.run.startup_timeout_s)
                     rec.versions["controller"] = ask_node_info(port, handshake) or "unknown"
-                    self._loop(_Rig(plant, restbus, pilot, obj, gripper_b, pool), port, telemetry, faults, lockstep,
-                               controller)
+                    self._loop(_Rig(plant, restbus, pilot, obj, gripper_b, pool, port, telemetry, faults, lockstep,
+                                    controller))
                 finally:
                     if pool.counters():
                         rec.counters["pool"] = pool.counters()
@@ -208,24 +221,23 @@ class CoSimulation:
         return rec
 
     # ------------------------------------------------------------------ the loop
-    def _loop(self, rig: _Rig, port, telemetry, faults, lockstep: Lockstep, controller) -> None:
+    def _loop(self, rig: _Rig) -> None:
         rec, h = self.record, self.h
         restbus, pilot = rig.restbus, rig.pilot
         steps = int(round(self.s.info.duration_s / h))
-        ahead = self._steps_ahead(restbus)
-        rec.counters["plant_steps_while_controller_answers"] = int(ahead)
+        pace = _Pace(self._steps_ahead(restbus), Pacer(h) if self.realtime else None,
+                     Watch(restbus.real_escs, self.s.run.esc_timeout_s, rig.controller, self.s.run.lockstep_timeout_s,
+                           rec.events) if self.realtime else None)
+        rec.counters["plant_steps_while_controller_answers"] = int(pace.ahead)
         loop0, cpu0 = time.perf_counter(), time.process_time()
-        pacer = Pacer(h) if self.realtime else None
-        watch = Watch(restbus.real_escs, self.s.run.esc_timeout_s, controller, self.s.run.lockstep_timeout_s,
-                      rec.events) if self.realtime else None
         y, sp = self._look(rig, 0.0)
         try:
-            steps = self._steps(rig, port, telemetry, faults, lockstep, controller, pacer, watch, ahead, steps, y, sp)
+            steps = self._steps(rig, pace, steps, y, sp)
         finally:
-            if pacer is not None:
-                rec.realtime = pacer.summary()
+            if pace.pacer is not None:
+                rec.realtime = pace.pacer.summary()
             if restbus.real_escs:
-                rec.bounds.append(_esc_health_bound(watch.esc_health))
+                rec.bounds.append(_esc_health_bound(pace.watch.esc_health))
         self.t = steps * h
         rec.counters["loop_wall_s"] = round(time.perf_counter() - loop0, 3)
         rec.counters["loop_cpu_s"] = round(time.process_time() - cpu0, 3)     # the bench process's CPU time
@@ -234,12 +246,14 @@ class CoSimulation:
         rec.grasp_tries = pilot.tries_at_capture
         rec.counters.update(restbus.counters())
 
-    def _steps(self, rig: _Rig, port, telemetry, faults, lockstep: Lockstep, controller, pacer, watch, ahead: bool,
-               steps: int, y, sp) -> int:
-        """The steps of the loop (see the module docstring); real time: paced and watched each step.
-        Returns the number of steps taken: ``steps``, or fewer when the procedure is over
-        (``[scenario].end_when_done_s`` after the pilot has finished)."""
+    def _steps(self, rig: _Rig, pace: _Pace, steps: int, y, sp) -> int:
+        """The steps of the loop (see the module docstring) from y(0) and the pilot's setpoint ``sp``;
+        real time: paced and watched each step.  Returns the number of steps taken: ``steps``, or fewer
+        when the procedure is over (``[scenario].end_when_done_s`` after the pilot has finished)."""
         h, restbus, pilot, obj, pool = self.h, rig.restbus, rig.pilot, rig.obj, rig.pool
+        port, telemetry, faults, lockstep = rig.port, rig.telemetry, rig.faults, rig.lockstep
+        controller = rig.controller
+        ahead, pacer, watch = pace
         end_when_done = self.s.info.end_when_done_s
         row = RowBuilder().build
         for k in range(steps):
