@@ -22,12 +22,12 @@ follows step 3.
 
 Simulated time is k h (no accumulation).  The wall clock is read only for
 timeouts, the progress bar, the run time (and how much of it the lockstep
-waited, with the bench's CPU time, for ``bench benchmark run``), and to pace ``realtime`` runs.  A
-real-time run (``--realtime``, ``--real-esc``) is paced on absolute deadlines
-and watched every step, after what arrived is handled and before the plant
-steps (:mod:`bench.hil.watch`): a real ESC silent for ``[run].esc_timeout_s``,
-a controller that exited or sent no RawCommand for ``[run].lockstep_timeout_s``
-end the run (exit 3).
+waited; with the process's CPU time, for ``bench benchmark``), and to pace
+``realtime`` runs.  A real-time run (``--realtime``, ``--real-esc``) is paced
+on absolute deadlines and watched every step, after what arrived is handled
+and before the plant steps (:mod:`bench.hil.watch`): a real ESC silent for
+``[run].esc_timeout_s``, a controller that exited or sent no RawCommand for
+``[run].lockstep_timeout_s`` end the run (exit 3).
 """
 from __future__ import annotations
 
