@@ -18,16 +18,20 @@ from typing import Any, Iterable, Mapping
 
 from .cosim.runner import RunOptions, RunOutcome, run_scenario
 from .cosim.verdict import RunRecord
-from .scenario.loader import Scenario, load as _load
+from .scenario.loader import Scenario
 from .scenario.resolve import resolve_scenario
+from .scenario.setfile import load_with
 
 __all__ = ["Result", "Scenario", "load", "run"]
 
 
-def load(path: str | Path, overrides: Mapping[str, Any] | Iterable[tuple[str, Any]] = ()) -> Scenario:
+def load(path: str | Path, overrides: Mapping[str, Any] | Iterable[tuple[str, Any]] = (),
+         set_file: str | Path | None = None) -> Scenario:
     """The validated scenario at ``path`` (or a shipped name: ``"ball"``, ``"faults/esc_dead"``),
-    with ``overrides`` set by dotted key (``{"pilot.carry_depths_m": [1.0]}``) before validation."""
-    return _load(resolve_scenario(path), overrides=overrides)
+    with ``overrides`` set by dotted key (``{"pilot.carry_depths_m": [1.0]}``) before validation;
+    ``set_file``: a TOML of scenario keys (``bench run --set-file``) applied before ``overrides``."""
+    items = list(overrides.items() if isinstance(overrides, Mapping) else overrides)
+    return load_with(resolve_scenario(path), set_file, items)
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Callable, Sequence
 
@@ -36,11 +37,11 @@ def thruster_numbers(text: str) -> tuple[int, ...]:
 # ------------------------------------------------------------------ commands
 def cmd_run(args: argparse.Namespace) -> int:
     from .cosim.runner import RunOptions, prepare_out_dir, run_scenario
-    from .scenario.loader import load
+    from .scenario.setfile import load_with
 
     if len(args.scenario) > 1 or Path(args.scenario[0]).is_dir():
         return run_suite(args)
-    scenario = load(resolve_scenario(args.scenario[0]), overrides=_overrides(args))
+    scenario = load_with(resolve_scenario(args.scenario[0]), args.set_file, _overrides(args))
     if args.out:
         prepare_out_dir(Path(args.out), overwrite=args.overwrite)
     options = RunOptions(out_dir=Path(args.out) if args.out else None, controller=args.controller, bus=args.bus,
@@ -61,6 +62,13 @@ def _overrides(args: argparse.Namespace) -> list[tuple[str, object]]:
     return profile + sets
 
 
+def _set_file(args: argparse.Namespace, scenarios: Sequence[str | Path]) -> dict[str, object]:
+    """``--set-file FILE``: its keys, checked against each of ``scenarios`` ({} without the option)."""
+    from .scenario.setfile import check
+
+    return check(scenarios, args.set_file) if args.set_file else {}
+
+
 def run_suite(args: argparse.Namespace) -> int:
     """``bench run A.toml B.toml`` or ``bench run FOLDER``: a sweep with no variation."""
     from .sweep.runner import SweepOptions, run_sweep
@@ -74,8 +82,9 @@ def run_suite(args: argparse.Namespace) -> int:
         paths += sorted(path.glob("*.toml")) if path.is_dir() else [path]
     if not paths:
         raise BadInput(f"{' '.join(args.scenario)}: expected scenario files (a folder with *.toml files)")
-    fixed = {key: value for key, value in (("run.controller", args.controller), ("run.bus", args.bus),
-                                           ("scenario.seed", args.seed)) if value is not None}
+    fixed = _set_file(args, paths)
+    fixed.update((key, value) for key, value in (("run.controller", args.controller), ("run.bus", args.bus),
+                                                 ("scenario.seed", args.seed)) if value is not None)
     fixed.update(_overrides(args))
     options = SweepOptions(out_dir=Path(args.out) if args.out else None, workers=args.workers,
                            fmu=Path(args.fmu) if args.fmu else None, progress=not args.quiet)
@@ -87,6 +96,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from .sweep.spec import load as load_sweep
 
     sweep = load_sweep(args.sweep)
+    if args.set_file:                   # under the sweep's own [set], [grid] and [vary]
+        sweep = replace(sweep, fixed={**_set_file(args, sweep.scenarios), **sweep.fixed})
     options = SweepOptions(out_dir=Path(args.out) if args.out else None, workers=args.workers, cluster=args.cluster,
                            resume=args.resume, fmu=Path(args.fmu) if args.fmu else None, progress=not args.quiet)
     return run_sweep(sweep, options).exit_status
@@ -119,7 +130,8 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
         raise BadInput(f"--first-seed {args.first_seed}: expected a seed >= 0")
     sweep = SweepOptions(out_dir=Path(args.out) if args.out else None, workers=args.workers, cluster=args.cluster,
                          resume=args.resume, fmu=Path(args.fmu) if args.fmu else None, progress=not args.quiet)
-    fixed = {k: v for k, v in _overrides(args) if k != "scenario.profile"}
+    fixed = _set_file(args, [resolve_scenario(name) for name in args.objects])
+    fixed.update((k, v) for k, v in _overrides(args) if k != "scenario.profile")
     status, out, text = calibrate(CalibrationOptions(seeds=args.seeds, first_seed=args.first_seed,
                                                      profile=args.profile, sweep=sweep,
                                                      objects=tuple(args.objects), fixed=fixed))
@@ -224,6 +236,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--set", action="append", metavar="KEY=VALUE",
                      help="set a scenario key by dotted path, TOML value (scenario.duration_s=30, "
                           "pilot.carry_depths_m=[1.0]); repeatable; see bench list --keys")
+    run.add_argument("--set-file", metavar="FILE", help="a TOML of scenario keys ([plant] K_qw = 13.1, "
+                     "[pool.mass] buoyancy_N = 4.2; e.g. bench identify's identified.toml), before any --set")
     run.add_argument("--workers", type=int, help="a suite: runs at once (default: one per core)")
     run.set_defaults(func=cmd_run)
 
@@ -236,6 +250,8 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--resume", action="store_true", help="finish the sweep in --out: skip its complete runs")
     sweep.add_argument("--fmu", help="plant FMU to use (default: build fmus/UDrobot for this machine)")
     sweep.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    sweep.add_argument("--set-file", metavar="FILE", help="a TOML of scenario keys set in every run, under the "
+                       "sweep's [set], [grid] and [vary]")
     sweep.set_defaults(func=cmd_sweep)
 
     cal = sub.add_parser("calibrate", help="ball, bottle and plant over N seeds against the paper's Section 6 "
@@ -252,6 +268,8 @@ def build_parser() -> argparse.ArgumentParser:
     cal.add_argument("--fmu", help="plant FMU to use")
     cal.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     cal.add_argument("--set", action="append", metavar="KEY=VALUE", help="set a scenario key in every run")
+    cal.add_argument("--set-file", metavar="FILE", help="a TOML of scenario keys set in every run, before any "
+                     "--set (e.g. bench identify's identified.toml)")
     cal.add_argument("--tables", nargs="+", metavar="DIR", help="run nothing: print the tables of calibrations "
                      "already in these folders, joined (an object's seeds pooled over them) and judged anew")
     cal.add_argument("--record", nargs="?", const="", metavar="FILE", help="with --tables: write them as the "

@@ -11,7 +11,6 @@ import copy
 import hashlib
 import itertools
 import json
-import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
@@ -21,6 +20,7 @@ import numpy as np
 from .. import params as robot_params
 from ..scenario.loader import from_document, read_document
 from ..scenario.schema import ScenarioError
+from ..scenario.setfile import dotted
 from .spec import Sweep
 
 
@@ -87,14 +87,8 @@ def _seed(root: int, *path: int) -> int:
     return int(np.random.SeedSequence([root, *path]).generate_state(1)[0])
 
 
-def _normalised(scenario_key: str) -> str:
-    """``[[faults]][0].start_s`` -> ``faults.0.start_s``; ``[plant].m`` -> ``plant.m``."""
-    text = scenario_key.replace("[[", "").replace("]]", "").replace("[", ".").replace("]", "")
-    return re.sub(r"\.+", ".", text).strip(".")
-
-
 def _explain(exc: ScenarioError, sweep: Sweep, plan_id: str, varied: Mapping[str, Any]) -> ScenarioError:
-    key = _normalised(exc.key)
+    key = dotted(exc.key)
     for section, table in (("set", sweep.fixed), ("grid", sweep.grid), ("vary", sweep.vary)):
         for k in table:
             if key == k or key.startswith(k + "."):

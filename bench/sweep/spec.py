@@ -26,18 +26,17 @@ confidence = 0.95
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
 from ..scenario.loader import read_document
 from ..scenario.schema import ScenarioError, check_value, parse, rule
+from ..scenario.setfile import KEY_PATTERN
 from .distributions import Draw, grid_values, parse_draw
 from .stats import STATISTICS, Requirement
 
 SECTIONS = ("sweep", "set", "grid", "vary", "require")
-KEY_PATTERN = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.([A-Za-z_][A-Za-z0-9_]*|[0-9]+))+$")
 
 
 @dataclass(frozen=True)
