@@ -12,6 +12,7 @@ import bisect
 from ..scenario.loader import PROFILE_LAST_STAGE, Scenario
 from ..scenario.profile import REFERENCES
 from .pilot import ScriptedPilot, Setpoint, View
+from .pilot_log import LogPilot
 
 
 class ProfilePilot:
@@ -54,9 +55,13 @@ class ProfilePilot:
         return Setpoint(r["depth_m"], r["roll_rad"], r["pitch_rad"], r["yaw_rad"], bool(r["gripper_close"]))
 
 
+#: The pilots that fly from the scenario alone, by ``[pilot].kind`` (the grasp pilot needs the robot too).
+PILOTS = {"profile": ProfilePilot, "log": LogPilot.for_scenario}
+
+
 def make_pilot(scenario: Scenario, gripper_z_m: float, planar_effectiveness, gripper_time_s: float):
-    """The pilot of ``[pilot].kind``: the grasp procedure (ScriptedPilot) or a profile.  The grasp
-    pilot draws from random streams of its own, derived from the scenario's seed."""
-    if scenario.pilot.kind == "profile":
-        return ProfilePilot(scenario)
+    """The pilot of ``[pilot].kind``: the grasp procedure (ScriptedPilot), a profile or a recorded run's
+    setpoints.  The grasp pilot draws from random streams of its own, derived from the scenario's seed."""
+    if scenario.pilot.kind in PILOTS:
+        return PILOTS[scenario.pilot.kind](scenario)
     return ScriptedPilot(scenario, gripper_z_m, planar_effectiveness, gripper_time_s)

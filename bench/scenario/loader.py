@@ -270,6 +270,7 @@ def from_document(doc: Mapping[str, Any], path: str | Path, metric_units: Mappin
         raise ScenarioError(path, "[profile]", 'a [profile] section with points or csv ([pilot] kind = "profile")')
     if pilot.kind != "profile" and "profile" in doc:
         raise ScenarioError(path, "[pilot].kind", '"profile" (the scenario has a [profile] section)', pilot.kind)
+    _check_log_pilot(pilot, path)
     object_table = doc.get("object", NO_OBJECT if pilot.kind == "profile" else {})
     bounds = parse_list(Bound, doc.get("bounds"), path, "[[bounds]]",
                         build=lambda t, k: parse_bound(t, str(path), k, metric_units, metric_parameters))
@@ -295,6 +296,23 @@ def from_document(doc: Mapping[str, Any], path: str | Path, metric_units: Mappin
     )
     _check_consistency(scenario)
     return scenario
+
+
+def _check_log_pilot(pilot: Pilot, path: Path) -> None:
+    """``[pilot] kind = "log"`` names an existing log (and nodes file); the other kinds name none."""
+    if pilot.kind != "log":
+        for key in ("log", "nodes"):
+            if getattr(pilot, key):
+                raise ScenarioError(path, "[pilot].kind", f'"log" (the scenario sets [pilot].{key})', pilot.kind)
+        return
+    if not pilot.log:
+        raise ScenarioError(path, "[pilot].log", 'the recorded run to replay ([pilot] kind = "log"): a CAN log or '
+                            "a telemetry.csv, relative to the scenario file")
+    for key in ("log", "nodes"):
+        name = getattr(pilot, key)
+        if name and not (path.parent / name).is_file():
+            raise ScenarioError(path, f"[pilot].{key}", f"an existing file (relative to the scenario: "
+                                f"{path.parent / name})", name)
 
 
 def _inside_pool(path: Path, key: str, x: float, y: float) -> None:

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from .schema import rule
 
 OVERSHOOT_RESPONSES = ("nudge", "hold", "none")
+PILOT_KINDS = ("grasp", "profile", "log")
 
 
 def _s(doc: str, minimum: float = 0.0, **kw) -> dict:
@@ -26,10 +27,18 @@ def _m(doc: str, minimum: float | None = 0.0, **kw) -> dict:
 @dataclass(frozen=True)
 class Pilot:
     """The scripted pilot of the four stages (Section 5.1), or ``kind = "profile"``: the references
-    of the [profile] section (bench/scenario/profile.py); the other keys are the grasp pilot's."""
+    of the [profile] section (bench/scenario/profile.py), or ``kind = "log"``: the setpoints of a
+    recorded run (``log``); the other keys are the grasp pilot's."""
 
-    kind: str = field(default="grasp", metadata=rule(str, choices=("grasp", "profile"),
-                                                     doc="the grasp procedure, or the [profile] references"))
+    kind: str = field(default="grasp", metadata=rule(str, choices=PILOT_KINDS, doc=(
+        "the grasp procedure, the [profile] references, or the setpoints of a recorded run (log)")))
+    log: str = field(default="", metadata=rule(str, doc=(
+        'kind = "log": the recorded run whose setpoints and gripper requests the pilot replays at their '
+        "times, its stages as the log's: a CAN log (.log, .asc, .blf, .csv) or a telemetry.csv, relative "
+        "to the scenario file")))
+    nodes: str = field(default="", metadata=rule(str, doc=(
+        'kind = "log": a TOML mapping roles to the log\'s node ids (bench judge --nodes), relative to the '
+        "scenario file; unset: the bench's ids")))
 
     # ---- stage 1: dive to the approach depth, search with sonar and camera (Sec. 5.1, abstract)
     approach_depth_m: float = field(default=1.0, metadata=_m(
