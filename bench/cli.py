@@ -142,6 +142,18 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     return status
 
 
+def cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import CompareOptions, compare_log, table
+
+    outcome = compare_log(args.log, CompareOptions(
+        scenario=args.scenario, set_file=args.set_file, seeds=args.seeds, nodes=args.nodes,
+        out_dir=Path(args.out) if args.out else None, workers=args.workers, fmu=Path(args.fmu) if args.fmu else None,
+        progress=not args.quiet))
+    print(table(outcome.doc))
+    print(f"compare: {outcome.out_dir / 'compare.json'}  report: {outcome.out_dir / 'report.html'}")
+    return outcome.exit_status
+
+
 def cmd_list(args: argparse.Namespace) -> int:
     from .scenario.loader import key_reference, load
 
@@ -277,6 +289,20 @@ def build_parser() -> argparse.ArgumentParser:
                      "(default FILE: bench/calibration/shipped.json); refused unless the runs are of the "
                      "shipped scenarios as they are now")
     cal.set_defaults(func=cmd_calibrate)
+
+    compare = sub.add_parser("compare", help="fly a recorded run's setpoints on the bench over seeds (the log pilot, "
+                             "the controller in the loop) and set the bench's RMS errors and verdicts beside the log's")
+    compare.add_argument("log", help="CAN log of the run (.log, .asc, .blf, .csv, optionally .gz)")
+    compare.add_argument("--scenario", required=True, help="the procedure the log flew: a scenario file or name (ball)")
+    compare.add_argument("--set-file", metavar="FILE", help="a TOML of scenario keys for the bench's robot "
+                         "(e.g. bench identify's identified.toml)")
+    compare.add_argument("--seeds", type=int, default=3, help="bench runs, seeds 1..N (default 3)")
+    compare.add_argument("--nodes", metavar="FILE", help="a TOML mapping roles to the log's node ids")
+    compare.add_argument("--out", help="folder (default runs/compare-<scenario>-<time>)")
+    compare.add_argument("--workers", type=int, help="runs at once (default: one per core)")
+    compare.add_argument("--fmu", help="plant FMU to use")
+    compare.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    compare.set_defaults(func=cmd_compare)
 
     listing = sub.add_parser("list", help="list the shipped scenarios (the fault and profile ones too)")
     listing.add_argument("--keys", action="store_true", help="every scenario key with its type, unit and default")

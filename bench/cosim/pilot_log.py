@@ -34,15 +34,17 @@ def is_telemetry_csv(path: Path) -> bool:
         return f.readline().split(",", 1)[0].strip() == "time_s"
 
 
-def read_recorded(path: str | Path, nodes: str | Path | None = None) -> Telemetry:
+def read_recorded(path: str | Path, nodes: str | Path | None = None, carry_depths: int | None = None) -> Telemetry:
     """The recorded run at ``path`` as telemetry columns: a telemetry.csv as it is, a CAN log through
-    :func:`bench.recorded.read_log` (``nodes``: its role-to-id map)."""
+    :func:`bench.recorded.read_log` (``nodes``: a TOML of its roles' node ids; ``carry_depths``: how many
+    depths the pilot held in stage 3, to find the stages)."""
     path = Path(path)
     if is_telemetry_csv(path):
         return Telemetry.load(path)
-    from ..recorded import read_log
+    from ..recorded import NodeMap, read_log
 
-    return read_log(path, nodes=nodes).telemetry
+    node_map = NodeMap.load(nodes) if nodes is not None else None
+    return read_log(path, nodes=node_map, carry_depths=carry_depths).telemetry
 
 
 class LogPilot:
@@ -71,7 +73,7 @@ class LogPilot:
         """The pilot of ``[pilot] log`` (and ``nodes``), relative to the scenario file."""
         folder = scenario.path.parent
         nodes = folder / scenario.pilot.nodes if scenario.pilot.nodes else None
-        return cls(scenario, read_recorded(folder / scenario.pilot.log, nodes))
+        return cls(scenario, read_recorded(folder / scenario.pilot.log, nodes, len(scenario.pilot.carry_depths_m)))
 
     @property
     def finished_at_s(self) -> float | None:

@@ -1,0 +1,227 @@
+"""Fly a recorded run's setpoints on the bench over seeds and set the bench's RMS errors and verdicts beside the log's.
+
+The log is read once (:func:`bench.recorded.read_log`) and judged on its sensed signals; its telemetry
+columns go to ``DIR/log/telemetry.csv``, which the runs' log pilot (``[pilot] kind = "log"``) replays:
+the pilot's setpoints and gripper requests at their recorded times, the stages the log's, the
+controller in the loop.  The runs are a sweep (bench.sweep: in parallel, ``DIR/bench/``), one per seed.
+Both sides are measured alike: the RMS error per axis of the robot's own sensors (``signal = "sensed"``)
+over the window of the scenario's RMS bound of that axis, and over each stage.
+
+``DIR/compare.json``::
+
+    {"log":   {"rmse": {axis: m or rad}, "rmse_stages": {stage: {axis: ...}}, "verdict": ..., "bounds": [...]},
+     "bench": {"rmse_median": {...}, "rmse_range": {axis: [lo, hi]}, "rmse_stages_median": {...},
+               "pass_rate": ..., "verdict": ..., "runs": [{"seed", "verdict", "rmse", "dir"}]},
+     "ratio": {axis: bench median / log}, "within_band": {axis: bool}, "band": [0.7, 1.3],
+     "verdict_predicted": bool}
+"""
+from __future__ import annotations
+
+import datetime
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from ..cosim.verdict import context
+from ..errors import BadInput, RunAborted
+from ..report.metrics import evaluate, json_safe
+from ..report.telemetry import PROCEDURE, MissingColumn, Telemetry
+from ..scenario.bounds import BoundResult
+from ..scenario.loader import Scenario
+from ..scenario.resolve import resolve_scenario
+from ..scenario.setfile import load_set_file, load_with
+from ..sweep.spec import Header, Sweep
+
+#: The tracked axes, by their signal's name (summary.json's ``metrics.rmse`` keys).
+AXES = ("depth_m", "pitch_rad", "roll_rad", "yaw_rad")
+#: The bench predicts the log when its median RMS is within this factor of the log's (each axis).
+BAND = (0.7, 1.3)
+COMPARE_FORMAT = "udrobot-bench compare 1"
+
+
+@dataclass(frozen=True)
+class CompareOptions:
+    scenario: str | Path
+    set_file: str | Path | None = None
+    seeds: int = 3
+    nodes: str | Path | None = None
+    out_dir: Path | None = None
+    workers: int | None = None
+    fmu: Path | None = None
+    progress: bool = True
+
+
+@dataclass(frozen=True)
+class CompareOutcome:
+    out_dir: Path
+    doc: dict
+    exit_status: int          # 0: every axis within the band and the verdict predicted, 1: not, 3: the runs aborted
+
+
+# ------------------------------------------------------------------ measuring
+def rmse_params(scenario: Scenario, axis: str) -> dict[str, Any]:
+    """The parameters of the scenario's RMS bound on ``axis`` (its window), on the sensed signal."""
+    for bound in scenario.bounds:
+        if bound.metric == f"rmse_{axis}":
+            return {**dict(bound.params), "signal": "sensed"}
+    return {"signal": "sensed"}
+
+
+def stage_rmse(telemetry: Telemetry, scenario: Scenario) -> dict[str, dict]:
+    """``{"overall": {axis: RMS}, "stages": {"1": {axis: RMS}, ...}}`` of the sensed signals: overall over each
+    axis's bound window, per stage over that stage's samples in it (nan: no sample)."""
+    ctx = context(scenario)
+    overall, stages = {}, {}
+    for axis in AXES:
+        params = rmse_params(scenario, axis)
+        overall[axis] = evaluate(telemetry, f"rmse_{axis}", ctx, **params)
+        for stage in PROCEDURE:
+            stages.setdefault(str(stage), {})[axis] = evaluate(telemetry, f"rmse_{axis}", ctx,
+                                                               **{**params, "stages": [stage]})
+    return {"overall": overall, "stages": stages}
+
+
+def judge_bounds(telemetry: Telemetry, scenario: Scenario) -> list[dict[str, Any]]:
+    """The scenario's bounds on a log's telemetry; a bound whose metric needs a column a log does not have
+    (the plant's true state) is not judgeable: ``passed`` None, left out of the verdict."""
+    results = []
+    for bound in scenario.bounds:
+        try:
+            value = evaluate(telemetry, bound.metric, context(scenario), **dict(bound.params))
+        except MissingColumn:
+            results.append({**BoundResult(bound, math.nan, False).as_dict(), "passed": None, "judgeable": False})
+            continue
+        except (ValueError, ZeroDivisionError, IndexError):
+            value = math.nan
+        results.append({**BoundResult(bound, value, bound.check(value)).as_dict(), "judgeable": True})
+    return results
+
+
+def verdict_of(bounds: list[Mapping[str, Any]]) -> str:
+    judged = [b for b in bounds if b.get("judgeable", True)]
+    return "pass" if judged and all(b["passed"] for b in judged) else "fail"
+
+
+def summarise_runs(runs: list[dict]) -> dict[str, Any]:
+    """The bench side: median and range of each RMS over the runs that finished, the pass rate over all."""
+    measured = [r for r in runs if r.get("rmse")]
+
+    def stat(get, reduce):
+        values = np.array([get(r) for r in measured], dtype=float)
+        values = values[np.isfinite(values)]
+        return reduce(values) if values.size else math.nan
+
+    median = {a: stat(lambda r: r["rmse"]["overall"][a], np.median) for a in AXES}
+    spread = {a: [stat(lambda r: r["rmse"]["overall"][a], np.min), stat(lambda r: r["rmse"]["overall"][a], np.max)]
+              for a in AXES}
+    stages = {str(s): {a: stat(lambda r: r["rmse"]["stages"][str(s)][a], np.median) for a in AXES}
+              for s in PROCEDURE}
+    passed = sum(r["verdict"] == "pass" for r in runs)
+    rate = passed / len(runs) if runs else math.nan
+    return {"rmse_median": median, "rmse_range": spread, "rmse_stages_median": stages, "pass_rate": rate,
+            "verdict": "pass" if runs and rate >= 0.5 else "fail", "median_run": median_run(measured, median)}
+
+
+def median_run(runs: list[dict], median: Mapping[str, float]) -> str | None:
+    """The id of the run nearest the median RMS errors (each axis relative to its median)."""
+    def distance(r):
+        terms = [(r["rmse"]["overall"][a] / median[a] - 1.0) ** 2 for a in AXES
+                 if median[a] and math.isfinite(median[a]) and math.isfinite(r["rmse"]["overall"][a])]
+        return math.fsum(terms)
+    return min(runs, key=distance)["id"] if runs else None
+
+
+def side_by_side(log: Mapping[str, Any], bench: Mapping[str, Any]) -> dict[str, Any]:
+    ratio = {a: bench["rmse_median"][a] / log["rmse"][a] if log["rmse"][a] else math.nan for a in AXES}
+    within = {a: bool(math.isfinite(r) and BAND[0] <= r <= BAND[1]) for a, r in ratio.items()}
+    return {"ratio": ratio, "within_band": within, "band": list(BAND),
+            "verdict_predicted": log["verdict"] == bench["verdict"]}
+
+
+# ------------------------------------------------------------------ the command
+def _read(log: Path, scenario: Scenario, nodes: str | Path | None) -> Telemetry:
+    from ..recorded import NodeMap, read_log
+
+    node_map = NodeMap.load(nodes) if nodes is not None else None
+    return read_log(log, nodes=node_map, plant=dict(scenario.plant),
+                    carry_depths=len(scenario.pilot.carry_depths_m)).telemetry
+
+
+def _out_dir(options: CompareOptions, scenario: Scenario) -> Path:
+    out = options.out_dir or Path("runs") / f"compare-{scenario.name}-{datetime.datetime.now():%Y%m%d-%H%M%S}"
+    if (out / "compare.json").exists() or (out / "bench" / "sweep.json").exists():
+        raise BadInput(f"{out}: holds a comparison already (choose another --out)")
+    return out
+
+
+def compare_log(log: str | Path, options: CompareOptions) -> CompareOutcome:
+    """Read and judge ``log``, fly it on the bench over ``options.seeds`` seeds, write DIR/compare.json, the report."""
+    from ..sweep.runner import SweepOptions, run_sweep
+
+    if options.seeds < 1:
+        raise BadInput(f"--seeds {options.seeds}: expected a number of seeds >= 1")
+    log = Path(log)
+    path = resolve_scenario(options.scenario)
+    keys = load_set_file(options.set_file) if options.set_file else {}
+    scenario = load_with(path, options.set_file, keys=keys)
+    recorded = _read(log, scenario, options.nodes)
+    out = _out_dir(options, scenario)
+    (out / "log").mkdir(parents=True, exist_ok=True)
+    csv_path = recorded.save(out / "log" / "telemetry.csv").resolve()
+    bounds = judge_bounds(recorded, scenario)
+    log_side = {"file": str(log), "verdict": verdict_of(bounds), "bounds": bounds,
+                **_rmse_blocks(stage_rmse(recorded, scenario))}
+    fixed = {**keys, "pilot.kind": "log", "pilot.log": str(csv_path),
+             "scenario.duration_s": min(round(float(recorded.time_s[-1]) + 1.0, 3), 7200.0)}
+    sweep = Sweep(Path(f"(bench compare {log.name})"), Header(name=f"compare-{scenario.name}", reports=False,
+                                                              scenarios=(str(path),)),
+                  (path.resolve(),), tuple(range(1, options.seeds + 1)), fixed, {}, {}, ())
+    outcome = run_sweep(sweep, SweepOptions(out_dir=out / "bench", workers=options.workers, fmu=options.fmu,
+                                            progress=options.progress))
+    if outcome.exit_status == 3:
+        raise RunAborted(f"the bench's runs did not finish ({out / 'bench' / 'sweep.json'})")
+    runs = []
+    for record in outcome.doc.get("runs", []):
+        telemetry_path = out / "bench" / record["dir"] / "telemetry.csv"
+        rmse = stage_rmse(Telemetry.load(telemetry_path), scenario) if telemetry_path.exists() else None
+        runs.append({"id": record["id"], "seed": record["seed"], "verdict": record["verdict"],
+                     "dir": f"bench/{record['dir']}", "rmse": rmse,
+                     "failed_bounds": [b["name"] for b in record["bounds"] if not b["passed"]]})
+    bench_side = {"scenario": str(path), "set_file": str(options.set_file) if options.set_file else None,
+                  "set": keys, "seeds": list(range(1, options.seeds + 1)), **summarise_runs(runs), "runs": runs}
+    doc = json_safe({"format": COMPARE_FORMAT, "log": log_side, "bench": bench_side,
+                     **side_by_side(log_side, bench_side)})
+    (out / "compare.json").write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n")
+    from .report import write_report
+
+    write_report(out, doc, recorded, scenario)
+    good = all(doc["within_band"].values()) and doc["verdict_predicted"]
+    return CompareOutcome(out, doc, 0 if good else 1)
+
+
+def table(doc: Mapping[str, Any]) -> str:
+    """The comparison as ``bench compare`` prints it: each axis's RMS (log, bench median and range, ratio)."""
+    lines = [f"{'axis':10s} {'log':>9s} {'bench':>9s} {'bench range':>21s} {'ratio':>6s}"]
+    bench = doc["bench"]
+    for axis in AXES:
+        low, high = (v if v is not None else math.nan for v in bench["rmse_range"][axis])
+        ratio = doc["ratio"][axis] if doc["ratio"][axis] is not None else math.nan
+        within = "within" if doc["within_band"][axis] else "OUTSIDE"
+        lines.append(f"{axis:10s} {_num(doc['log']['rmse'][axis]):>9s} {_num(bench['rmse_median'][axis]):>9s} "
+                     f"{f'[{low:.4g}, {high:.4g}]':>21s} {ratio:6.3f}  {within} x[{BAND[0]:g}, {BAND[1]:g}]")
+    predicted = "predicted" if doc["verdict_predicted"] else "NOT predicted"
+    lines.append(f"log verdict {doc['log']['verdict']}; bench pass rate {_num(bench['pass_rate'])} over "
+                 f"{len(bench['runs'])} seeds (verdict {bench['verdict']}): the verdict {predicted}")
+    return "\n".join(lines)
+
+
+def _num(value: float | None) -> str:
+    return "nan" if value is None else f"{value:.4g}"
+
+
+def _rmse_blocks(rmse: Mapping[str, dict]) -> dict[str, dict]:
+    return {"rmse": rmse["overall"], "rmse_stages": rmse["stages"]}
