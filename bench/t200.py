@@ -14,7 +14,7 @@ PWM outside the dead band.  ``unity`` is the normalised command in [-1, 1];
 
 Speed: finite Python numbers (and short sequences of them, as the four
 thrusters are) take a scalar path of plain float arithmetic, the same IEEE
-operations numpy does, so the results are identical (tests/test_t200_fastpath.py);
+operations numpy does, so the results are identical (tests/test_t200.py);
 anything else (arrays, NaN, infinity) goes through numpy.
 """
 from __future__ import annotations

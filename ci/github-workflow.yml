@@ -23,7 +23,7 @@ jobs:
         env:
           UDROBOT_TEST_BUS: socketcan:vcan0
         # --basetemp keeps the tests' run directories (telemetry, bus.log, report.html) under runs/
-        run: .venv/bin/python -m pytest -m e2e tests/test_e2e_procedures.py --basetemp=runs/pytest --junitxml=runs/junit.xml
+        run: .venv/bin/python -m pytest -m e2e tests/system/test_e2e_procedures.py --basetemp=runs/pytest --junitxml=runs/junit.xml
       - name: The ball procedure on socketcan:vcan0, as a user runs it
         run: .venv/bin/bench run ball --bus socketcan:vcan0 --out runs/ball-vcan -q
       - name: Keep the run directories

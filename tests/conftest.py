@@ -4,7 +4,9 @@
   so the processes the tests started are reaped), instead of killing pytest and
   leaving its children behind.  Processes the tests start also get
   ``preexec_fn=die_with_parent()``, so that even a SIGKILLed pytest leaves none.
-* Shared fixtures live here (``fmu_path``); shared helpers that are not fixtures live in
+* The layout mirrors the package: tests/<package>/test_<module>.py for bench/<package>/<module>.py,
+  tests/test_<module>.py for the top-level modules, tests/system/ for end-to-end, hostile-bus,
+  guard and process tests.  Shared fixtures live here (``fmu_path``); shared helpers that are not fixtures live in
   ``tests/support/`` (plain modules, no tests): no test module imports another.
 * Every test has a time limit (``timeout`` in pyproject.toml, pytest-timeout):
   no wait can hold CI for its 90 minutes.

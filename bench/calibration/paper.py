@@ -2,7 +2,7 @@
 
 One source of truth for the paper's results: the calibration (``bench calibrate``) compares
 the simulated pool with these, and the procedures' bounds (scenarios/ball.toml, bottle.toml,
-plant.toml) are ``BAND_TOP`` times these values (tests/test_calibration.py keeps them in step).
+plant.toml) are ``BAND_TOP`` times these values (tests/calibration/test_calibrate.py keeps them in step).
 """
 from __future__ import annotations
 

@@ -14,7 +14,7 @@ The fingerprint covers what the calibration's medians depend on besides the cont
 procedure (its pilot, object, start, sensors, faults, duration and step), its pool (the
 ``[pool.*]`` levels and ``[plant]`` overrides) and what its bounds measure (metric and window), not
 the seed, the bus, the controller command, the limits or the texts (descriptions, sources).
-tests/test_calibration_record.py fails when a shipped procedure no longer has the recorded
+tests/calibration/test_record.py fails when a shipped procedure no longer has the recorded
 fingerprint: its calibration is then someone else's, and ``bench calibrate`` must be run again
 (docs/calibration.md, "Method").  The physics in the code is not fingerprinted: a change to a
 model's equations needs a new calibration as well.

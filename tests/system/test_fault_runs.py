@@ -19,8 +19,9 @@ from bench.cosim.verdict import EXIT_ABORTED, EXIT_FAIL, EXIT_PASS
 from bench.report import write_report
 from bench.report.telemetry import Telemetry
 from bench.scenario.loader import load
+from support.paths import ROOT
 
-FAULTS = Path(__file__).resolve().parent.parent / "scenarios" / "faults"
+FAULTS = ROOT / "scenarios" / "faults"
 PLANT = params.load().values("plant")
 FAILSAFE, ACTIVE = 2, 1          # udrobot.ControllerStatus MODE_FAILSAFE, MODE_ACTIVE
 

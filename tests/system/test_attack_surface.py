@@ -19,8 +19,9 @@ from bench.canbus.bus import BusSpec, multicast_hop_limit, open_bus
 from bench.cli import main
 from bench.scenario.loader import Run, load
 from support.processes import BenchProcess, children, quiet_scenario
+from support.paths import ROOT
 
-BENCH = Path(__file__).resolve().parent.parent / "bench"
+BENCH = ROOT / "bench"
 pytestmark = pytest.mark.skipif(not Path("/proc/net/udp6").exists(), reason="reads /proc (Linux)")
 TCP_LISTEN = "0A"
 

@@ -11,6 +11,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
 from bench.fmu import OUTPUTS, build
+from support.paths import ROOT
 
 
 @pytest.fixture(scope="module")
@@ -66,7 +67,7 @@ def test_a_run_on_the_fmi3_fmu_records_what_the_fmi2_run_records(fmu_path, fmu3_
     from bench.cosim.runner import RunOptions, run_scenario
     from bench.scenario.loader import load
 
-    scenario = load(Path(__file__).resolve().parent.parent / "scenarios" / "faults" / "esc_errors.toml")
+    scenario = load(ROOT / "scenarios" / "faults" / "esc_errors.toml")
     outcomes = {}
     for name, path in (("fmi2", fmu_path), ("fmi3", fmu3_path)):
         outcomes[name] = run_scenario(scenario, RunOptions(out_dir=tmp_path / name, progress=False, report=False,

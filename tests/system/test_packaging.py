@@ -12,8 +12,8 @@ import pytest
 
 from bench import shipped
 from bench.scenario import resolve_scenario, scenarios_dir
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="module")

@@ -1,18 +1,18 @@
 """The FMU reproduces its reference result fmus/UDrobot/UDrobot_ref.csv (and the twin agrees with it).
 
-Regenerate the CSV after an intended change of the model: ``python tests/test_fmu_reference.py``.
+Regenerate the CSV after an intended change of the model: ``python tests/fmu/test_reference.py``.
 """
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 import numpy as np
 
 from bench.fmu import OUTPUTS, Payload, Plant, build
 from bench.twin import Twin
+from support.paths import ROOT
 
-CSV = Path(__file__).resolve().parents[1] / "fmus" / "UDrobot" / "UDrobot_ref.csv"
+CSV = ROOT / "fmus" / "UDrobot" / "UDrobot_ref.csv"
 H, SAMPLE, DURATION = 0.01, 5, 10.0        # 10 ms steps, a row every 50 ms, 10 s
 START = {"z": 1.0}
 BOTTLE = Payload(mass_kg=0.77, volume_m3=0.00075, position_b_m=(0.0, 0.03, 0.25), added_mass_kg=0.2, drag_Kq=1.0)

@@ -14,8 +14,9 @@ from bench import api
 from bench.controller.config import default_config, load_config
 from bench.controller.core import Controller
 from bench.controller.gains import AXES, axis_models, closed_loop, step_overshoot
+from support.paths import DATA as TEST_DATA
 
-DATA = Path(__file__).resolve().parent / "data" / "controllers"
+DATA = TEST_DATA / "controllers"
 NO_ACCEL, HALF_DAMPING = DATA / "no_accel_feedback.toml", DATA / "half_depth_damping.toml"
 SOFT_PITCH = DATA / "soft_pitch.toml"
 

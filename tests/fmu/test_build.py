@@ -15,8 +15,9 @@ from bench import params
 from bench.fmu import INPUTS, OUTPUTS, FmuBuildError, FmuError, Plant, build, fmu_parameter_name
 from bench.fmu.variables import EXTRA_PARAMETERS, REQUIRED
 from support.fmu import PLANT
+from support.paths import ROOT
 
-MODEL = Path(__file__).resolve().parents[1] / "fmus" / "UDrobot"
+MODEL = ROOT / "fmus" / "UDrobot"
 TOML = params.load()
 
 

@@ -38,7 +38,9 @@ def test_the_shipped_controller_passed_every_pool_procedure_at_most_of_the_recor
     controller's in the calibrated pool: a pool or a procedure that it fails at half the seeds or more cannot
     be recorded without this test failing.  (A point estimate: bench sweep sweeps/procedures.toml judges the
     pass rates with their confidence, on other seeds; docs/calibration.md.)"""
-    for obj, entry in trust.load_record()["objects"].items():
+    objects = trust.load_record()["objects"]
+    assert sorted(objects) == sorted(paper.OBJECTS)
+    for obj, entry in objects.items():
         assert entry["passed"] > entry["seeds"] / 2, (obj, entry["passed"], entry["seeds"])
 
 

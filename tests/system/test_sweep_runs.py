@@ -14,8 +14,8 @@ import pytest
 
 from bench.cli import main
 from bench.cosim.process import die_with_parent
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
 DESCENT = ROOT / "sweeps" / "descent.toml"
 
 

@@ -13,7 +13,6 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import can
 import numpy as np
@@ -36,8 +35,9 @@ from bench.cosim.port import BenchPort
 from bench.cosim.restbus import Restbus, build_nodes
 from bench.scenario.loader import load
 from bench.cosim.process import die_with_parent
+from support.paths import ROOT
 
-FAULTS = Path(__file__).resolve().parent.parent / "scenarios" / "faults"
+FAULTS = ROOT / "scenarios" / "faults"
 OUR_NODES = {int(n) for n in ids.NodeId}
 UNKNOWN_NODES = sorted(set(range(1, 128)) - OUR_NODES)
 _channels = itertools.count()

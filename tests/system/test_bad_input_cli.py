@@ -15,8 +15,9 @@ import pytest
 
 from bench.cli import main
 from bench.fmu import ensure_built
+from support.paths import ROOT
 
-FAULTS = Path(__file__).resolve().parent.parent / "scenarios" / "faults"
+FAULTS = ROOT / "scenarios" / "faults"
 BASE = (FAULTS / "bus_drop.toml").read_text()
 
 

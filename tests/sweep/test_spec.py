@@ -12,8 +12,8 @@ from bench.scenario.schema import ScenarioError
 from bench.sweep.plan import content_hash, expand
 from bench.sweep.spec import load, runs_per_scenario
 from bench.sweep.tomlwrite import dumps
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
 DESCENT = ROOT / "sweeps" / "descent.toml"
 
 

@@ -5,7 +5,6 @@ import json
 import re
 import shutil
 import subprocess
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,8 +14,9 @@ from bench.report.html import render
 from bench.report.interactive import declared_columns, minmax_decimate, payload, quantum, section
 from bench.report.synthetic import synthetic_telemetry
 from bench.report.telemetry import Telemetry
+from support.paths import TESTS
 
-HARNESS = Path(__file__).resolve().parent / "support" / "tsplot_harness.js"
+HARNESS = (TESTS / "support") / "tsplot_harness.js"
 DATA = re.compile(r'<script type="application/json" id="tsplot-data">(.*?)</script>', re.S)
 
 

@@ -1,11 +1,11 @@
 """The soak benchmark on a short run: it samples the bench and its controller and prints the figures
 (the hour-long run itself is ``bench benchmark soak``, never a test)."""
-from pathlib import Path
 
 import pytest
 
 from bench.benchmarks import BENCHMARKS, DEFAULT
 from bench.benchmarks import soak
+from support.paths import ROOT
 
 
 def test_soak_is_registered_but_not_in_the_default_set():
@@ -67,7 +67,7 @@ def test_a_descriptor_kept_open_is_counted_in_every_look(tmp_path):
 def test_the_pool_cost_benchmark_runs_the_same_scenario_with_and_without_the_pool(tmp_path, capsys):
     from bench.benchmarks import run
     short = tmp_path / "ball_short.toml"
-    short.write_text((Path(__file__).resolve().parent.parent / "scenarios" / "ball.toml").read_text()
+    short.write_text((ROOT / "scenarios" / "ball.toml").read_text()
                      .replace("duration_s = 624.0", "duration_s = 6.0"))
     f = run.pool_cost(str(short), pairs=2)
     out = capsys.readouterr().out

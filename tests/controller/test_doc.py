@@ -2,14 +2,14 @@
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
 import pytest
 
 from bench.controller.config import default_config
 from bench.controller.gains import AXES, axis_models, closed_loop, step_overshoot
+from support.paths import ROOT
 
-DOC = Path(__file__).resolve().parent.parent / "docs" / "controller.md"
+DOC = ROOT / "docs" / "controller.md"
 
 
 def table_rows() -> dict[str, list[float]]:

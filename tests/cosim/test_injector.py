@@ -27,9 +27,9 @@ from bench.cosim.restbus import Restbus, build_nodes
 from bench.devices.sensors import SensorMode
 from bench.scenario.faults import FAULT_KINDS
 from bench.scenario.loader import load
-from pathlib import Path
+from support.paths import ROOT
 
-SCENARIO = Path(__file__).resolve().parent.parent / "scenarios" / "ball.toml"
+SCENARIO = ROOT / "scenarios" / "ball.toml"
 
 _channels = itertools.count()
 

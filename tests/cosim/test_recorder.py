@@ -4,6 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from bench.cosim.recorder import COLUMNS, NAMES, TelemetryRecorder
+from support.paths import ROOT
 
 
 def _row(k: int) -> list[float]:
@@ -51,7 +52,7 @@ def test_the_metrics_read_only_columns_of_the_schema():
     import re
 
     from bench.report.columns import BY_NAME
-    metrics = Path(__file__).resolve().parent.parent / "bench" / "report" / "metrics"
+    metrics = ROOT / "bench" / "report" / "metrics"
     used = {m for f in metrics.glob("*.py") for m in re.findall(r"telemetry\.([a-z_0-9]+)\b(?!\()", f.read_text())}
     used |= {m for f in metrics.glob("*.py") for m in re.findall(r"telemetry\[\"([a-z_0-9]+)\"\]", f.read_text())}
     methods = {"stages", "events", "source", "truncated", "columns", "time_s"}

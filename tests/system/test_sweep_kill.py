@@ -11,7 +11,6 @@ from pathlib import Path
 
 from bench.cosim.process import die_with_parent
 
-ROOT = Path(__file__).resolve().parent.parent
 MARK = "UDROBOT_TEST_SWEEP_MARK"
 
 

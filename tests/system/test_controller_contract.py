@@ -10,8 +10,8 @@ from pathlib import Path
 from bench.controller.config import default_config
 from bench.cosim.runner import RunOptions, run_scenario
 from bench.scenario.loader import Run, load
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "bench"
 SCENARIOS = ROOT / "scenarios"
 

@@ -262,13 +262,14 @@ def test_unknown_metric_and_bad_parameter_name_what_is_accepted():
     assert set(parameters("release_in_zone")) == {"target_x_m", "target_y_m", "radius_m", "settle_s"}
 
 
-def test_every_metric_is_documented_and_evaluates_on_a_full_run():
+def test_every_metric_is_documented_and_finds_its_data_in_a_full_run():
+    """A full four-stage run holds what every metric reads: none gives nan ("nothing to compute on")."""
     tel = synthetic_telemetry(np.random.default_rng(3), duration_s=60.0)
     required = {"target_x_m": 1.4, "target_y_m": -0.5, "radius_m": 0.3}
     for name, func in METRICS.items():
         assert func.__doc__ and len(func.__doc__) > 30, name
         params = {k: v for k, v in required.items() if k in parameters(name)}
-        assert isinstance(evaluate(tel, name, **params), float), name
+        assert not math.isnan(evaluate(tel, name, **params)), name
 
 
 def test_summary_metrics_recover_the_synthetic_run():

@@ -3,15 +3,14 @@ requirements that name bounds of its scenarios, and a limit a sweep puts on a pr
 metric is that procedure's own bound (one source of truth, kept in step by this test)."""
 from __future__ import annotations
 
-from pathlib import Path
 
 import pytest
 
 from bench.scenario.loader import load as load_scenario
 from bench.sweep.plan import expand
 from bench.sweep.spec import load
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
 SWEEPS = sorted((ROOT / "sweeps").glob("*.toml"))
 NOT_SWEEPS = {"descent.toml"}           # a scenario that smoke.toml sweeps, not a sweep
 
