@@ -1,4 +1,4 @@
-"""Disk and logs (issue 15, item 5), through a real bench process: a full disk (a 2 MB tmpfs) ends
+"""Disk and logs, through a real bench process: a full disk (a 2 MB tmpfs) ends
 the run with exit 3 naming the path, summary.json complete, telemetry rows whole; a controller
 that prints without end has its controller.log capped with a marker."""
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Hostile processes on a run's bus (issue 15), as separate processes on the run's group and port
+"""Hostile processes on a run's bus, as separate processes on the run's group and port
 with hop limit 0: garbage datagrams and undecodable frames do not end a run or the controller;
 a flood is named as overload; the controller reports another node sending as its node id."""
 from __future__ import annotations

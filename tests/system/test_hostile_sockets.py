@@ -1,4 +1,4 @@
-"""The default bus's socket on a hostile machine (issue 15): bound to the run's group, IPv6 only,
+"""The default bus's socket on a hostile machine: bound to the run's group, IPv6 only,
 a datagram that is not a frame counted and skipped, a large receive buffer and a count of what
 the kernel dropped when it was full, frames sent as a node's own id by another node reported.
 

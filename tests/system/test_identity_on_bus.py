@@ -1,4 +1,4 @@
-"""Identity on the bus (issue 15, item 3), through real processes on the run's group (hop limit 0):
+"""Identity on the bus, through real processes on the run's group (hop limit 0):
 a rogue node sending esc.RawCommand as the controller (node 10) is a node-id conflict that fails
 the run, its commands never taken as answers before a sample; two benches on one group both say so."""
 from __future__ import annotations

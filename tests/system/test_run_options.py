@@ -1,4 +1,4 @@
-"""Bad options of ``bench run`` exit 2 naming the option (issue 15, item 6), a run directory holds
+"""Bad options of ``bench run`` exit 2 naming the option, a run directory holds
 one run (item 7), and the run says which controller command it executes (item 9)."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Signals (issue 15, item 8): a second SIGINT/SIGTERM during the teardown hurries it (the
+"""Signals: a second SIGINT/SIGTERM during the teardown hurries it (the
 controller SIGKILLed at once), never skips killing the controller or writing summary.json; an
 interrupted run exits 3.  Through a real bench process and a controller that ignores SIGTERM."""
 from __future__ import annotations
