@@ -1,9 +1,10 @@
 """Fly a recorded run's setpoints on the bench over seeds and set the bench's RMS errors and verdicts beside the log's.
 
-The log is read once (:func:`bench.recorded.read_log`) and judged on its sensed signals; its telemetry
-columns go to ``DIR/log/telemetry.csv``, which the runs' log pilot (``[pilot] kind = "log"``) replays:
-the pilot's setpoints and gripper requests at their recorded times, the stages the log's, the
-controller in the loop.  The runs are a sweep (bench.sweep: in parallel, ``DIR/bench/``), one per seed.
+The log is judged as ``bench judge`` judges it (:mod:`bench.recorded`: the scenario's bounds on its
+sensed signals, ``DIR/log/``: summary.json, telemetry.csv, plots, report.html); the runs' log pilot
+(``[pilot] kind = "log"``) replays it: the pilot's setpoints and gripper requests at their recorded
+times, the stages the log's, the controller in the loop.  The runs are a sweep (bench.sweep: in parallel,
+``DIR/bench/``), one per seed.
 Both sides are measured alike: the RMS error per axis of the robot's own sensors (``signal = "sensed"``)
 over the window of the scenario's RMS bound of that axis, and over each stage.
 
@@ -18,8 +19,10 @@ over the window of the scenario's RMS bound of that axis, and over each stage.
 from __future__ import annotations
 
 import datetime
+import io
 import json
 import math
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
@@ -29,8 +32,7 @@ import numpy as np
 from ..cosim.verdict import context
 from ..errors import BadInput, RunAborted
 from ..report.metrics import evaluate, json_safe
-from ..report.telemetry import PROCEDURE, MissingColumn, Telemetry
-from ..scenario.bounds import BoundResult
+from ..report.telemetry import PROCEDURE, Telemetry
 from ..scenario.loader import Scenario
 from ..scenario.resolve import resolve_scenario
 from ..scenario.setfile import load_set_file, load_with
@@ -85,27 +87,6 @@ def stage_rmse(telemetry: Telemetry, scenario: Scenario) -> dict[str, dict]:
     return {"overall": overall, "stages": stages}
 
 
-def judge_bounds(telemetry: Telemetry, scenario: Scenario) -> list[dict[str, Any]]:
-    """The scenario's bounds on a log's telemetry; a bound whose metric needs a column a log does not have
-    (the plant's true state) is not judgeable: ``passed`` None, left out of the verdict."""
-    results = []
-    for bound in scenario.bounds:
-        try:
-            value = evaluate(telemetry, bound.metric, context(scenario), **dict(bound.params))
-        except MissingColumn:
-            results.append({**BoundResult(bound, math.nan, False).as_dict(), "passed": None, "judgeable": False})
-            continue
-        except (ValueError, ZeroDivisionError, IndexError):
-            value = math.nan
-        results.append({**BoundResult(bound, value, bound.check(value)).as_dict(), "judgeable": True})
-    return results
-
-
-def verdict_of(bounds: list[Mapping[str, Any]]) -> str:
-    judged = [b for b in bounds if b.get("judgeable", True)]
-    return "pass" if judged and all(b["passed"] for b in judged) else "fail"
-
-
 def summarise_runs(runs: list[dict]) -> dict[str, Any]:
     """The bench side: median and range of each RMS over the runs that finished, the pass rate over all."""
     measured = [r for r in runs if r.get("rmse")]
@@ -143,14 +124,6 @@ def side_by_side(log: Mapping[str, Any], bench: Mapping[str, Any]) -> dict[str, 
 
 
 # ------------------------------------------------------------------ the command
-def _read(log: Path, scenario: Scenario, nodes: str | Path | None) -> Telemetry:
-    from ..recorded import NodeMap, read_log
-
-    node_map = NodeMap.load(nodes) if nodes is not None else None
-    return read_log(log, nodes=node_map, plant=dict(scenario.plant),
-                    carry_depths=len(scenario.pilot.carry_depths_m)).telemetry
-
-
 def _out_dir(options: CompareOptions, scenario: Scenario) -> Path:
     out = options.out_dir or Path("runs") / f"compare-{scenario.name}-{datetime.datetime.now():%Y%m%d-%H%M%S}"
     if (out / "compare.json").exists() or (out / "bench" / "sweep.json").exists():
@@ -160,22 +133,32 @@ def _out_dir(options: CompareOptions, scenario: Scenario) -> Path:
 
 def compare_log(log: str | Path, options: CompareOptions) -> CompareOutcome:
     """Read and judge ``log``, fly it on the bench over ``options.seeds`` seeds, write DIR/compare.json, the report."""
+    from ..recorded import NodeMap
+    from ..recorded.command import judge_log
     from ..sweep.runner import SweepOptions, run_sweep
 
     if options.seeds < 1:
         raise BadInput(f"--seeds {options.seeds}: expected a number of seeds >= 1")
-    log = Path(log)
+    log = Path(log).resolve()
     path = resolve_scenario(options.scenario)
     keys = load_set_file(options.set_file) if options.set_file else {}
     scenario = load_with(path, options.set_file, keys=keys)
-    recorded = _read(log, scenario, options.nodes)
+    nodes = Path(options.nodes).resolve() if options.nodes else None
     out = _out_dir(options, scenario)
-    (out / "log").mkdir(parents=True, exist_ok=True)
-    csv_path = recorded.save(out / "log" / "telemetry.csv").resolve()
-    bounds = judge_bounds(recorded, scenario)
-    log_side = {"file": str(log), "verdict": verdict_of(bounds), "bounds": bounds,
-                **_rmse_blocks(stage_rmse(recorded, scenario))}
-    fixed = {**keys, "pilot.kind": "log", "pilot.log": str(csv_path),
+    made = not out.exists()
+    out.mkdir(parents=True, exist_ok=True)
+    try:                                # the log is read and checked before anything is written into DIR
+        judged = judge_log(log, scenario, nodes=NodeMap.load(nodes) if nodes else None, out=out / "log",
+                           stream=io.StringIO())
+    except BadInput:
+        if made:
+            shutil.rmtree(out, ignore_errors=True)
+        raise
+    recorded = Telemetry.load(out / "log" / "telemetry.csv")
+    summary = judged.summary
+    log_side = {"file": str(log), "verdict": summary["verdict"], "bounds": summary["bounds"],
+                "summary": "log/summary.json", **_rmse_blocks(stage_rmse(recorded, scenario))}
+    fixed = {**keys, "pilot.kind": "log", "pilot.log": str(log), "pilot.nodes": str(nodes) if nodes else "",
              "scenario.duration_s": min(round(float(recorded.time_s[-1]) + 1.0, 3), 7200.0)}
     sweep = Sweep(Path(f"(bench compare {log.name})"), Header(name=f"compare-{scenario.name}", reports=False,
                                                               scenarios=(str(path),)),

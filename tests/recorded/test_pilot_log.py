@@ -7,8 +7,9 @@ import pytest
 
 from bench import api
 from bench.cosim.pilot import View
-from bench.cosim.pilot_log import LogPilot, read_recorded
+from bench.cosim.pilot_log import LogPilot
 from bench.errors import BadInput
+from bench.recorded import read_log
 from bench.report.metrics import evaluate
 from bench.report.telemetry import Telemetry
 from bench.scenario.schema import ScenarioError
@@ -75,21 +76,25 @@ def test_a_recording_without_setpoints_is_bad_input(tmp_path):
     path = tmp_path / "telemetry.csv"
     Telemetry.from_arrays(time_s=np.arange(3.0), stage=np.ones(3), ref_depth_m=np.ones(3)).save(path)
     with pytest.raises(BadInput, match=r"telemetry.csv: expected the pilot's setpoints .*missing: ref_roll_rad"):
-        LogPilot(api.load("ball"), read_recorded(path))
+        LogPilot.from_telemetry(api.load("ball"), Telemetry.load(path))
 
 
 @pytest.mark.e2e
-def test_a_run_flown_again_from_its_recording_gives_its_references_and_rms(tmp_path, fmu_path):
-    short = {"scenario.duration_s": 90.0, "scenario.seed": 3}
+def test_a_run_flown_again_from_its_can_log_sends_its_setpoints_and_gives_its_rms(tmp_path, fmu_path):
+    """The bench's own bus.log read back (bench.recorded), its setpoints flown again at the same seed: the
+    controller gets the same PilotSetpoints (values exact, times within one step) and the run its RMS errors."""
+    short = {"scenario.duration_s": 60.0, "scenario.seed": 4}
     first = api.run(api.load("ball", short), tmp_path / "first", fmu=fmu_path, report=False)
-    log = first.out_dir / "telemetry.csv"
-    again = api.run(api.load("ball", {**short, "pilot.kind": "log", "pilot.log": str(log)}), tmp_path / "again",
-                    fmu=fmu_path, report=False)
-    a, b = Telemetry.load(log), Telemetry.load(again.out_dir / "telemetry.csv")
-    assert len(a) == len(b) == 9000
-    for name in (*REFS, "stage", "try"):
-        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
-    assert np.ptp(a.ref_depth_m) > 0.5 and np.ptp(a.ref_roll_rad) > 0.01       # the references did move
+    again = api.run(api.load("ball", {**short, "pilot.kind": "log", "pilot.log": str(first.out_dir / "bus.log")}),
+                    tmp_path / "again", fmu=fmu_path, report=False)
+    a, b = (read_log(r.out_dir / "bus.log", carry_depths=4) for r in (first, again))
+    sa, sb = a.series["setpoint"], b.series["setpoint"]
+    assert len(sa) == len(sb) > 500
+    assert np.max(np.abs(sa.time_s - sb.time_s)) <= 0.01 + 1e-9
+    for name in ("depth_m", "roll_rad", "pitch_rad", "yaw_rad", "gripper"):
+        np.testing.assert_array_equal(sa[name], sb[name], err_msg=name)
+    assert np.ptp(sa["depth_m"]) > 0.5 and np.ptp(sa["roll_rad"]) > 0.01        # the references did move
+    np.testing.assert_array_equal(a.telemetry.stage, b.telemetry.stage)
     for axis in ("depth_m", "roll_rad", "pitch_rad", "yaw_rad"):
-        x, y = (evaluate(t, f"rmse_{axis}", signal="sensed") for t in (a, b))
+        x, y = (evaluate(r.telemetry, f"rmse_{axis}", signal="sensed") for r in (a, b))
         assert y == pytest.approx(x, rel=0.05), axis
