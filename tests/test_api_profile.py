@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from bench import api
-from bench.cosim.pilot import View
-from bench.cosim.profile import ProfilePilot
+from bench.pilot import View
+from bench.pilot.profile import ProfilePilot
 from bench.report.telemetry import Telemetry
 from bench.scenario.loader import LAST_STAGE_BOUND, from_document
 from bench.scenario.schema import ScenarioError

@@ -8,9 +8,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from bench.cosim.pilot import Phase, ScriptedPilot, View
-from bench.cosim.pilot_search import Eyes
-from bench.cosim.pilot_stick import DepthStick
+from bench.pilot import View
+from bench.pilot.scripted import Phase, ScriptedPilot
+from bench.pilot.search import Eyes
+from bench.pilot.stick import DepthStick
 from bench.scenario import scenarios_dir
 from bench.scenario.loader import load
 from bench.scenario.pilot import Pilot

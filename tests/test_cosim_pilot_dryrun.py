@@ -1,4 +1,4 @@
-"""The pilot alone against a stand-in closed loop (bench.cosim.pilot_dryrun): how many tries the seeds
+"""The pilot alone against a stand-in closed loop (bench.pilot.dryrun): how many tries the seeds
 take and why, and the shipped procedures' timelines (Section 6) at their own seeds.  No FMU, no bus:
 a run takes a fraction of a second."""
 from __future__ import annotations
@@ -9,7 +9,7 @@ import functools
 import pytest
 
 from bench.controller.config import default_config
-from bench.cosim.pilot_dryrun import rehearse
+from bench.pilot.dryrun import rehearse
 from bench.scenario import scenarios_dir
 from bench.scenario.loader import load
 

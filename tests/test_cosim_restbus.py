@@ -7,7 +7,7 @@ import pytest
 from bench import params
 from bench.canbus import codec, ids
 from bench.canbus.codec import Transfer
-from bench.cosim.pilot import Setpoint
+from bench.pilot import Setpoint
 from bench.cosim.lockstep import is_answer
 from bench.cosim.restbus import Restbus, build_nodes
 from bench.fmu import OUTPUTS, INDEX

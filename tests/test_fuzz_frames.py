@@ -31,7 +31,7 @@ from bench.canbus.node import Node
 from bench.controller.app import ControllerNode
 from bench.controller.config import default_config
 from bench.controller.core import Controller
-from bench.cosim.pilot import Setpoint
+from bench.pilot import Setpoint
 from bench.cosim.port import BenchPort
 from bench.cosim.restbus import Restbus, build_nodes
 from bench.scenario.loader import load

@@ -47,18 +47,18 @@ from ..canbus.log import SimTimeLogger
 from ..devices.esc import EscModel
 from ..fmu import INDEX, FmuError, Plant, PlantError, ensure_built
 from ..hil.watch import Pacer, Watch, await_escs
+from ..pilot import Pilot, View, make_pilot
+from ..pilot.planar import planar_effectiveness
 from ..pool import Environment
 from ..scenario.bounds import Bound, BoundResult
 from ..scenario.loader import Scenario
 from .injector import FaultInjector
 from .lockstep import Lockstep, RunAborted
-from .pilot import ScriptedPilot, View
-from .profile import make_pilot
 from .port import BenchPort
 from .process import ControllerProcess, ControllerProcessError
 from .progress import Progress
 from .recorder import RowBuilder, StepState, TelemetryRecorder
-from .restbus import Restbus, build_nodes, planar_effectiveness
+from .restbus import Restbus, build_nodes
 from .startup import ask_node_info, await_controller
 from .verdict import RunRecord
 from .world import GraspObject
@@ -78,7 +78,7 @@ class _Rig(NamedTuple):
 
     plant: Plant
     restbus: Restbus
-    pilot: ScriptedPilot
+    pilot: Pilot
     obj: GraspObject
     gripper_b: tuple[float, float, float]     # the gripper's position in {b} (m)
     pool: Environment                         # the [pool.*] models acting on the robot

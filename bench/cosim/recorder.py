@@ -25,7 +25,7 @@ class StepState(NamedTuple):
     t: float
     stage: int
     try_number: int
-    sp: Any                 # the pilot's setpoint (bench.cosim.pilot.Setpoint)
+    sp: Any                 # the pilot's setpoint (bench.pilot.Setpoint)
     y: Sequence[float]
     restbus: Any            # bench.cosim.restbus.Restbus, after the step
     obj: Any                # bench.cosim.world.GraspObject, after the step

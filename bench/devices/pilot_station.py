@@ -1,6 +1,6 @@
 """The pilot station node: sends the pilot's references (udrobot.PilotSetpoint) at 10 Hz.
 
-The scripted pilot (:mod:`bench.cosim.pilot`) decides the references; this node
+The scripted pilot (:mod:`bench.pilot.scripted`) decides the references; this node
 puts them on the bus: at ``rate_hz`` and at once when the gripper request
 changes, in the first pass of a step (the controller's answer depends on them).
 """

@@ -1,6 +1,6 @@
 """The ``[pilot]`` section: what the teleoperation pilot of Section 5.1 does, and how fast.
 
-Every behaviour of the scripted pilot (:mod:`bench.cosim.pilot`) is a key here, with its
+Every behaviour of the scripted pilot (:mod:`bench.pilot.scripted`) is a key here, with its
 unit and its reason; ``bench list --keys`` prints them.  Human tempo (how long the pilot
 looks, waits, settles) cannot be derived from physics: those keys say "assumed" and the
 shipped scenarios set them to give the paper's timeline (Section 6).

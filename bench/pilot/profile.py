@@ -11,7 +11,7 @@ import bisect
 
 from ..scenario.loader import PROFILE_LAST_STAGE, Scenario
 from ..scenario.profile import REFERENCES
-from .pilot import ScriptedPilot, Setpoint, View
+from .base import Setpoint, View
 
 
 class ProfilePilot:
@@ -52,11 +52,3 @@ class ProfilePilot:
             self.stage = PROFILE_LAST_STAGE
         r = self._at(v.t)
         return Setpoint(r["depth_m"], r["roll_rad"], r["pitch_rad"], r["yaw_rad"], bool(r["gripper_close"]))
-
-
-def make_pilot(scenario: Scenario, gripper_z_m: float, planar_effectiveness, gripper_time_s: float):
-    """The pilot of ``[pilot].kind``: the grasp procedure (ScriptedPilot) or a profile.  The grasp
-    pilot draws from random streams of its own, derived from the scenario's seed."""
-    if scenario.pilot.kind == "profile":
-        return ProfilePilot(scenario)
-    return ScriptedPilot(scenario, gripper_z_m, planar_effectiveness, gripper_time_s)

@@ -1,6 +1,6 @@
 """The pilot's depth stick: the reference he sends, and what he does when he sees an overshoot.
 
-The script (:mod:`bench.cosim.pilot`) sets a *goal* depth; the stick moves the sent
+The script (:mod:`bench.pilot.scripted`) sets a *goal* depth; the stick moves the sent
 reference toward it at ``[pilot].depth_rate_mps`` (fast: a change of 0.5 m is a step for
 the depth loop), or at a given slower rate (onto the object).  After a change of at least
 ``overshoot_min_step_m`` the pilot watches the depth: once the stick has reached the goal

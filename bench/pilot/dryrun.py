@@ -4,7 +4,7 @@ For the pilot's tests and for planning a scenario's timeline (how many tries a s
 when the grasp and the release come) in a fraction of a second: the depth follows the sent
 reference as a second-order loop of the given (omega_n, zeta); roll, pitch and yaw follow
 theirs with first-order lags; the horizontal motion is the drone-style one the pilot
-flies by: the force a tilt buys (:func:`bench.cosim.restbus.planar_effectiveness`) against
+flies by: the force a tilt buys (:func:`bench.pilot.planar.planar_effectiveness`) against
 the robot's mass, added mass and damping of bench/udrobot.toml, in {b}.  The gripper and
 the capture are the bench's own (:class:`GripperModel`, :class:`GraspObject`).  This is
 not the plant: every step response, coupling, delay and disturbance of the FMU is left
@@ -19,9 +19,10 @@ from .. import params as robot_params
 from ..canbus.attitude import body_to_ned_matrix
 from ..devices.gripper import GripperModel
 from ..scenario.loader import Scenario
-from .pilot import ScriptedPilot, View
-from .restbus import planar_effectiveness
-from .world import GraspObject
+from ..cosim.world import GraspObject
+from .base import View
+from .planar import planar_effectiveness
+from .scripted import ScriptedPilot
 
 ATTITUDE_TAU_S = 0.3     # roll and pitch follow their references with this lag (s): the 4 rad/s loops
 YAW_TAU_S = 1.0          # yaw lag (s): the 1.5 rad/s loop

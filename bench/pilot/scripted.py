@@ -6,10 +6,10 @@ commanded: depth, roll, pitch and yaw references and the gripper.  Planar motion
 drone-style: the pilot tilts the robot (roll and pitch references) so that the thrust of
 the depth loop pushes it sideways.  The depth reference moves as a joystick moves it: a
 change is a step for the depth loop, and the pilot re-commands when he sees an overshoot
-(:mod:`bench.cosim.pilot_stick`).
+(:mod:`bench.pilot.stick`).
 
 Stages: 1 dive to the approach depth, search the object with the camera and the sonar
-(:mod:`bench.cosim.pilot_search`), line up over it and go down; 2 close, look, and after a
+(:mod:`bench.pilot.search`), line up over it and go down; 2 close, look, and after a
 miss back off and aim again (the aim error shrinks with what the camera showed of the
 miss: the number of tries follows from the aim error against what the gripper can catch);
 3 take off to several depths while turning with yaw references, carrying the object; 4
@@ -21,44 +21,17 @@ from __future__ import annotations
 
 import math
 from enum import Enum, auto
-from typing import NamedTuple
 
 import numpy as np
 
 from ..scenario.loader import Scenario
-from .pilot_search import Eyes
-from .pilot_stick import DepthStick
+from .base import Setpoint, View
+from .search import Eyes
+from .stick import DepthStick
 
 #: Keys of the pilot's own random streams, ``np.random.default_rng([seed, KEY])``: the aim and
 #: the sonar draw apart, so that a sonar scan more or less never moves an aim (and nothing else's).
 AIM_STREAM, SONAR_STREAM = 0x50494C41, 0x50494C53
-
-
-class Setpoint(NamedTuple):
-    """What the pilot station sends (udrobot.PilotSetpoint)."""
-
-    depth_m: float
-    roll_rad: float
-    pitch_rad: float
-    yaw_rad: float
-    gripper_close: bool
-    armed: bool = True
-
-
-class View(NamedTuple):
-    """What the pilot sees at time t (made once per step: a named tuple, cheap to build)."""
-
-    t: float
-    x_m: float
-    y_m: float
-    depth_m: float
-    yaw_rad: float
-    roll_rad: float
-    pitch_rad: float
-    gripper_x_m: float          # where the camera shows the gripper
-    gripper_y_m: float
-    gripper_pos: float          # 0 open .. 1 closed
-    holding: bool               # the object is in the gripper
 
 
 class Phase(Enum):
