@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from bench import api
-from bench.cosim.pilot import View
-from bench.cosim.pilot_log import LogPilot
+from bench.pilot import View
+from bench.pilot.log import LogPilot
 from bench.errors import BadInput
 from bench.recorded import read_log
 from bench.report.metrics import evaluate

@@ -22,7 +22,7 @@ import numpy as np
 from ..errors import BadInput
 from ..report.telemetry import Telemetry
 from ..scenario.loader import Scenario
-from .pilot import Setpoint, View
+from .base import Setpoint, View
 
 #: The recorded columns the pilot replays, in the order of :class:`Setpoint`, and the stage.
 REFERENCES = ("ref_depth_m", "ref_roll_rad", "ref_pitch_rad", "ref_yaw_rad", "gripper_cmd")
