@@ -20,7 +20,6 @@ from ..report.metrics.signals import sensor_port
 from ..report.telemetry import PROCEDURE, Telemetry
 from ..scenario.loader import Scenario
 from ..sweep.html import STYLE, _png
-from .run import AXES, BAND
 
 LOG, BENCH, REFERENCE = "#c0392b", "#1f4e9c", "#222222"
 LABELS = {"depth_m": "Depth (m)", "roll_rad": "Roll (rad)", "pitch_rad": "Pitch (rad)", "yaw_rad": "Yaw (rad)"}
@@ -55,11 +54,12 @@ def overlay_figure(log: Telemetry, bench: Telemetry | None, scenario: Scenario, 
     return fig
 
 
-def _rmse_rows(log: Mapping[str, float], median: Mapping[str, float], spread: Mapping[str, list] | None):
+def _rmse_rows(log: Mapping[str, float], median: Mapping[str, float], spread: Mapping[str, list] | None,
+               band: tuple[float, float]):
     rows, classes = [], []
-    for axis in AXES:
+    for axis in log:
         ratio = median[axis] / log[axis] if log[axis] and median[axis] is not None else None
-        within = ratio is not None and BAND[0] <= ratio <= BAND[1]
+        within = ratio is not None and band[0] <= ratio <= band[1]
         band = f"[{fmt(spread[axis][0])}, {fmt(spread[axis][1])}]" if spread else ""
         rows.append([axis, fmt(log[axis]), fmt(median[axis]), band, fmt(ratio), "yes" if within else "no"])
         classes.append("pass" if within else "fail")
@@ -77,11 +77,13 @@ def write_report(out: Path, doc: Mapping[str, Any], log: Telemetry, scenario: Sc
     fig = overlay_figure(log, bench_t, scenario, title)
     png = out / "compare.png"
     fig.savefig(png, dpi=90)
-    headers = ["axis", "log RMS", "bench median", "bench range", "ratio", f"within x[{BAND[0]:g}, {BAND[1]:g}]"]
-    overall, classes = _rmse_rows(doc["log"]["rmse"], bench["rmse_median"], bench["rmse_range"])
+    band = tuple(doc["band"])
+    headers = ["axis", "log RMS", "bench median", "bench range", "ratio", f"within x[{band[0]:g}, {band[1]:g}]"]
+    overall, classes = _rmse_rows(doc["log"]["rmse"], bench["rmse_median"], bench["rmse_range"], band)
     stage_tables = []
     for stage in PROCEDURE:
-        rows, cls = _rmse_rows(doc["log"]["rmse_stages"][str(stage)], bench["rmse_stages_median"][str(stage)], None)
+        rows, cls = _rmse_rows(doc["log"]["rmse_stages"][str(stage)], bench["rmse_stages_median"][str(stage)], None,
+                               band)
         stage_tables.append(f"<h3>Stage {stage}</h3>" + _table(headers[:3] + headers[4:],
                                                                [r[:3] + r[4:] for r in rows], cls))
     runs = [[r["id"], str(r["seed"]), r["verdict"], ", ".join(r["failed_bounds"]) or "-",

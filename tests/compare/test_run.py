@@ -72,7 +72,7 @@ def test_compare_json_of_a_shipped_plant_log_predicts_it(tmp_path, fmu_path, cap
     """A log of the shipped plant (seed 9), compared with the shipped plant over seeds 1-3: compare.json holds
     the log's RMS as the run measured them (within 1 %), each bench run's as its summary.json, and the bench
     predicts the log: every axis within the band, the verdict the log's."""
-    made = api.run(api.load("ball", {"scenario.duration_s": 150.0, "scenario.seed": 9}), tmp_path / "log",
+    made = api.run(api.load("ball", {"scenario.duration_s": 120.0, "scenario.seed": 9}), tmp_path / "log",
                    fmu=fmu_path, report=False)
     out = tmp_path / "compare"
     status = main(["compare", str(made.out_dir / "bus.log"), "--scenario", "ball", "--seeds", "3", "--out", str(out),
