@@ -106,3 +106,19 @@ def test_compare_json_of_a_shipped_plant_log_predicts_it(tmp_path, fmu_path, cap
     telemetry = read_log(made.out_dir / "bus.log", carry_depths=4).telemetry
     assert doc["log"]["rmse_stages"]["1"]["roll_rad"] == pytest.approx(
         evaluate(telemetry, "rmse_roll_rad", signal="sensed", stages=[1], until_release_plus_s=20.0))
+
+
+@pytest.mark.parametrize("setup, args, message", [
+    (lambda d: None, ["--seeds", "0"], "--seeds 0: expected a number of seeds >= 1"),
+    (lambda d: (d / "empty.log").write_text(""), [], "empty.log: empty file"),
+    (lambda d: (d / "bad.toml").write_text("[plant]\nK_f = -1.0\n"), ["--set-file", "{d}/bad.toml"],
+     "bad.toml: plant.K_f: expected a number > 0"),
+])
+def test_bad_input_exits_2_and_writes_nothing(tmp_path, capsys, setup, args, message):
+    setup(tmp_path)
+    (tmp_path / "empty.log").touch()
+    out = tmp_path / "out"
+    argv = ["compare", str(tmp_path / "empty.log"), "--scenario", "ball", "--out", str(out), "-q"]
+    assert main(argv + [a.format(d=tmp_path) for a in args]) == 2
+    assert message in capsys.readouterr().err
+    assert not out.exists()
