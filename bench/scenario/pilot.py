@@ -34,8 +34,8 @@ class Pilot:
         "the grasp procedure, the [profile] references, or the setpoints of a recorded run (log)")))
     log: str = field(default="", metadata=rule(str, doc=(
         'kind = "log": the recorded run whose setpoints and gripper requests the pilot replays at their '
-        "times, its stages as the log's: a CAN log (.log, .asc, .blf, .csv) or a telemetry.csv, relative "
-        "to the scenario file")))
+        "times, its stages as the log's: a CAN log (.log, .asc, .blf, .csv, optionally .gz) or a telemetry.csv, "
+        "relative to the scenario file")))
     nodes: str = field(default="", metadata=rule(str, doc=(
         'kind = "log": a TOML mapping roles to the log\'s node ids (bench judge --nodes), relative to the '
         "scenario file; unset: the bench's ids")))
