@@ -86,7 +86,7 @@ def write_report(out: Path, doc: Mapping[str, Any], log: Telemetry, scenario: Sc
                                band)
         stage_tables.append(f"<h3>Stage {stage}</h3>" + _table(headers[:3] + headers[4:],
                                                                [r[:3] + r[4:] for r in rows], cls))
-    runs = [[r["id"], str(r["seed"]), r["verdict"], ", ".join(r["failed_bounds"]) or "-",
+    runs = [[r["id"], str(r["seed"]), r["verdict"], r["run_verdict"], ", ".join(r["failed_bounds"]) or "-",
              f'<a href="{html.escape(r["dir"])}/summary.json">summary.json</a>'] for r in bench["runs"]]
     bounds = [[b["name"], fmt(b["value"]), "n/a" if b["passed"] is None else ("pass" if b["passed"] else "fail")]
               for b in doc["log"]["bounds"]]
@@ -96,13 +96,17 @@ def write_report(out: Path, doc: Mapping[str, Any], log: Telemetry, scenario: Sc
 <p>Scenario {html.escape(bench['scenario'])}; set-file {html.escape(str(bench['set_file'] or 'none'))};
 seeds {html.escape(', '.join(str(s) for s in bench['seeds']))}.  The bench flew the log's setpoints
 (<code>[pilot] kind = "log"</code>) with the controller in the loop; RMS errors of the sensed signals.</p>
-<p>Log verdict: <b>{html.escape(doc['log']['verdict'])}</b>; bench: pass rate {fmt(bench['pass_rate'])}
-(verdict {html.escape(bench['verdict'])}); verdict predicted: <b>{'yes' if doc['verdict_predicted'] else 'no'}</b>.</p>
+<p>On the RMS bounds ({html.escape(', '.join(doc['compared_bounds']))}): the log
+<b>{html.escape(doc['log']['verdict'])}</b>; the bench's pass rate {fmt(bench['pass_rate'])}
+(verdict {html.escape(bench['verdict'])}); verdict predicted:
+<b>{'yes' if doc['verdict_predicted'] else 'no'}</b>.  Every bound: the log {html.escape(doc['log']['judged_verdict'])}
+(the bounds a log can judge), the bench's pass rate {fmt(bench['run_pass_rate'])} (where the replayed tilts took the
+robot, the fingers may close on nothing: the grasp bounds follow the plane, not the log).</p>
 <h2>RMS errors, each axis over its bound's window</h2>{_table(headers, overall, classes)}
 {''.join(stage_tables)}
 <h2>Time series</h2>{_png(fig)}
 <h2>The log's bounds</h2>{_table(['bound', 'value', 'verdict'], bounds)}
-<h2>The bench's runs</h2>{_table(['run', 'seed', 'verdict', 'failed bounds', ''], runs)}
+<h2>The bench's runs</h2>{_table(['run', 'seed', 'RMS bounds', 'every bound', 'failed bounds', ''], runs)}
 </body></html>
 """
     report = out / "report.html"

@@ -6,13 +6,20 @@ sensed signals, ``DIR/log/``: summary.json, telemetry.csv, plots, report.html); 
 times, the stages the log's, the controller in the loop.  The runs are a sweep (bench.sweep: in parallel,
 ``DIR/bench/``), one per seed.
 Both sides are measured alike: the RMS error per axis of the robot's own sensors (``signal = "sensed"``)
-over the window of the scenario's RMS bound of that axis, and over each stage.
+over the window of the scenario's RMS bound of that axis on the log (to 20 s after the log's release,
+for the shipped procedures), and over each stage.  The verdicts compared are those of the scenario's RMS
+bounds: the log pilot sends the pilot's commands, not what he saw, so where the robot goes in the plane
+(and whether the fingers close on the object) differs from the log's; every bound's verdict is kept
+(``judged_verdict``, ``run_verdict``) but not compared.
 
 ``DIR/compare.json``::
 
-    {"log":   {"rmse": {axis: m or rad}, "rmse_stages": {stage: {axis: ...}}, "verdict": ..., "bounds": [...]},
+    {"compared_bounds": [...],
+     "log":   {"rmse": {axis: m or rad}, "rmse_stages": {stage: {axis: ...}}, "verdict": ..., "judged_verdict": ...,
+               "bounds": [...], "window_end_s": {axis: s or null}},
      "bench": {"rmse_median": {...}, "rmse_range": {axis: [lo, hi]}, "rmse_stages_median": {...},
-               "pass_rate": ..., "verdict": ..., "runs": [{"seed", "verdict", "rmse", "dir"}]},
+               "pass_rate": ..., "verdict": ..., "run_pass_rate": ...,
+               "runs": [{"seed", "verdict", "run_verdict", "rmse", "dir", "failed_bounds"}]},
      "ratio": {axis: bench median / log}, "within_band": {axis: bool}, "band": [0.7, 1.3],
      "verdict_predicted": bool}
 """
@@ -31,7 +38,7 @@ import numpy as np
 
 from ..cosim.verdict import context
 from ..errors import BadInput, RunAborted
-from ..report.metrics import evaluate, json_safe
+from ..report.metrics import evaluate, first_release_index, json_safe
 from ..report.telemetry import PROCEDURE, Telemetry
 from ..scenario.loader import Scenario
 from ..scenario.resolve import resolve_scenario
@@ -73,18 +80,47 @@ def rmse_params(scenario: Scenario, axis: str) -> dict[str, Any]:
     return {"signal": "sensed"}
 
 
-def stage_rmse(telemetry: Telemetry, scenario: Scenario) -> dict[str, dict]:
+def window_ends(log: Telemetry, scenario: Scenario) -> dict[str, float | None]:
+    """Where each axis's RMS window ends on the log (s): ``until_release_plus_s`` after the log's first release
+    (None: the log's end).  The bench's runs are measured over the log's window: whether their fingers
+    closed on the object depends on where the replayed tilts took them, not on the log."""
+    k = first_release_index(log)
+    ends = {}
+    for axis in AXES:
+        after = rmse_params(scenario, axis).get("until_release_plus_s")
+        ends[axis] = float(log.time_s[k]) + after if after is not None and k is not None else None
+    return ends
+
+
+def _until(telemetry: Telemetry, end_s: float) -> Telemetry:
+    keep = telemetry.time_s <= end_s + 1e-9
+    return Telemetry({name: telemetry[name][keep] for name in telemetry.names}, telemetry.source)
+
+
+def stage_rmse(telemetry: Telemetry, scenario: Scenario,
+               ends: Mapping[str, float | None] | None = None) -> dict[str, dict]:
     """``{"overall": {axis: RMS}, "stages": {"1": {axis: RMS}, ...}}`` of the sensed signals: overall over each
-    axis's bound window, per stage over that stage's samples in it (nan: no sample)."""
+    axis's bound window, per stage over that stage's samples in it (nan: no sample); ``ends``: the windows
+    end at these times (s) instead of the telemetry's own release (:func:`window_ends` of the log)."""
     ctx = context(scenario)
     overall, stages = {}, {}
     for axis in AXES:
-        params = rmse_params(scenario, axis)
-        overall[axis] = evaluate(telemetry, f"rmse_{axis}", ctx, **params)
+        params, measured = rmse_params(scenario, axis), telemetry
+        if ends is not None:
+            params.pop("until_release_plus_s", None)
+            measured = _until(telemetry, ends[axis]) if ends[axis] is not None else telemetry
+        overall[axis] = evaluate(measured, f"rmse_{axis}", ctx, **params)
         for stage in PROCEDURE:
-            stages.setdefault(str(stage), {})[axis] = evaluate(telemetry, f"rmse_{axis}", ctx,
+            stages.setdefault(str(stage), {})[axis] = evaluate(measured, f"rmse_{axis}", ctx,
                                                                **{**params, "stages": [stage]})
     return {"overall": overall, "stages": stages}
+
+
+def rms_verdict(rmse: Mapping[str, float], scenario: Scenario) -> str:
+    """pass when every RMS bound of the scenario holds on these RMS errors (the bounds compared)."""
+    checks = [bound.check(rmse[bound.metric[len("rmse_"):]]) for bound in scenario.bounds
+              if bound.metric in {f"rmse_{a}" for a in AXES}]
+    return "pass" if checks and all(checks) else "fail"
 
 
 def summarise_runs(runs: list[dict]) -> dict[str, Any]:
@@ -155,35 +191,53 @@ def compare_log(log: str | Path, options: CompareOptions) -> CompareOutcome:
             shutil.rmtree(out, ignore_errors=True)
         raise
     recorded = Telemetry.load(out / "log" / "telemetry.csv")
-    summary = judged.summary
-    log_side = {"file": str(log), "verdict": summary["verdict"], "bounds": summary["bounds"],
-                "summary": "log/summary.json", **_rmse_blocks(stage_rmse(recorded, scenario))}
     fixed = {**keys, "pilot.kind": "log", "pilot.log": str(log), "pilot.nodes": str(nodes) if nodes else "",
              "scenario.duration_s": min(round(float(recorded.time_s[-1]) + 1.0, 3), 7200.0)}
+    seeds = tuple(range(1, options.seeds + 1))
     sweep = Sweep(Path(f"(bench compare {log.name})"), Header(name=f"compare-{scenario.name}", reports=False,
                                                               scenarios=(str(path),)),
-                  (path.resolve(),), tuple(range(1, options.seeds + 1)), fixed, {}, {}, ())
+                  (path.resolve(),), seeds, fixed, {}, {}, ())
     outcome = run_sweep(sweep, SweepOptions(out_dir=out / "bench", workers=options.workers, fmu=options.fmu,
                                             progress=options.progress))
     if outcome.exit_status == 3:
         raise RunAborted(f"the bench's runs did not finish ({out / 'bench' / 'sweep.json'})")
+    doc = assemble(out, scenario, judged.summary, outcome.doc.get("runs", []),
+                   {"file": str(log), "scenario": str(path), "set_file": str(options.set_file or "") or None,
+                    "set": keys, "seeds": list(seeds)})
+    good = all(doc["within_band"].values()) and doc["verdict_predicted"]
+    return CompareOutcome(out, doc, 0 if good else 1)
+
+
+def assemble(out: Path, scenario: Scenario, judged: Mapping[str, Any], records: list[dict],
+             about: Mapping[str, Any]) -> dict[str, Any]:
+    """compare.json (written, with the report) from the judged log in ``out/log`` (``judged``: its summary) and
+    the sweep's run records in ``out/bench``."""
+    recorded = Telemetry.load(out / "log" / "telemetry.csv")
+    ends = window_ends(recorded, scenario)
+    rmse = stage_rmse(recorded, scenario, ends)
+    log_side = {"file": about["file"], "verdict": rms_verdict(rmse["overall"], scenario),
+                "judged_verdict": judged["verdict"], "bounds": judged["bounds"], "summary": "log/summary.json",
+                "window_end_s": ends, "rmse": rmse["overall"], "rmse_stages": rmse["stages"]}
     runs = []
-    for record in outcome.doc.get("runs", []):
+    for record in records:
         telemetry_path = out / "bench" / record["dir"] / "telemetry.csv"
-        rmse = stage_rmse(Telemetry.load(telemetry_path), scenario) if telemetry_path.exists() else None
-        runs.append({"id": record["id"], "seed": record["seed"], "verdict": record["verdict"],
-                     "dir": f"bench/{record['dir']}", "rmse": rmse,
+        measured = stage_rmse(Telemetry.load(telemetry_path), scenario, ends) if telemetry_path.exists() else None
+        verdict = rms_verdict(measured["overall"], scenario) if measured and record["verdict"] != "error" else "error"
+        runs.append({"id": record["id"], "seed": record["seed"], "verdict": verdict,
+                     "run_verdict": record["verdict"], "dir": f"bench/{record['dir']}", "rmse": measured,
                      "failed_bounds": [b["name"] for b in record["bounds"] if not b["passed"]]})
-    bench_side = {"scenario": str(path), "set_file": str(options.set_file) if options.set_file else None,
-                  "set": keys, "seeds": list(range(1, options.seeds + 1)), **summarise_runs(runs), "runs": runs}
-    doc = json_safe({"format": COMPARE_FORMAT, "log": log_side, "bench": bench_side,
-                     **side_by_side(log_side, bench_side)})
+    bench_side = {"scenario": about["scenario"], "set_file": about["set_file"], "set": dict(about["set"]),
+                  "seeds": about["seeds"], **summarise_runs(runs),
+                  "run_pass_rate": sum(r["run_verdict"] == "pass" for r in runs) / len(runs) if runs else None,
+                  "runs": runs}
+    doc = json_safe({"format": COMPARE_FORMAT, "compared_bounds": [b.name for b in scenario.bounds
+                                                                   if b.metric in {f"rmse_{a}" for a in AXES}],
+                     "log": log_side, "bench": bench_side, **side_by_side(log_side, bench_side)})
     (out / "compare.json").write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n")
     from .report import write_report
 
     write_report(out, doc, recorded, scenario)
-    good = all(doc["within_band"].values()) and doc["verdict_predicted"]
-    return CompareOutcome(out, doc, 0 if good else 1)
+    return doc
 
 
 def table(doc: Mapping[str, Any]) -> str:
@@ -204,7 +258,3 @@ def table(doc: Mapping[str, Any]) -> str:
 
 def _num(value: float | None) -> str:
     return "nan" if value is None else f"{value:.4g}"
-
-
-def _rmse_blocks(rmse: Mapping[str, dict]) -> dict[str, dict]:
-    return {"rmse": rmse["overall"], "rmse_stages": rmse["stages"]}

@@ -83,21 +83,26 @@ def test_compare_json_of_a_shipped_plant_log_predicts_it(tmp_path, fmu_path, cap
     by_metric = {b["metric"]: b["value"] for b in made.summary["bounds"]}
     for axis in AXES:                                                   # the log judged as the run judged itself
         assert doc["log"]["rmse"][axis] == pytest.approx(by_metric[f"rmse_{axis}"], rel=0.01), axis
-    assert doc["log"]["verdict"] in ("pass", "fail")
+    assert doc["log"]["verdict"] == ("pass" if all(b["passed"] for b in made.summary["bounds"]
+                                                   if b["metric"].startswith("rmse_")) else "fail")
     bench = doc["bench"]
     assert [r["seed"] for r in bench["runs"]] == [1, 2, 3] == bench["seeds"]
+    assert doc["log"]["window_end_s"] == {axis: None for axis in AXES}       # 120 s: nothing released yet
     for r in bench["runs"]:
         summary = json.loads((out / r["dir"] / "summary.json").read_text())
         values = {b["metric"]: b["value"] for b in summary["bounds"]}
-        assert r["verdict"] == summary["verdict"]
-        for axis in AXES:
+        assert r["run_verdict"] == summary["verdict"]
+        for axis in AXES:                                               # the same window: the run's RMS bounds
             assert r["rmse"]["overall"][axis] == pytest.approx(values[f"rmse_{axis}"], rel=1e-9)
+        rms_bounds = [b for b in summary["bounds"] if b["metric"].startswith("rmse_")]
+        assert r["verdict"] == ("pass" if all(b["passed"] for b in rms_bounds) else "fail")
     for axis in AXES:
         values = [r["rmse"]["overall"][axis] for r in bench["runs"]]
         assert bench["rmse_median"][axis] == pytest.approx(float(np.median(values)))
         assert bench["rmse_range"][axis] == pytest.approx([min(values), max(values)])
         assert doc["ratio"][axis] == pytest.approx(bench["rmse_median"][axis] / doc["log"]["rmse"][axis])
     assert bench["pass_rate"] == sum(r["verdict"] == "pass" for r in bench["runs"]) / 3
+    assert doc["compared_bounds"] == ["depth RMS error", "pitch RMS error", "roll RMS error", "yaw RMS error"]
     assert (out / "compare.png").stat().st_size > 10_000 and "roll_rad" in (out / "report.html").read_text()
     assert "roll_rad" in printed and "compare.json" in printed
     # self-consistency: the shipped plant predicts a log of the shipped plant
