@@ -60,8 +60,8 @@ def _rmse_rows(log: Mapping[str, float], median: Mapping[str, float], spread: Ma
     for axis in log:
         ratio = median[axis] / log[axis] if log[axis] and median[axis] is not None else None
         within = ratio is not None and band[0] <= ratio <= band[1]
-        band = f"[{fmt(spread[axis][0])}, {fmt(spread[axis][1])}]" if spread else ""
-        rows.append([axis, fmt(log[axis]), fmt(median[axis]), band, fmt(ratio), "yes" if within else "no"])
+        span = f"[{fmt(spread[axis][0])}, {fmt(spread[axis][1])}]" if spread else ""
+        rows.append([axis, fmt(log[axis]), fmt(median[axis]), span, fmt(ratio), "yes" if within else "no"])
         classes.append("pass" if within else "fail")
     return rows, classes
 
