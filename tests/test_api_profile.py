@@ -7,7 +7,7 @@ import pytest
 from bench import api
 from bench.pilot import View
 from bench.pilot.profile import ProfilePilot
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 from bench.scenario.loader import LAST_STAGE_BOUND, from_document
 from bench.scenario.schema import ScenarioError
 

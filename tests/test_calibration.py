@@ -10,7 +10,7 @@ import pytest
 from bench.calibration import behaviours as bh
 from bench.calibration import paper
 from bench.calibration.run import tables
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 
 H = 0.01
 

@@ -36,8 +36,8 @@ def test_a_row_is_copied_when_written(tmp_path: Path):
 def test_one_schema_every_column_has_a_source_the_recorder_reads():
     from bench.cosim.recorder import GETTERS, RowBuilder, column_names
     from bench.fmu.variables import OUTPUTS
-    from bench.report.columns import SCHEMA
-    from bench.report.telemetry import COLUMNS as REPORT_COLUMNS
+    from bench.telemetry.columns import SCHEMA
+    from bench.telemetry.table import COLUMNS as REPORT_COLUMNS
 
     assert REPORT_COLUMNS == NAMES == tuple(c.name for c in SCHEMA)
     fmu = [c for c in SCHEMA if c.source.startswith("fmu:")]
@@ -50,10 +50,12 @@ def test_one_schema_every_column_has_a_source_the_recorder_reads():
 def test_the_metrics_read_only_columns_of_the_schema():
     import re
 
-    from bench.report.columns import BY_NAME
-    metrics = Path(__file__).resolve().parent.parent / "bench" / "report" / "metrics"
-    used = {m for f in metrics.glob("*.py") for m in re.findall(r"telemetry\.([a-z_0-9]+)\b(?!\()", f.read_text())}
-    used |= {m for f in metrics.glob("*.py") for m in re.findall(r"telemetry\[\"([a-z_0-9]+)\"\]", f.read_text())}
+    from bench.telemetry.columns import BY_NAME
+    metrics = Path(__file__).resolve().parent.parent / "bench" / "metrics"
+    code = ["\n".join(line for line in f.read_text().splitlines() if not line.startswith(("from ", "import ")))
+            for f in metrics.glob("*.py")]
+    used = {m for text in code for m in re.findall(r"telemetry\.([a-z_0-9]+)\b(?!\()", text)}
+    used |= {m for text in code for m in re.findall(r"telemetry\[\"([a-z_0-9]+)\"\]", text)}
     methods = {"stages", "events", "source", "truncated", "columns", "time_s"}
     assert used - methods, "the scan found no column"
     assert sorted(used - methods - set(BY_NAME)) == []

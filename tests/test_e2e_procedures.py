@@ -17,7 +17,7 @@ import pytest
 
 from bench.canbus.bus import BusSpec
 from bench.cosim.runner import RunOptions, run_scenario
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 from bench.scenario import scenarios_dir
 from bench.scenario.loader import load
 

@@ -17,7 +17,7 @@ from bench.canbus.log import LogError, decode_log
 from bench.cosim.runner import RunOptions, run_scenario
 from bench.cosim.verdict import EXIT_ABORTED, EXIT_FAIL, EXIT_PASS
 from bench.report import write_report
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 from bench.scenario.loader import load
 
 FAULTS = Path(__file__).resolve().parent.parent / "scenarios" / "faults"

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from bench.cosim.process import die_with_parent
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 from support.processes import quiet_scenario
 
 

@@ -15,7 +15,7 @@ from support.processes import quiet_scenario
 
 from bench.canbus.bus import BusSpec
 from bench.cosim.process import die_with_parent
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 
 STANDIN_K = 300.0            # the stand-in's temperature; the emulated ESCs report 293.15 K (bench/udrobot.toml)
 

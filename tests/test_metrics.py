@@ -8,11 +8,11 @@ import pytest
 from hypothesis import given, strategies as st
 
 from bench.params import load as load_parameters
-from bench.report.metrics import (
+from bench.metrics import (
     METRICS, evaluate, parameters, reference_steps, rmse, step_responses, summary_metrics, wrap_angle,
 )
 from bench.report.synthetic import synthetic_telemetry
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 
 DT = 0.01
 
@@ -282,7 +282,7 @@ def test_summary_metrics_recover_the_synthetic_run():
 
 
 def test_every_metric_has_a_unit():
-    from bench.report.metrics import metric_units
+    from bench.metrics import metric_units
     units = metric_units()
     assert set(units) == set(METRICS)
     assert units["rmse_depth_m"] == "m" and units["max_overshoot_pct"] == "%" and units["grasp_tries"] == "1"

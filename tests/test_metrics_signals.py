@@ -12,9 +12,9 @@ import pytest
 
 from bench.cosim.verdict import evaluate_bounds
 from bench.params import load as load_parameters
-from bench.report.metrics import evaluate, metric_reference, parameters, sensed_depth_m, summary_metrics
-from bench.report.columns import NAMES as COLUMNS
-from bench.report.telemetry import Telemetry
+from bench.metrics import evaluate, metric_reference, parameters, sensed_depth_m, summary_metrics
+from bench.telemetry.columns import NAMES as COLUMNS
+from bench.telemetry.table import Telemetry
 from bench.scenario.loader import key_reference, load
 from bench.scenario.resolve import resolve_scenario
 from bench.scenario.schema import ScenarioError

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from bench.cosim.runner import RunOptions, run_scenario
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 from bench.scenario.pool.water import MODELS as WATER
 from support.pool import scenario
 

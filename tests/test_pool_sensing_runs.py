@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from bench.cosim.runner import RunOptions, run_scenario
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 from bench.scenario.loader import load
 from bench.scenario.resolve import resolve_scenario
 

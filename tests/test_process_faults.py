@@ -18,7 +18,7 @@ from support.processes import (FAULTS, BenchProcess, alive, bound_udp_ports, bus
 
 from bench.canbus.log import LogError, decode_log
 from bench.cosim.runner import RunOptions, run_scenario
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 from bench.scenario.loader import load
 
 pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc (Linux)")

@@ -15,7 +15,7 @@ from bench.report import ReportError, plot_options, write_report
 from bench.report.html import render
 from bench.report.junit import build
 from bench.report.synthetic import synthetic_telemetry, write_synthetic_run
-from bench.report.telemetry import COLUMNS, Telemetry
+from bench.telemetry.table import COLUMNS, Telemetry
 
 PLOT_FILES = ("depth.png", "attitude.png", "thrusters.png", "escs.png", "errors.png", "gripper.png", "path.png")
 

@@ -14,7 +14,7 @@ from bench.report import interactive
 from bench.report.html import render
 from bench.report.interactive import declared_columns, minmax_decimate, payload, quantum, section
 from bench.report.synthetic import synthetic_telemetry
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 
 HARNESS = Path(__file__).resolve().parent / "support" / "tsplot_harness.js"
 DATA = re.compile(r'<script type="application/json" id="tsplot-data">(.*?)</script>', re.S)

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bench.report.telemetry import COLUMNS, Telemetry, TelemetryError
+from bench.telemetry.table import COLUMNS, Telemetry, TelemetryError
 
 
 def small() -> Telemetry:

@@ -1,6 +1,6 @@
 """The behaviours the paper describes, measured on one run's recording.
 
-Each function takes the run's :class:`~bench.report.telemetry.Telemetry` and its
+Each function takes the run's :class:`~bench.telemetry.table.Telemetry` and its
 ``summary.json`` (a dict) and returns one number (nan when the run does not show the
 situation, e.g. no depth step).  Signals are the robot's own sensors (``sensor_depth_m``,
 ``ahrs_*``), as the paper's figures are.
@@ -12,7 +12,7 @@ from typing import Callable, Mapping, NamedTuple
 
 import numpy as np
 
-from ..report.telemetry import Telemetry
+from ..telemetry.table import Telemetry
 
 STEP_SIZE_M = (0.3, 0.8)        # "each change in the reference of almost 0.5 m" (6.1.1)
 CONSTANT_REF_MIN_S = 20.0       # a constant reference: held at least this long ...

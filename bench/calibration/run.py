@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import BadInput
-from ..report.telemetry import Telemetry, TelemetryError
+from ..telemetry.table import Telemetry, TelemetryError
 from ..scenario.loader import load
 from ..scenario.resolve import resolve_scenario
 from ..sweep.runner import SweepOptions, run_sweep

@@ -1,7 +1,7 @@
 """telemetry.csv: one row per communication step, flushed in blocks so a crash loses little.
 
 The columns, their formats and sources are the one schema of
-:data:`bench.report.columns.SCHEMA`; :class:`RowBuilder` makes a row from the
+:data:`bench.telemetry.columns.SCHEMA`; :class:`RowBuilder` makes a row from the
 state of a step by column name (FMU outputs by their variable names).
 """
 from __future__ import annotations
@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any, Callable, NamedTuple, Sequence
 
 from ..fmu.variables import INDEX as FMU_INDEX
-from ..report.columns import SCHEMA, Column
+from ..telemetry.columns import SCHEMA, Column
 
 #: Column names and printf formats of telemetry.csv, in order (from the schema).
 COLUMNS: tuple[tuple[str, str], ...] = tuple((c.name, c.fmt) for c in SCHEMA)

@@ -16,8 +16,8 @@ from typing import Any
 
 from ..calibration import trust
 from ..errors import BadInput
-from ..report.metrics import evaluate, summary_metrics
-from ..report.telemetry import Telemetry, TelemetryError
+from ..metrics import evaluate, summary_metrics
+from ..telemetry.table import Telemetry, TelemetryError
 from ..scenario.bounds import Bound, BoundResult
 from ..scenario.loader import POOL_LENGTH_M, POOL_WIDTH_M, Scenario
 

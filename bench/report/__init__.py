@@ -20,7 +20,7 @@ from bench.errors import BadInput
 from bench.report.html import write_html
 from bench.report.junit import write_junit
 from bench.report.plots import PLOTS, PlotOptions, Zone, fault_windows, write_plots
-from bench.report.telemetry import Telemetry, TelemetryError
+from bench.telemetry.table import Telemetry, TelemetryError
 
 __all__ = ["OUTPUTS", "Output", "ReportError", "fault_windows", "load_summary", "plot_options", "write_report",
            "Telemetry", "TelemetryError"]

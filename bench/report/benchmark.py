@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 
 from bench.report import write_report
-from bench.report.metrics import summary_metrics
+from bench.metrics import summary_metrics
 from bench.report.plots import write_plots
 from bench.report.synthetic import synthetic_telemetry, write_synthetic_run
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 
 
 def benchmark(rows: int = 72_000, seed: int = 0) -> dict[str, float]:

@@ -22,9 +22,9 @@ from urllib.parse import quote
 
 from bench import __version__
 from bench.report import interactive
-from bench.report.metrics import StepResponse, step_responses
+from bench.metrics import StepResponse, step_responses
 from bench.report.plots import PLOTS
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 
 COMPARATORS = {"le": "\u2264", "lt": "<", "ge": "\u2265", "gt": ">", "eq": "=", "ne": "\u2260", "in": "in"}
 VERDICT_CLASSES = {"pass": "pass", "fail": "fail", "error": "error"}
@@ -148,7 +148,7 @@ def metric_unit(name: str, units: Mapping[str, str]) -> str:
 
 
 def metrics_table(metrics: Mapping) -> str:
-    from bench.report.metrics import metric_units
+    from bench.metrics import metric_units
 
     units = metric_units()
     rows = [[f"<code>{html.escape(name)}</code>", fmt(value), html.escape(metric_unit(name, units))]

@@ -23,10 +23,10 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from bench.report.columns import BY_NAME
+from bench.telemetry.columns import BY_NAME
 from bench.report.plots import (EVENT_STYLE, FAULT_COLOUR, MEASURED, REFERENCE, RESPONSE, STAGE_COLOURS,
                                 THRUSTER_COLOURS, fault_windows)
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 
 #: Samples per column embedded at most (two per bucket); 6,000 keeps a 480 s run near 1 MB of data.
 MAX_POINTS = 6000

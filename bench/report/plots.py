@@ -21,7 +21,7 @@ from matplotlib.patches import Circle, Rectangle
 
 from bench.canbus.ids import RAW_COMMAND_FULL_SCALE
 from bench.params import load as load_parameters
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 
 STAGE_COLOURS = {1: "#4c72b0", 2: "#dd8452", 3: "#55a868", 4: "#8172b3"}
 STAGE_NAMES = {1: "descend", 2: "grasp", 3: "take off", 4: "carry & release"}

@@ -16,8 +16,8 @@ import numpy as np
 
 from bench.canbus.ids import RAW_COMMAND_FULL_SCALE
 from bench.params import load as load_parameters
-from bench.report.metrics import evaluate, json_safe, summary_metrics
-from bench.report.telemetry import COLUMNS, Telemetry
+from bench.metrics import evaluate, json_safe, summary_metrics
+from bench.telemetry.table import COLUMNS, Telemetry
 
 #: Script of the synthetic procedure on a 120 s time base (scaled to the duration):
 #: (time s, stage, ref depth m, ref yaw rad).

@@ -1,6 +1,6 @@
 """Bounds declared in a scenario, OpenHTF-style: limits up front, checked when built.
 
-A bound names a metric (computed by ``bench.report.metrics`` from the recorded
+A bound names a metric (computed by ``bench.metrics`` from the recorded
 telemetry only), its unit, a ``max`` and/or ``min``, and the metric's parameters
 (``params = { signal = "sensed", until_release_plus_s = 20.0 }``).  It is
 validated when the scenario loads; it is evaluated after the run into a
@@ -84,7 +84,7 @@ def _plain_parameter(value: Any, path: str, key: str) -> Any:
 
 
 def _metric_parameter(value: Any, p: Any, path: str, key: str) -> Any:
-    """``value`` checked against the metric's parameter ``p`` (a bench.report.metrics.Parameter)."""
+    """``value`` checked against the metric's parameter ``p`` (a bench.metrics.Parameter)."""
     checked = check_value(value, Rule(p.kind, p.unit, minimum=p.minimum, maximum=p.maximum, choices=p.choices),
                           path, key)
     if p.integers and any(v != int(v) for v in checked):

@@ -181,7 +181,7 @@ def key_reference() -> list[str]:
 
 
 def _metric_reference() -> list[str]:
-    from ..report.metrics import metric_reference
+    from ..metrics import metric_reference
 
     return metric_reference()
 
@@ -262,7 +262,7 @@ def from_document(doc: Mapping[str, Any], path: str | Path, metric_units: Mappin
                             "one of the sections " + ", ".join(SECTIONS) + " (unknown section)")
     metric_parameters = None
     if metric_units is None:
-        from ..report.metrics import metric_units as registered_units, parameters as metric_parameters
+        from ..metrics import metric_units as registered_units, parameters as metric_parameters
         metric_units = registered_units()
     known = robot_params.load().plant
     pilot = parse(Pilot, doc.get("pilot", {}), path, "[pilot]")

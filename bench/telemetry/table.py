@@ -22,7 +22,7 @@ from ..errors import BadInput
 from .columns import NAMES
 
 #: Column names of ``telemetry.csv``, in the order the master writes them: the names of the
-#: one schema (:data:`bench.report.columns.SCHEMA`, with units, formats and sources).
+#: one schema (:data:`bench.telemetry.columns.SCHEMA`, with units, formats and sources).
 COLUMNS: tuple[str, ...] = NAMES
 
 #: The stages of the procedure (Section 5.1): 1 descend, 2 grasp, 3 take off, 4 carry and release.

@@ -15,7 +15,7 @@ import types
 import typing
 from typing import Any, Callable, Mapping, NamedTuple
 
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 
 MetricFunction = Callable[..., float]
 

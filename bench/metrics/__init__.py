@@ -14,18 +14,18 @@ import math
 from dataclasses import asdict
 from typing import Mapping
 
-from bench.report.metrics.registry import (
+from bench.metrics.registry import (
     METRICS, UNITS, Parameter, declare, evaluate, lookup, metric, metric_reference, metric_units, parameters,
 )
-from bench.report.metrics.signals import SIGNALS, sensed_depth_m, window
-from bench.report.metrics.tracking import (
+from bench.metrics.signals import SIGNALS, sensed_depth_m, window
+from bench.metrics.tracking import (
     TRACKED, ReferenceStep, StepResponse, Tracked, reference_steps, rmse, step_responses, tracked,
     tracking_error, wrap_angle,
 )
-from bench.report.metrics.procedure import (
+from bench.metrics.procedure import (
     downward_speed_mps, first_grasp_index, first_release_index, floor_contact_force_N, plant_values,
 )
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 
 __all__ = [
     "METRICS", "UNITS", "Parameter", "declare", "evaluate", "lookup", "metric", "metric_reference", "metric_units",

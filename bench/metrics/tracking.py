@@ -19,9 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bench.report.metrics.registry import declare, metric
-from bench.report.metrics.signals import series, sensor_port, window
-from bench.report.telemetry import PROCEDURE, Telemetry
+from bench.metrics.registry import declare, metric
+from bench.metrics.signals import series, sensor_port, window
+from bench.telemetry.table import PROCEDURE, Telemetry
 
 
 @dataclass(frozen=True)

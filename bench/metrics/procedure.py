@@ -11,8 +11,8 @@ from typing import Mapping
 import numpy as np
 
 from bench.params import load as load_parameters
-from bench.report.metrics.registry import metric
-from bench.report.telemetry import PROCEDURE, Telemetry
+from bench.metrics.registry import metric
+from bench.telemetry.table import PROCEDURE, Telemetry
 
 
 def downward_speed_mps(telemetry: Telemetry) -> np.ndarray:

@@ -17,9 +17,9 @@ from typing import Sequence
 
 import numpy as np
 
-from bench.report.metrics.procedure import first_release_index, plant_values
-from bench.report.metrics.registry import declare
-from bench.report.telemetry import PROCEDURE, Telemetry
+from bench.metrics.procedure import first_release_index, plant_values
+from bench.metrics.registry import declare
+from bench.telemetry.table import PROCEDURE, Telemetry
 
 #: The values of a tracking metric's ``signal``.
 SIGNALS = ("true", "sensed")

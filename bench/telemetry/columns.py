@@ -1,8 +1,8 @@
 """The one telemetry schema: every column of telemetry.csv with its unit, printf format and source.
 
 The recorder (:mod:`bench.cosim.recorder`) writes these columns in this order with
-these formats; the report (:mod:`bench.report.telemetry`) and the metrics read
-them by name.  ``source`` says where a value comes from: ``fmu:<name>`` is the
+these formats; the table (:mod:`bench.telemetry.table`), the metrics and the report
+read them by name.  ``source`` says where a value comes from: ``fmu:<name>`` is the
 plant FMU's output ``<name>`` at t_k (:data:`bench.fmu.variables.OUTPUTS`), used
 as it is; any other source is something the bench records (its getter is
 :data:`bench.cosim.recorder.GETTERS`, by column name).
