@@ -94,7 +94,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
     from .calibration import paper, trust
-    from .calibration.run import CalibrationOptions, calibrate, record, recorded
+    from .calibrate.run import CalibrationOptions, calibrate, record, recorded
     from .sweep.runner import SweepOptions
 
     if args.record is not None and not args.tables:

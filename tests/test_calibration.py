@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bench.calibration import behaviours as bh
+from bench.calibrate import behaviours as bh
 from bench.calibration import paper
-from bench.calibration.run import tables
+from bench.calibrate.run import tables
 from bench.telemetry.table import Telemetry
 
 H = 0.01
@@ -131,7 +131,7 @@ def test_the_paper_table_is_section_six():
 def test_bench_calibrate_runs_the_seeds_as_a_sweep_and_reads_its_cells_from_the_recorded_bounds(tmp_path):
     import json
 
-    from bench.calibration.run import CalibrationOptions, calibrate
+    from bench.calibrate.run import CalibrationOptions, calibrate
     from bench.sweep.runner import SweepOptions
 
     out = tmp_path / "cal"
@@ -184,7 +184,7 @@ def _recorded(folder: Path, obj: str, seeds: range, depth_m: float, limit_m: flo
 
 
 def test_recorded_calibrations_are_joined_seed_by_seed_and_judged_anew(tmp_path):
-    from bench.calibration.run import join, recorded
+    from bench.calibrate.run import join, recorded
 
     a = _recorded(tmp_path / "a", "ball", range(1, 6), 0.040)
     b = _recorded(tmp_path / "b", "ball", range(6, 11), 0.040)
@@ -201,7 +201,7 @@ def test_recorded_calibrations_are_joined_seed_by_seed_and_judged_anew(tmp_path)
 
 
 def test_joining_a_seed_twice_or_a_folder_without_a_sweep_is_refused(tmp_path):
-    from bench.calibration.run import join
+    from bench.calibrate.run import join
     from bench.errors import BadInput
 
     a = _recorded(tmp_path / "a", "ball", range(1, 6), 0.040)
@@ -227,7 +227,7 @@ def test_bench_calibrate_tables_prints_recorded_folders_and_names_a_bad_one(tmp_
 
 
 def test_a_calibration_can_start_at_a_later_seed_to_be_joined_with_a_first_one():
-    from bench.calibration.run import CalibrationOptions, calibration_sweep
+    from bench.calibrate.run import CalibrationOptions, calibration_sweep
 
     assert calibration_sweep(CalibrationOptions(seeds=3)).seeds == (1, 2, 3)
     later = calibration_sweep(CalibrationOptions(seeds=3, first_seed=11, objects=("ball",)))

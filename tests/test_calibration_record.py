@@ -124,7 +124,7 @@ def _calibration_folder(folder: Path, scenario_text: str, seeds: int = trust.MIN
 
 
 def test_recording_refuses_runs_that_are_not_of_the_shipped_procedure(tmp_path):
-    from bench.calibration.run import join, tables
+    from bench.calibrate.run import join, tables
 
     path = resolve_scenario("ball")
     shipped = {"ball": load(path)}

@@ -6,7 +6,7 @@ import math
 import pytest
 
 from bench.canbus.attitude import body_to_ned_matrix
-from bench.cosim.world import GraspObject
+from bench.pool.object import GraspObject
 from bench.scenario.loader import Object
 
 RHO, G = 998.0, 9.81

@@ -1,4 +1,4 @@
-"""The bench package has no import circle.
+"""The bench package has no import circle, and its layers import one way: down.
 
 The rule: every ``import`` of a module of ``bench`` counts, at the top of a module or inside a
 function.  The package imports many modules lazily (inside the command functions of cli.py,
@@ -122,3 +122,103 @@ def test_the_boundaries_between_the_controller_the_bench_and_the_shared_table_va
             assert not any(m.startswith("bench.scenario") for m in reachable(graph, name)), name
     assert "bench.tables" in reachable(graph, "bench.controller.config")
     assert "bench.tables" in reachable(graph, "bench.scenario.schema")
+
+
+#: The layers of the bench, lowest first: a module may import its own layer and those below it,
+#: never one above.  A name is a module or a package (with everything in it); a new package gets
+#: a place here, where what it imports puts it.
+LAYERS: tuple[tuple[str, ...], ...] = (
+    ("bench", "bench.errors", "bench.tables", "bench.params", "bench.shipped", "bench.events"),
+    ("bench.canbus",),
+    ("bench.t200",),                                    # the thruster's curves (the controller's, the ESCs')
+    ("bench.fmu", "bench.twin"),
+    ("bench.controller",),                              # the unit under test (a process of its own)
+    ("bench.telemetry", "bench.metrics"),               # the data model: telemetry.csv and what is computed of it
+    ("bench.scenario",),
+    ("bench.calibration",),                             # the calibration record and the paper's numbers
+    ("bench.devices",),
+    ("bench.pool",),
+    ("bench.pilot",),
+    ("bench.hil",),
+    ("bench.report",),
+    ("bench.cosim",),                                   # one run: the lockstep exchange and the run's lifecycle
+    ("bench.sweep",),
+    ("bench.calibrate",),                               # the bench calibrate command
+    ("bench.benchmarks", "bench.cli", "bench.api", "bench.pytest_plugin"),
+)
+
+
+def layer_of(module: str) -> int:
+    """The rank of ``module``: that of the longest name of :data:`LAYERS` it is or lies in."""
+    best, rank = "", None
+    for i, names in enumerate(LAYERS):
+        for name in names:
+            if (module == name or module.startswith(name + ".")) and len(name) > len(best):
+                best, rank = name, i
+    if rank is None:
+        raise LookupError(f"{module}: in no layer of LAYERS (tests/test_import_graph.py): give its package a place")
+    return rank
+
+
+def upward_imports(graph: dict[str, set[str]]) -> list[tuple[str, str]]:
+    """Every (importer, imported) pair where the imported module sits in a higher layer."""
+    return sorted((a, b) for a, deps in graph.items() for b in deps if layer_of(b) > layer_of(a))
+
+
+def test_every_module_of_the_bench_has_a_layer():
+    for name in import_graph():
+        layer_of(name)
+
+
+def test_the_layers_import_one_way_down():
+    assert upward_imports(import_graph()) == []
+
+
+def test_the_rank_check_finds_an_upward_import(tmp_path):
+    """A scenario module that imports the report (as scenario loading once did, for the metric names)."""
+    pkg = tmp_path / "bench"
+    (pkg / "scenario").mkdir(parents=True)
+    (pkg / "report").mkdir()
+    for path in (pkg / "__init__.py", pkg / "scenario" / "__init__.py", pkg / "report" / "__init__.py"):
+        path.write_text("")
+    (pkg / "scenario" / "loader.py").write_text("def names():\n    from ..report import plots\n")
+    (pkg / "report" / "plots.py").write_text("from ..scenario import loader\n")
+    assert upward_imports(import_graph(pkg)) == [("bench.scenario.loader", "bench.report"),
+                                                 ("bench.scenario.loader", "bench.report.plots")]
+
+
+#: Modules that ``bench run``'s path up to the report must not import (plots, statistics, a cluster).
+HEAVY = ("matplotlib", "scipy", "distributed", "dask", "pandas")
+
+IMPORT_SET = """
+import sys
+import bench.cli, bench.cosim.runner, bench.cosim.master, bench.cosim.recorder, bench.cosim.verdict
+from bench.scenario.loader import load
+from bench.scenario.resolve import resolve_scenario
+for name in ("ball", "bottle", "plant", "faults/esc_dead"):
+    load(resolve_scenario(name))
+print(" ".join(sorted({m.split(".")[0] for m in sys.modules})))
+"""
+
+
+def test_the_run_path_imports_no_plotting_nor_statistics_library():
+    """Scenario loading, the master, the recorder and the verdict: what ``bench run`` imports before its
+    report (a fresh interpreter: the test process has imported everything already)."""
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", IMPORT_SET], capture_output=True, text=True, timeout=120, check=True)
+    top = set(out.stdout.split())
+    assert "bench" in top and "numpy" in top
+    assert sorted(top & set(HEAVY)) == []
+
+
+def test_scenario_loading_works_without_matplotlib():
+    """An interpreter where matplotlib cannot be imported still loads and checks the shipped scenarios."""
+    import subprocess
+    import sys
+
+    blocked = "import sys\nsys.modules['matplotlib'] = None\n" + IMPORT_SET
+    out = subprocess.run([sys.executable, "-c", blocked], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert "bench" in out.stdout.split()

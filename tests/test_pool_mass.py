@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from bench.cosim.world import GraspObject
+from bench.pool.object import GraspObject
 from bench.fmu import Payload, Plant
 from bench.pool import Environment
 from support.fmu import col, neutral, run

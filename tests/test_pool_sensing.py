@@ -15,8 +15,9 @@ from bench import params
 from bench.canbus import codec
 from bench.canbus.attitude import euler_from_quaternion_xyzw
 from bench.cosim.restbus import build_nodes
-from bench.devices.pool_sensing import (
-    AhrsPoolError, Delay, DepthPoolError, GaussMarkov, attach, child_rng, latency_steps, vibration_scale,
+from bench.pool.noise import GaussMarkov, child_rng
+from bench.pool.sensing import (
+    AhrsPoolError, Delay, DepthPoolError, attach, latency_steps, vibration_scale,
 )
 from bench.devices.sensors import DepthSensorModel, ImuAhrsModel
 from bench.fmu.variables import INDEX, OUTPUTS
@@ -105,8 +106,8 @@ def test_vibration_scale_is_zero_at_rest_one_at_the_reference_and_grows_with_the
 def test_gauss_markov_has_its_stationary_std_and_correlation_time():
     rng = np.random.default_rng(3)
     sigma, tau, dt, n = 0.02, 2.0, 0.01, 400_000
-    gm = GaussMarkov((sigma,), tau, dt, rng.standard_normal(1).tolist())
-    x = np.array([gm.step([z])[0] for z in rng.standard_normal(n).tolist()])
+    gm = GaussMarkov((sigma,), tau, dt, start=rng.standard_normal(1).tolist())
+    x = np.array([gm.drive([z])[0] for z in rng.standard_normal(n).tolist()])
     assert x.std() == pytest.approx(sigma, rel=0.06)                     # 2000 correlation times
     lag = int(tau / dt)
     assert np.corrcoef(x[:-lag], x[lag:])[0, 1] == pytest.approx(math.exp(-1.0), abs=0.05)

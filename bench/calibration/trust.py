@@ -64,7 +64,7 @@ def fingerprint(scenario) -> str:
 
 def make_record(folders: Sequence[Path], tables: Mapping, shipped: Mapping[str, Any],
                 previous: Mapping | None = None) -> dict:
-    """The record of recorded calibrations (``tables``: :func:`bench.calibration.run.tables` of their
+    """The record of recorded calibrations (``tables``: :func:`bench.calibrate.run.tables` of their
     runs): refused unless every run of an object is of ``shipped[object]``, the shipped scenario.  An
     object the folders do not hold keeps its entry of the ``previous`` record while that entry is of the
     shipped scenario as it is now (so one procedure can be calibrated and recorded again alone)."""

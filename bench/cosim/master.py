@@ -50,6 +50,7 @@ from ..hil.watch import Pacer, Watch, await_escs
 from ..pilot import Pilot, View, make_pilot
 from ..pilot.planar import planar_effectiveness
 from ..pool import Environment
+from ..pool.object import GraspObject
 from ..scenario.bounds import Bound, BoundResult
 from ..scenario.loader import Scenario
 from .injector import FaultInjector
@@ -61,7 +62,6 @@ from .recorder import RowBuilder, StepState, TelemetryRecorder
 from .restbus import Restbus, build_nodes
 from .startup import ask_node_info, await_controller
 from .verdict import RunRecord
-from .world import GraspObject
 
 __all__ = ["CoSimulation", "RunAborted"]
 

@@ -28,7 +28,7 @@ class StepState(NamedTuple):
     sp: Any                 # the pilot's setpoint (bench.pilot.Setpoint)
     y: Sequence[float]
     restbus: Any            # bench.cosim.restbus.Restbus, after the step
-    obj: Any                # bench.cosim.world.GraspObject, after the step
+    obj: Any                # bench.pool.object.GraspObject, after the step
     pool: Any = None        # bench.pool.Environment: what the pool applied over the step
 
 

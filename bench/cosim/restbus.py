@@ -21,9 +21,9 @@ from ..devices.base import Device
 from ..devices.esc import EscModel, RealEsc
 from ..devices.gripper import GripperModel
 from ..devices.pilot_station import PilotStation
-from ..devices.pool_sensing import attach as attach_pool
 from ..devices.sensors import DepthSensorModel, ImuAhrsModel
 from ..params import RobotParameters
+from ..pool.sensing import attach as attach_pool
 from ..scenario.loader import Scenario
 
 D = ids.DataTypeId

@@ -13,7 +13,6 @@ import can
 from ..calibration import trust
 from ..canbus.bus import BusSpec, open_bus
 from ..errors import BadInput, RunAborted
-from ..report import ReportError, write_report
 from ..scenario.loader import Scenario
 from .master import CoSimulation
 from .process import parse_command
@@ -96,6 +95,8 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
         record.error = record.error or f"interrupted ({exc})"
         summary, status = _on_disk(out / "summary.json", write_summary, record)
     if options.report:
+        from ..report import ReportError, write_report      # matplotlib: only a run that writes its report
+
         try:
             _on_disk(out, write_report, out)
             summary["files"] = run_files(out)          # the plots, report.html and junit.xml too

@@ -4,9 +4,9 @@
                                       checked esc_index, health, silence)
 - :mod:`bench.devices.gripper`        ``GripperModel``
 - :mod:`bench.devices.sensors`        ``ImuAhrsModel``, ``DepthSensorModel`` (``Sensor``: mode and bias)
-- :mod:`bench.devices.pool_sensing`   the pool's effects on them: vibration, attitude drift, dynamic pressure,
-                                      thruster wash, pressure drift, latency (``[pool.*]``, docs/sensors.md)
 - :mod:`bench.devices.pilot_station`  ``PilotStation`` (udrobot.PilotSetpoint)
+
+The pool's effects on the sensors (``[pool.*]``) are :mod:`bench.pool.sensing`.
 
 A new device: one module here (a :class:`~bench.devices.base.Device` with its ``accepts``
 and fault hooks), its ``NodeId`` in :mod:`bench.canbus.ids` (and ``BENCH_NODES``), and its

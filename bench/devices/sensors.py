@@ -11,7 +11,7 @@ Both are :class:`Sensor` nodes, with the fault hooks :attr:`Sensor.mode`
 the truth: rad/s on every gyro axis, Pa on the pressure).  They publish in the
 first pass of a step (:meth:`Sensor.samples`): the controller answers them.
 
-The pool (:mod:`bench.devices.pool_sensing`, ``[pool.*]`` of the scenario) may
+The pool (:mod:`bench.pool.sensing`, ``[pool.*]`` of the scenario) may
 add, per sensor, :attr:`Sensor.delay` (the readings are of the plant outputs and
 rotor speeds of ``latency_s`` ago) and ``pool`` (vibration and attitude drift on
 the AHRS; dynamic pressure, thruster wash and drift on the depth sensor).  Both
@@ -60,7 +60,7 @@ class Sensor(Device):
         self.bias = 0.0
         self._frozen: Outgoing | None = None
         self.rotor_rpm: Sequence[float] = ()      # rotor speeds (rpm) over [t_k-1, t_k], set by the restbus
-        self.delay = None                         # [pool.latency]: a bench.devices.pool_sensing.Delay
+        self.delay = None                         # [pool.latency]: a bench.pool.sensing.Delay
         self.pool = None                          # [pool.ahrs] / [pool.depth_sensor] runtime, or None
 
     def history(self, y) -> tuple[Sequence[float], Sequence[float]]:

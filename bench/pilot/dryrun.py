@@ -18,8 +18,8 @@ from dataclasses import dataclass, field
 from .. import params as robot_params
 from ..canbus.attitude import body_to_ned_matrix
 from ..devices.gripper import GripperModel
+from ..pool.object import GraspObject
 from ..scenario.loader import Scenario
-from ..cosim.world import GraspObject
 from .base import View
 from .planar import planar_effectiveness
 from .scripted import ScriptedPilot

@@ -38,7 +38,7 @@ class MassModel:
                 "volume": plant["volume"] + s.buoyancy_N / (plant["rho"] * plant["g"])}
 
     def hold(self, obj) -> None:
-        """The object just caught (:class:`bench.cosim.world.GraspObject`) sits ``payload_y_m`` across
+        """The object just caught (:class:`bench.pool.object.GraspObject`) sits ``payload_y_m`` across
         the fingers: its position in {b} (what becomes the FMU's payload) moves by that in y."""
         x, y, z = obj.offset_b
         obj.offset_b = (x, y + self.spec.payload_y_m, z)

@@ -1,6 +1,6 @@
 """``[pool.*]`` models of what the sensors report: attitude noise and vibration, pressure errors, latency.
 
-Runtime: :mod:`bench.devices.pool_sensing` (attached to the sensors of :mod:`bench.devices.sensors`).
+Runtime: :mod:`bench.pool.sensing` (attached to the sensors of :mod:`bench.devices.sensors`).
 Every parameter's name ends in its unit.  The equations and sources are in ``docs/sensors.md``.
 """
 from __future__ import annotations

@@ -1,9 +1,9 @@
-"""The sensors in the pool (issue 12 B): the runtime of ``[pool.ahrs]``, ``[pool.depth_sensor]``, ``[pool.latency]``.
+"""The sensors in the pool: the runtime of ``[pool.ahrs]``, ``[pool.depth_sensor]``, ``[pool.latency]``.
 
 Declared (parameters, units, sources) in :mod:`bench.scenario.pool.sensing`; equations and sources in
 ``docs/sensors.md``.  Each model is attached to its sensor (:func:`attach`) only when the scenario has it on
 (``Pool.get(name)`` is not None), so a run without it reads exactly as before.  Each draws from its own
-child generator of the run's seed (:func:`child_rng`), in a fixed order, a fixed number of normals per
+child generator of the run's seed (:func:`bench.pool.noise.child_rng`), in a fixed order, a fixed number of normals per
 sample whatever the rotor speeds: switching one model off never shifts another's noise, nor the draws of
 the run's shared generator (datasheet noise, pilot, faults).
 """
@@ -11,42 +11,16 @@ from __future__ import annotations
 
 import collections
 import math
-import zlib
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from bench.devices.sensors import DepthSensorModel, ImuAhrsModel
-from bench.fmu.variables import INDEX
-from bench.pool.noise import Normals
+from ..devices.sensors import DepthSensorModel, ImuAhrsModel
+from ..fmu.variables import INDEX
+from .noise import GaussMarkov, Normals, child_rng
 
 I_W, I_P, I_Q = INDEX["w"], INDEX["p"], INDEX["q"]
 I_THRUST = tuple(INDEX[f"thrust{i}"] for i in range(1, 5))
-
-
-def child_rng(seed: int, name: str) -> np.random.Generator:
-    """The generator of pool model ``name``: a stream of the run's ``seed`` of its own (crc32 of its name)."""
-    return np.random.default_rng([int(seed), zlib.crc32(f"pool.{name}".encode())])
-
-
-class GaussMarkov:
-    """First-order Gauss-Markov process per component (unit of ``sigma``), sampled every ``dt_s`` (s).
-
-    x_{k+1} = a x_k + sigma sqrt(1 - a^2) w_k with a = exp(-dt/tau) and w_k standard normal: the exact
-    discretisation of dx = -x/tau dt + sigma sqrt(2/tau) dW, stationary standard deviation ``sigma``,
-    autocorrelation exp(-|lag|/tau).  It starts stationary: x_0 = sigma w_0 (the ``start`` normals).
-    """
-
-    def __init__(self, sigma: Sequence[float], tau_s: float, dt_s: float, start: Sequence[float]) -> None:
-        self.a = math.exp(-dt_s / tau_s)
-        self.b = [s * math.sqrt(1.0 - self.a * self.a) for s in sigma]
-        self.x = [s * w for s, w in zip(sigma, start)]
-
-    def step(self, w: Sequence[float]) -> list[float]:
-        """Advance one sample with the standard normals ``w``; the new state."""
-        a = self.a
-        self.x = [a * x + b * z for x, b, z in zip(self.x, self.b, w)]
-        return self.x
 
 
 def vibration_scale(rpm: Sequence[float], reference_rpm: float) -> float:
@@ -73,7 +47,7 @@ class AhrsPoolError:
         self.reference_rpm = model.reference_rpm
         self.vibration = (model.gyro_vibration_radps, model.accel_vibration_mps2, model.attitude_vibration_rad)
         sigma = (model.tilt_drift_rad, model.tilt_drift_rad, model.yaw_drift_rad)
-        self.drift = GaussMarkov(sigma, model.drift_correlation_s, period_s, rng.standard_normal(3).tolist())
+        self.drift = GaussMarkov(sigma, model.drift_correlation_s, period_s, start=rng.standard_normal(3).tolist())
         self.normals = Normals(rng, 12)      # after the drift's start: the generator's next draws
 
     def sample(self, rpm: Sequence[float]) -> tuple[list[float], list[float], list[float]]:
@@ -81,7 +55,7 @@ class AhrsPoolError:
         z = self.normals.take()
         s = vibration_scale(rpm, self.reference_rpm)
         g, a, e = (s * sigma for sigma in self.vibration)
-        d = self.drift.step(z[9:])
+        d = self.drift.drive(z[9:])
         return ([g * z[0], g * z[1], g * z[2]], [a * z[3], a * z[4], a * z[5]],
                 [e * z[6] + d[0], e * z[7] + d[1], e * z[8] + d[2]])
 
@@ -100,7 +74,7 @@ class DepthPoolError:
         self.half_rho_cp = 0.5 * plant["rho"] * model.pressure_coefficient      # Pa s^2/m^2
         self.r_x, self.r_y = plant["sensor_x"], plant["sensor_y"]
         self.wash = [model.wash_Pa_per_N * w for w in model.wash_weights]       # Pa/N per thruster
-        self.drift = GaussMarkov((model.drift_Pa,), model.drift_correlation_s, period_s, (rng.standard_normal(),))
+        self.drift = GaussMarkov((model.drift_Pa,), model.drift_correlation_s, period_s, start=(rng.standard_normal(),))
         self.normals = Normals(rng, 1)
 
     def port_speed_up_mps(self, y: Sequence[float]) -> float:
@@ -116,7 +90,7 @@ class DepthPoolError:
 
     def error_Pa(self, y: Sequence[float]) -> float:
         """The pool's pressure error (Pa) of one sample taken at the plant outputs ``y``."""
-        drift = self.drift.step(self.normals.take())[0]
+        drift = self.drift.drive(self.normals.take())[0]
         return self.dynamic_Pa(y) + self.wash_Pa(y) + drift
 
 

@@ -24,7 +24,7 @@ from ..scenario.resolve import resolve_scenario
 from ..sweep.runner import SweepOptions, run_sweep
 from ..sweep.spec import Header, Sweep
 from ..sweep.stats import Requirement
-from . import paper, trust
+from ..calibration import paper, trust
 from .behaviours import BEHAVIOURS
 
 DEFAULT_SEEDS = 10
