@@ -13,7 +13,7 @@ from bench.report import interactive
 from bench.report.html import render
 from bench.report.interactive import declared_columns, minmax_decimate, payload, quantum, section
 from bench.report.synthetic import synthetic_telemetry
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 from support.paths import TESTS
 
 HARNESS = (TESTS / "support") / "tsplot_harness.js"

@@ -18,13 +18,13 @@ import numpy as np
 
 from .. import __version__
 from ..errors import BadInput
-from ..report.telemetry import Telemetry, TelemetryError
+from ..telemetry.table import Telemetry, TelemetryError
 from ..scenario.loader import load
 from ..scenario.resolve import resolve_scenario
 from ..sweep.runner import SweepOptions, run_sweep
 from ..sweep.spec import Header, Sweep
 from ..sweep.stats import Requirement
-from . import paper, trust
+from ..calibration import paper, trust
 from .behaviours import BEHAVIOURS
 
 DEFAULT_SEEDS = 10
