@@ -177,6 +177,22 @@ def cmd_decode(args: argparse.Namespace) -> int:
         return 0
 
 
+def cmd_docs(args: argparse.Namespace) -> int:
+    from . import reference
+
+    if args.check:
+        stale = reference.stale(Path(args.check))
+        for name in stale:
+            print(f"{Path(args.check) / name}: stale; run bench docs --write {args.check}")
+        return 1 if stale else 0
+    if args.write:
+        for path in reference.write(Path(args.write)):
+            print(path)
+        return 0
+    print("\n".join(reference.PAGES))
+    return 0
+
+
 def cmd_esc_check(args: argparse.Namespace) -> int:
     from .canbus.bus import BusSpec
     from .hil.esc_check import run_check
@@ -283,6 +299,13 @@ def build_parser() -> argparse.ArgumentParser:
                         help="only messages from this source node: id or name (controller, esc1, ahrs...); repeatable")
     decode.add_argument("--json", action="store_true", help="one JSON object per message (JSON Lines)")
     decode.set_defaults(func=cmd_decode)
+
+    docs = sub.add_parser("docs", help="generate the reference pages (scenario keys, metrics, faults, ids, "
+                          "telemetry, commands) from the registries")
+    where = docs.add_mutually_exclusive_group()
+    where.add_argument("--write", metavar="DIR", help="write the pages into DIR (e.g. docs/reference)")
+    where.add_argument("--check", metavar="DIR", help="exit 1 naming each page of DIR that is missing or stale")
+    docs.set_defaults(func=cmd_docs)
 
     check = sub.add_parser("esc-check", help="sweep real ESCs through a small command profile (real time) and "
                            "print commanded vs reported rpm against the T200 curve")

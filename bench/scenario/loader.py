@@ -173,7 +173,7 @@ def key_reference() -> list[str]:
             lines.append(f"  {f.name} {default}   {r.describe()}{doc}")
     lines += ["  [object] may be left out with [pilot] kind = \"profile\" (a 1 mg pebble in a corner of the floor)",
               "[plant]", "  any parameter of bench/udrobot.toml [plant], e.g. floor_depth = 1.8",
-              "[[faults]]", "  kind, start_s, ... (see the fault kinds in README 'Scenarios')",
+              "[[faults]]", "  kind, start_s, ... (the fault kinds: docs/reference/faults.md)",
               *_pool_reference(),
               "[[bounds]]", "  name, metric, unit, max | min | range, and params = { the metric's parameters }",
               *_metric_reference()]
