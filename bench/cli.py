@@ -181,15 +181,15 @@ def cmd_docs(args: argparse.Namespace) -> int:
     from . import reference
 
     if args.check:
-        stale = reference.stale(Path(args.check))
+        stale = reference.stale(Path(args.check), build_parser())
         for name in stale:
             print(f"{Path(args.check) / name}: stale; run bench docs --write {args.check}")
         return 1 if stale else 0
     if args.write:
-        for path in reference.write(Path(args.write)):
+        for path in reference.write(Path(args.write), build_parser()):
             print(path)
         return 0
-    print("\n".join(reference.PAGES))
+    print("\n".join([*reference.PAGES, reference.COMMANDS]))
     return 0
 
 

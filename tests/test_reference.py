@@ -1,19 +1,18 @@
 """docs/reference/ is what the registries say: regenerated, it equals the committed pages."""
 from __future__ import annotations
 
-from pathlib import Path
+from support.paths import ROOT
 
 from bench import reference
-from bench.cli import main
+from bench.cli import build_parser, main
 from bench.scenario.faults import FAULT_KINDS
 
-ROOT = Path(__file__).resolve().parent.parent
 COMMITTED = ROOT / "docs" / "reference"
 
 
 def test_committed_reference_pages_are_the_generated_ones(tmp_path):
-    written = {path.name: path.read_text(encoding="utf-8") for path in reference.write(tmp_path)}
-    assert sorted(written) == sorted(reference.PAGES)
+    written = {path.name: path.read_text(encoding="utf-8") for path in reference.write(tmp_path, build_parser())}
+    assert sorted(written) == sorted([*reference.PAGES, reference.COMMANDS])
     for name, text in written.items():
         committed = COMMITTED / name
         assert committed.is_file(), f"{committed} is missing: run bench docs --write docs/reference"
@@ -24,7 +23,7 @@ def test_committed_reference_pages_are_the_generated_ones(tmp_path):
 def test_every_fault_kind_and_command_has_its_entry():
     faults = reference.PAGES["faults.md"]()
     assert all(f"## `{kind}`" in faults for kind in FAULT_KINDS)
-    commands = reference.PAGES["cli.md"]()
+    commands = reference.commands(build_parser())
     for name in ("run", "sweep", "calibrate", "list", "docs"):
         assert f"## `bench {name}`" in commands
 
@@ -39,4 +38,4 @@ def test_check_names_a_stale_page_and_write_mends_it(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "metrics.md: stale" in out and "ids.md: stale" in out and "faults.md" not in out
     assert main(["docs", "--write", str(tmp_path)]) == 0
-    assert reference.stale(tmp_path) == []
+    assert reference.stale(tmp_path, build_parser()) == []
