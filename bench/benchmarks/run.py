@@ -64,7 +64,7 @@ def pool_cost(scenario: str = "ball", pairs: int = 3) -> dict:
     load falls on both.  The measure is the bench process's CPU time per step (the models are its
     work; the wall clock also counts the scheduler and the controller's process), and the estimate the
     least of each profile's runs (a shared machine only ever adds time), as a share of the ideal
-    step's least wall time (issue 12's budget: under 10 %); each pair's difference shows the spread."""
+    step's least wall time (the budget: under 10 %); each pair's difference shows the spread."""
     runs: dict[str, list[dict]] = {"ideal": [], "pool": []}
     for _ in range(pairs):
         for profile in runs:

@@ -10,13 +10,10 @@ that has the machine to itself.  :func:`recv` can first poll the bus
 left of ``timeout``.  Only the I/O wait changes: what is received, and in which
 order, does not.
 
-**The default is not to spin**: measured by ``bench benchmark sweep`` (README,
-"Speed"), blocking is within 2-9 % of polling for one run alone on an idle
-machine, and about four times as fast for two runs on two cores, where the
-polling side takes the CPU its peer needs to answer (an adaptive spin that
-paused after a preempted poll, the default until this was measured on a quiet
-machine, still gave 0.70x of one worker's throughput at two workers against
-blocking's 1.16x).  :data:`SPIN_ENV` in the
+**The default is not to spin**: blocking is within a few per cent of polling for
+one run alone on an idle machine, and several times as fast for runs that share
+the cores, where the polling side takes the CPU its peer needs to answer
+(``bench benchmark sweep`` measures both ways).  :data:`SPIN_ENV` in the
 environment (seconds) sets a spin for this process and the controller process
 it starts, for a run that has cores to spare and wants the lowest latency.
 

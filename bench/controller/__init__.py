@@ -1,4 +1,4 @@
-"""The UDrobot controller (issue 4): the paper's Section 4 on a DroneCAN bus.
+"""The UDrobot controller: the paper's Section 4 on a DroneCAN bus.
 
 A pure core (:class:`Controller`: sensor samples in, commands out, simulated time
 from the messages) and a thin process shell (:mod:`bench.controller.app`, started

@@ -23,7 +23,7 @@ a second-order system with natural frequency omega_n and damping
 (with K_l in place of K_qi, ``Line4.LINEAR``, the damping is exactly zeta), and the
 reference feedforward k = K gives unit DC gain.
 
-Our reading of Algorithm 1 (stated here and in the README):
+Our reading of Algorithm 1 (stated here and in docs/controller.md):
 
 - Line 1 converts the -3 dB bandwidth omega_b of the closed loop into its natural
   frequency omega_n; the "omega" of line 4 is this omega_n.

@@ -16,8 +16,8 @@ back to the bench's socket (the echo marks the moment the controller could have
 it; a bus without echoes marks nothing).  The kernel does not deliver a multicast
 datagram to all the sockets of the group at once: the controller's socket can
 get the sample, and its answer reach the bench's socket, before the sample's
-echo does (seen once in 200 calibration runs, with two runs and the test suite at
-once on two cores: a virtual CPU stopped in the middle of the delivery).  So one RawCommand
+echo does (rarely: a virtual CPU stopped in the middle of the delivery on a loaded
+machine).  So one RawCommand
 that comes before the echo is held: it is the answer if the echo comes and no
 other RawCommand follows it within ``AHEAD_GRACE_S`` (counted in
 ``ahead_of_echo``, summary.json ``counters.answers_ahead_of_echo``); a second one

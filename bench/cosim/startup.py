@@ -1,4 +1,4 @@
-"""Before t = 0: wait until the controller is on the bus, as the README and the contract say.
+"""Before t = 0: wait until the controller is on the bus, as the contract (docs/controller.md) says.
 
 The bench waits (wall clock, ``[run].startup_timeout_s``) for the controller's
 uavcan.protocol.NodeStatus: every DroneCAN node sends it from its start, and

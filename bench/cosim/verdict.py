@@ -23,7 +23,7 @@ from ..scenario.loader import POOL_LENGTH_M, POOL_WIDTH_M, Scenario
 
 log = logging.getLogger(__name__)
 
-#: Exit statuses of ``bench run`` (also in the README).
+#: Exit statuses of ``bench run`` (also in docs/report.md).
 EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT, EXIT_ABORTED = 0, 1, 2, 3
 
 

@@ -1,8 +1,8 @@
-"""The sensors in the pool (issue 12 B): the runtime of ``[pool.ahrs]``, ``[pool.depth_sensor]``, ``[pool.latency]``.
+"""The sensors in the pool: the runtime of ``[pool.ahrs]``, ``[pool.depth_sensor]``, ``[pool.latency]``.
 
 Declared (parameters, units, sources) in :mod:`bench.scenario.pool.sensing`; equations and sources in
 ``docs/sensors.md``.  Each model is attached to its sensor (:func:`attach`) only when the scenario has it on
-(``Pool.get(name)`` is not None), so a run without it reads exactly as before.  Each draws from its own
+(``Pool.get(name)`` is not None), so a run without it reads the datasheet sensor alone.  Each draws from its own
 child generator of the run's seed (:func:`child_rng`), in a fixed order, a fixed number of normals per
 sample whatever the rotor speeds: switching one model off never shifts another's noise, nor the draws of
 the run's shared generator (datasheet noise, pilot, faults).

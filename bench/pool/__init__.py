@@ -12,8 +12,8 @@
    step through the FMU inputs F_ext / M_ext (``plant.set_disturbance``).
 
 A model that is off is not built: it costs nothing and draws nothing.  Each model's noise
-comes from its own generator (:func:`bench.pool.noise.stream`), never the run's, so the run
-of a scenario without ``[pool.*]`` is the run it was before, byte for byte.  Equations and
+comes from its own generator (:func:`bench.pool.noise.stream`), never the run's, so a model
+switched on or off never shifts the draws of the run's own generator.  Equations and
 sources: ``docs/pool.md``.
 """
 from __future__ import annotations

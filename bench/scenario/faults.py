@@ -38,7 +38,7 @@ class Fault:
         return self.start_s <= t < self.start_s + self.duration_s
 
 
-#: The node names a fault may name (bench/canbus/ids.py: NodeId), in the order the old tuple had.
+#: The node names a fault may name (bench/canbus/ids.py: NodeId): the ESCs, the gripper, the sensors, the pilot.
 NODES = tuple(ids.node_name(n) for n in (*ids.ESC_NODES, ids.NodeId.GRIPPER, *ids.SENSOR_NODES, ids.NodeId.PILOT))
 SENSORS = tuple(ids.node_name(n) for n in ids.SENSOR_NODES)
 

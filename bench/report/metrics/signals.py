@@ -1,6 +1,6 @@
 """What a tracking metric is computed on: the true state or the sensed one, and over which samples.
 
-``signal = "true"`` (the default, as before) uses the plant's state at t_k (the FMU outputs:
+``signal = "true"`` (the default) uses the plant's state at t_k (the FMU outputs:
 ``depth_m``, ``roll_rad`` ...); ``signal = "sensed"`` uses what the robot's own sensors sent, as the
 controller decodes it: the Euler angles of the last ahrs.Solution, and the depth of the body origin
 from the last air_data.StaticPressure, corrected for the port's offset with the sensed attitude as the

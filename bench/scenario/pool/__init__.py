@@ -1,4 +1,4 @@
-"""The ``[pool.*]`` sections of a scenario: what makes the simulated pool a pool (issue 12).
+"""The ``[pool.*]`` sections of a scenario: what makes the simulated pool a pool.
 
 Each model of the pool (a disturbance, a mass property that changes with the
 grasp, a sensor effect) is one table ``[pool.<name>]`` declared here as a frozen
