@@ -2,9 +2,9 @@
 
 Each page is a function returning Markdown, registered by file name in :data:`PAGES`:
 the scenario keys (the declarations of :mod:`bench.scenario.loader`, as ``bench list --keys``
-prints them), the metrics (:mod:`bench.report.metrics`), the fault kinds
+prints them), the metrics (:mod:`bench.metrics`), the fault kinds
 (:mod:`bench.scenario.faults`), the node and message ids (:mod:`bench.canbus.ids`), the
-telemetry columns (:mod:`bench.report.columns`) and the commands (the argument parser of
+telemetry columns (:mod:`bench.telemetry.columns`) and the commands (the argument parser of
 :mod:`bench.cli`).  ``bench docs --write docs/reference`` writes them; a test fails when the
 committed pages differ from what this module generates.
 """
@@ -76,7 +76,7 @@ def scenario_keys() -> str:
 
 @page("metrics.md")
 def metrics() -> str:
-    from .report.metrics import METRICS, UNITS, parameters
+    from .metrics import METRICS, UNITS, parameters
 
     body = []
     for name in sorted(METRICS):
@@ -144,11 +144,11 @@ def node_and_message_ids() -> str:
 
 @page("telemetry.md")
 def telemetry() -> str:
-    from .report.columns import SCHEMA
+    from .telemetry.columns import SCHEMA
 
     rows = [(f"`{c.name}`", c.unit or "-", f"`{c.fmt}`", c.source) for c in SCHEMA]
     return _page("Telemetry columns", "The columns of telemetry.csv, one row per communication step, in this order "
-                 "(bench/report/columns.py). A source `fmu:NAME` is the plant FMU's output NAME at t_k; any other "
+                 "(bench/telemetry/columns.py). A source `fmu:NAME` is the plant FMU's output NAME at t_k; any other "
                  "is recorded by the bench. Unit `-`: a code, a count or a flag.",
                  _table(("column", "unit", "format", "source"), rows))
 

@@ -144,7 +144,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("bench.cosim",),                                   # one run: the lockstep exchange and the run's lifecycle
     ("bench.sweep",),
     ("bench.calibrate",),                               # the bench calibrate command
-    ("bench.benchmarks", "bench.cli", "bench.api", "bench.pytest_plugin"),
+    ("bench.benchmarks", "bench.reference", "bench.cli", "bench.api", "bench.pytest_plugin"),
 )
 
 
