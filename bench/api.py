@@ -12,12 +12,10 @@
 from __future__ import annotations
 
 import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
 from .cosim.runner import RunOptions, RunOutcome, run_scenario
-from .cosim.verdict import RunRecord
 from .scenario.loader import Scenario, load as _load
 from .scenario.resolve import resolve_scenario
 
@@ -30,42 +28,9 @@ def load(path: str | Path, overrides: Mapping[str, Any] | Iterable[tuple[str, An
     return _load(resolve_scenario(path), overrides=overrides)
 
 
-@dataclass(frozen=True)
-class Result:
-    """A finished run: its summary.json as a dict, the verdict, the run folder."""
-
-    summary: dict[str, Any]
-    out_dir: Path
-    exit_status: int                  # of the verdict: 0 pass, 1 fail, 3 error
-    expected_status: int              # ``bench run``'s: 0 when the verdict is the scenario's ``expect``
-    record: RunRecord | None
-
-    @property
-    def verdict(self) -> str:
-        return self.summary["verdict"]
-
-    @property
-    def expect(self) -> str:
-        return self.summary.get("expect", "pass")
-
-    @property
-    def as_expected(self) -> bool:
-        return self.verdict == self.expect
-
-    @property
-    def bounds(self) -> list[dict[str, Any]]:
-        return self.summary["bounds"]
-
-    def bound(self, name: str) -> dict[str, Any]:
-        """The bound called ``name`` (KeyError naming the bounds there are)."""
-        for b in self.bounds:
-            if b["name"] == name:
-                return b
-        raise KeyError(f"{name!r}: no such bound; the run has {[b['name'] for b in self.bounds]}")
-
-    @property
-    def files(self) -> dict[str, Path]:
-        return {name: self.out_dir / rel for name, rel in self.summary.get("files", {}).items()}
+#: A finished run: its summary.json as a dict, ``verdict``, ``as_expected``, ``bound(name)``, ``files``,
+#: the run folder (the one result type of a run, :class:`bench.cosim.runner.RunOutcome`).
+Result = RunOutcome
 
 
 def run(scenario: Scenario | str | Path, out: str | Path | None = None, *, quiet: bool = True,
@@ -83,5 +48,4 @@ def run(scenario: Scenario | str | Path, out: str | Path | None = None, *, quiet
     out_dir = Path(out) if out is not None else Path(tempfile.mkdtemp(prefix=f"bench-{scenario.name}-"))
     options = RunOptions(out_dir=out_dir, controller=controller, bus=bus, seed=seed, progress=not quiet,
                          report=report, table=not quiet, fmu=Path(fmu) if fmu is not None else None)
-    outcome: RunOutcome = run_scenario(scenario, options)
-    return Result(outcome.summary, outcome.out_dir, outcome.exit_status, outcome.expected_status, outcome.record)
+    return run_scenario(scenario, options)

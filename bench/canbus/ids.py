@@ -93,3 +93,8 @@ RAW_COMMAND_FULL_SCALE = 8191
 PRIORITY_HIGH = 8      # esc.RawCommand, ahrs.Solution
 PRIORITY_MEDIUM = 16   # status messages, setpoints
 PRIORITY_LOW = 24      # NodeStatus
+
+
+def is_answer(transfer) -> bool:
+    """The controller's esc.RawCommand (a reassembled transfer): what answers a sensor sample, sent last for it."""
+    return transfer.data_type_id == DataTypeId.ESC_RAW_COMMAND and transfer.source_node_id == NodeId.CONTROLLER

@@ -34,6 +34,7 @@ import numpy as np
 
 from ..canbus import codec, ids
 from ..devices.sensors import SensorMode
+from ..events import EventLog
 from ..scenario import faults as kinds
 from ..scenario.faults import Fault
 
@@ -159,8 +160,8 @@ class DeviceEffect(Effect):
 
     def start(self, t):
         if self.node is None:
-            self.injector.events.append({"time_s": round(t, 6), "kind": "fault_skipped",
-                                         "detail": f"node {ids.node_name(self.fault.node_id)} is not emulated"})
+            self.injector.events.add(round(t, 6), "fault_skipped",
+                                     f"node {ids.node_name(self.fault.node_id)} is not emulated")
 
     def hold(self):
         if self.node is not None:
@@ -242,28 +243,25 @@ class FaultInjector:
 
     The bus faults act on every transfer the bench sends (:meth:`_filter`, a tx filter
     of the port, installed only when the scenario has bus faults).  Fault and reaction
-    events are appended to ``events`` and the fault counters are kept in
-    ``counters["faults"]`` (pass the run record's, so that they reach summary.json even
-    when the run aborts).
+    events go to ``events`` (the run's log), the controller's reactions stamped with
+    ``clock()`` (s of simulated time: the run's :class:`~bench.cosim.clock.SimClock`); the
+    fault counters are :attr:`counters` (summary.json ``counters.faults``).
     """
 
-    def __init__(self, faults: Sequence[Fault], port, restbus, rng: np.random.Generator, *,
-                 events: list[dict] | None = None, counters: dict | None = None):
+    def __init__(self, faults: Sequence[Fault], port, restbus, rng: np.random.Generator,
+                 clock: Callable[[], float], *, events: EventLog | None = None):
         self.faults = tuple(faults)
         self.port = port
         self.restbus = restbus
-        self.events: list[dict] = [] if events is None else events
+        self.events = EventLog() if events is None else events
         self.counters: dict[str, int] = {}
-        if counters is not None:
-            counters["faults"] = self.counters
         self.controller = None          # set by the master when it starts one
         streams = rng.spawn(len(self.faults)) if self.faults else []
         self.effects = [EFFECTS[type(f)](f, self, s) for f, s in zip(self.faults, streams)]
         self._active: list[Effect] = []  # in the order they started
         self._released: list[Held] = []
-        self._t = 0.0
         self._original: list[can.Message] | None = None   # the transfer being filtered, as encoded
-        self.watch = ControllerWatch(self.events, clock=lambda: self._t)
+        self.watch = ControllerWatch(self.events, clock=clock)
         port.listeners.append(self.watch)
         if any(type(e).frames is not Effect.frames for e in self.effects):
             port.tx_filters.append(self._filter)
@@ -271,7 +269,6 @@ class FaultInjector:
     # ------------------------------------------------------------------ per step
     def apply(self, t: float) -> None:
         """Switch faults on and off at time ``t`` (s); send the held transfers that are due."""
-        self._t = t
         changed = False
         for effect in self.effects:
             on = effect.fault.active(t)
@@ -310,13 +307,12 @@ class FaultInjector:
 
     def signal_controller(self, sig: int, t: float) -> None:
         if self.controller is None:
-            self.events.append({"time_s": round(t, 6), "kind": "fault_skipped",
-                                "detail": f"no controller process to send {signal.Signals(sig).name}"})
+            self.events.add(round(t, 6), "fault_skipped", f"no controller process to send {signal.Signals(sig).name}")
             return
         self.controller.signal(sig)
 
     def _event(self, t: float, kind: str, fault: Fault) -> None:
-        self.events.append({"time_s": round(t, 6), "kind": kind, "detail": describe(fault)})
+        self.events.add(round(t, 6), kind, describe(fault))
 
     # ------------------------------------------------------------------ frames
     def intact(self, frames: list[can.Message]) -> bool:
@@ -358,7 +354,7 @@ class ControllerWatch(can.Listener):
     ``events``, stamped with ``clock()`` (s of simulated time).
     """
 
-    def __init__(self, events: list[dict], clock: Callable[[], float]):
+    def __init__(self, events: EventLog, clock: Callable[[], float]):
         self.events = events
         self.clock = clock
         self.state: dict[str, str] = {}
@@ -381,5 +377,4 @@ class ControllerWatch(can.Listener):
         value, before = read(transfer.payload), self.state.get(kind)
         if value != before:
             self.state[kind] = value
-            self.events.append({"time_s": round(self.clock(), 6), "kind": kind,
-                                "detail": value if before is None else f"{before} -> {value}"})
+            self.events.add(round(self.clock(), 6), kind, value if before is None else f"{before} -> {value}")

@@ -39,15 +39,13 @@ from typing import Callable, Protocol
 
 import can
 
-from .. import errors
 from ..canbus import codec, ids
+from ..canbus.ids import is_answer
+from ..errors import RunAborted
+from ..events import EventLog
 
 D = ids.DataTypeId
 log = logging.getLogger(__name__)
-
-
-class RunAborted(errors.RunAborted):
-    """The run cannot go on (controller crash or silence, FMU error, interruption)."""
 
 
 class ControllerAnswers:
@@ -108,11 +106,6 @@ class Process(Protocol):
     def exit_code(self) -> int | None: ...
 
 
-def is_answer(transfer: codec.Transfer) -> bool:
-    """The controller's esc.RawCommand: the lockstep barrier (sent last for a sample)."""
-    return transfer.data_type_id == D.ESC_RAW_COMMAND and transfer.source_node_id == ids.NodeId.CONTROLLER
-
-
 class Lockstep:
     """The answer book of one run and the wait for its answers (see the module docstring)."""
 
@@ -126,12 +119,12 @@ class Lockstep:
         self.timeout_s = timeout_s
         self._decoder = codec.Reassembler(warn=False)       # what the controller makes of changed frames
         self._port = None
-        self._events: list[dict] = []
+        self._events = EventLog()
         self._marks: collections.deque[int] = collections.deque()   # port.frames_sent when an answer fell due
         self.conflicts: dict[int, int] = {}                 # node id -> frames claiming it that were not its
         self.ahead_of_echo = 0                              # answers taken that came before their sample's echo
 
-    def attach(self, port, events: list[dict]) -> None:
+    def attach(self, port, events: EventLog) -> None:
         """Follow what ``port`` (a BenchPort) sends and the conflicts it sees; events go to ``events``."""
         self._port, self._events = port, events
         port.on_sent.append(self.sent)
@@ -144,7 +137,7 @@ class Lockstep:
         if self.conflicts[node_id] == 1:
             t = self._port.clock() if self._port is not None else 0.0
             detail = f"node {node_id}: {what}"
-            self._events.append({"time_s": t, "kind": "node_id_conflict", "detail": detail})
+            self._events.add(t, "node_id_conflict", detail)
             log.warning("node-id conflict at t = %.2f s: %s; the run fails (another node on the bus claims the "
                         "node id: a test under a rogue node is not valid)", t, detail)
 

@@ -7,18 +7,20 @@ One communication step of ``h`` seconds (10 ms by default), at t_k = k h:
    traffic of the other nodes;
 2. while the controller computes its answer, the plant steps over
    [t_k, t_k+1]: the ESC models turn the commands they have into rotor speeds,
-   the gripper moves, the object is caught or released, the FMU steps; the
-   plant outputs y(t_k+1) are read and the pilot sets its references;
+   the gripper moves, the object is caught or released (:mod:`bench.cosim.world`),
+   the FMU steps; the plant outputs y(t_k+1) are read and the pilot sets its
+   references (:mod:`bench.pilot`);
 3. lockstep (:mod:`bench.cosim.lockstep`): wait (wall-clock timeout) for the
    controller's esc.RawCommand answering the sample; everything else it sent
    arrives before it;
 4. one telemetry row (formatted after the next sample went out).
 
-Step 2 before step 3 is exact for the thrust, which acts on a command only
-``dead_time`` (20 ms) after it arrives; what acts at once on the answer to
-y(t_k) (a gripper command) acts from t_k+1 (see :meth:`CoSimulation._steps_ahead`).
-With a dead time shorter than the step, or in real-time mode, step 2
-follows step 3.
+Steps 2 and 3 are one call of the run's exchange strategy (:mod:`bench.cosim.exchange`):
+step 2 before step 3 (``AheadExchange``) is exact for the thrust, which acts on a
+command only ``dead_time`` (20 ms) after it arrives; what acts at once on the answer
+to y(t_k) (a gripper command) acts from t_k+1.  With a dead time shorter than the
+step (``LockstepExchange``), or in real-time mode (``RealtimeExchange``), step 2
+follows step 3.  Time is the run's one :class:`~bench.cosim.clock.SimClock`.
 
 Simulated time is k h (no accumulation).  The wall clock is read only for
 timeouts, the progress bar, the run time (and how much of it the lockstep
@@ -44,7 +46,6 @@ from .. import params as robot_params
 from ..canbus import ids
 from ..canbus.bus import BusSpec, open_bus
 from ..canbus.log import SimTimeLogger
-from ..devices.esc import EscModel
 from ..fmu import INDEX, FmuError, Plant, PlantError, ensure_built
 from ..hil.watch import Pacer, Watch, await_escs
 from ..pilot import Pilot, View, make_pilot
@@ -53,8 +54,10 @@ from ..pool import Environment
 from ..pool.object import GraspObject
 from ..scenario.bounds import Bound, BoundResult
 from ..scenario.loader import Scenario
+from .clock import SimClock
+from .exchange import AheadExchange, LockstepExchange, RealtimeExchange, steps_ahead
 from .injector import FaultInjector
-from .lockstep import Lockstep, RunAborted
+from .lockstep import Lockstep
 from .port import BenchPort
 from .process import ControllerProcess, ControllerProcessError
 from .progress import Progress
@@ -62,15 +65,16 @@ from .recorder import RowBuilder, StepState, TelemetryRecorder
 from .restbus import Restbus, build_nodes
 from .startup import ask_node_info, await_controller
 from .verdict import RunRecord
+from .world import World
 
-__all__ = ["CoSimulation", "RunAborted"]
+__all__ = ["CoSimulation"]
 
 #: Errors of the run directory's file system: the run aborts (exit 3) naming the path.
 DISK_ERRNOS = frozenset((errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EIO))
 
 
 I_X, I_Y, I_Z, I_PHI, I_THETA, I_PSI = (INDEX[n] for n in ("x", "y", "z", "phi", "theta", "psi"))
-I_GX, I_GY, I_GZ = INDEX["gripper_x"], INDEX["gripper_y"], INDEX["gripper_z"]
+I_GX, I_GY = INDEX["gripper_x"], INDEX["gripper_y"]
 
 
 class _Rig(NamedTuple):
@@ -79,22 +83,13 @@ class _Rig(NamedTuple):
     plant: Plant
     restbus: Restbus
     pilot: Pilot
-    obj: GraspObject
-    gripper_b: tuple[float, float, float]     # the gripper's position in {b} (m)
+    world: World                              # the object, caught and released
     pool: Environment                         # the [pool.*] models acting on the robot
     port: BenchPort                           # the bench's end of the bus
     telemetry: TelemetryRecorder
     faults: FaultInjector
     lockstep: Lockstep
     controller: ControllerProcess | None      # None: firmware already on the bus
-
-
-class _Pace(NamedTuple):
-    """How the loop keeps time: lockstep on simulated time, or paced and watched in real time."""
-
-    ahead: bool                               # the plant steps while the controller answers
-    pacer: Pacer | None                       # real time: absolute deadlines
-    watch: Watch | None                       # real time: silent ESCs and controller
 
 
 def viewer_command(spec: BusSpec) -> str:
@@ -123,9 +118,10 @@ class CoSimulation:
         self.realtime = realtime or bool(self.real_esc)
         self.progress = Progress(scenario.info.duration_s, enabled=progress)
         self.h = scenario.info.step_s
-        self.t = 0.0
-        self._waited = 0.0              # wall-clock s spent waiting for the controller
+        self.pacer = Pacer(self.h) if self.realtime else None
+        self.clock = SimClock(self.h, self.pacer)
         self.record = RunRecord(scenario, self.out, scenario.info.seed, bus=str(bus))
+        self._loop_counters: dict[str, float] = {}
 
     # ------------------------------------------------------------------ setup
     def _plant_parameters(self) -> dict[str, float]:
@@ -154,7 +150,7 @@ class CoSimulation:
             self.progress.note("building the FMU (or checking the cached one)")
         fmu_path = Path(self.fmu) if self.fmu is not None else ensure_built()
         rec.versions = {"bench": __version__, "fmu": "unknown", "controller": "unknown"}
-        logger = SimTimeLogger(self.out / "bus.log", clock=None)      # the port stamps frames with self.t
+        logger = SimTimeLogger(self.out / "bus.log", clock=None)      # the port stamps frames with the clock
         controller = None
         try:
             with open_bus(self.bus_spec) as bus, \
@@ -164,17 +160,18 @@ class CoSimulation:
                 md = plant.model_description
                 rec.versions["fmu"] = f"{md.modelName} {md.version or ''} ({md.guid})".replace("  ", " ")
                 nodes = build_nodes(self.s, robot, rng, self._emulated())
-                port = BenchPort(bus, [*(n.node_id for n in nodes), ids.NodeId.BENCH], clock=lambda: self.t,
+                port = BenchPort(bus, [*(n.node_id for n in nodes), ids.NodeId.BENCH], clock=self.clock,
                                  listeners=[logger])
                 restbus = Restbus(nodes, port, plant_values)
                 pool.attach(restbus.rotors)
                 lockstep = Lockstep(self.s.run.sensor_timeout_s, self.s.run.lockstep_timeout_s)
                 lockstep.attach(port, rec.events)
-                faults = FaultInjector(self.s.faults, port, restbus, rng, events=rec.events, counters=rec.counters)
+                faults = FaultInjector(self.s.faults, port, restbus, rng, self.clock, events=rec.events)
                 obj = GraspObject(self.s.object, plant_values["floor_depth"], plant_values["rho"], plant_values["g"])
                 gripper_b = (plant_values["gripper_x"], plant_values["gripper_y"], plant_values["gripper_z"])
                 pilot = make_pilot(self.s, gripper_b[2], planar_effectiveness({**plant_values, **pool_values}, obj),
                                    restbus.gripper.actuation_time_s)
+                world = World(obj, restbus.gripper, gripper_b, pool, plant, pilot, rec.events, self.h)
                 if self.controller_argv is not None:
                     self.progress.note("starting the controller, waiting for its NodeStatus")
                     controller = ControllerProcess(self.controller_argv, str(self.bus_spec),
@@ -187,15 +184,11 @@ class CoSimulation:
                     await_escs(port, handshake, restbus.real_escs, self.s.run.startup_timeout_s)
                     await_controller(port, handshake, controller, self.s.run.startup_timeout_s)
                     rec.versions["controller"] = ask_node_info(port, handshake) or "unknown"
-                    self._loop(_Rig(plant, restbus, pilot, obj, gripper_b, pool, port, telemetry, faults, lockstep,
+                    self._loop(_Rig(plant, restbus, pilot, world, pool, port, telemetry, faults, lockstep,
                                     controller))
                 finally:
-                    if pool.counters():
-                        rec.counters["pool"] = pool.counters()
                     port.flush_log()                # the last frames of the run, into the CAN log
-                    rec.counters["socket"] = port.socket_counters()
-                    rec.counters["node_id_conflicts"] = {str(n): c for n, c in sorted(lockstep.conflicts.items())}
-                    rec.counters["answers_ahead_of_echo"] = lockstep.ahead_of_echo
+                    rec.counters = self._counters(faults, restbus, pool, port, lockstep)
         except PlantError as exc:       # before the other RunAborted kinds: the FMU's message gets its prefix
             rec.error = f"FMU error: {exc}"
         except errors.RunAborted as exc:
@@ -212,74 +205,71 @@ class CoSimulation:
                 rec.error = f"internal error of the bench: {type(exc).__name__}: {exc} (see bench-error.txt)"
         finally:
             if controller is not None:
-                code = controller.stop()
-                rec.counters["controller_exit_code"] = code
+                rec.counters["controller_exit_code"] = controller.stop()
             logger.stop()
             self.progress.close()
             rec.wall_time_s = time.perf_counter() - wall0
-            rec.sim_time_s = rec.sim_time_s or self.t       # an aborted run: as far as it got
+            rec.sim_time_s = rec.sim_time_s or self.clock.t     # an aborted run: as far as it got
         return rec
 
-    # ------------------------------------------------------------------ the loop
-    def _loop(self, rig: _Rig) -> None:
-        rec, h = self.record, self.h
-        restbus, pilot = rig.restbus, rig.pilot
-        steps = int(round(self.s.info.duration_s / h))
-        pace = _Pace(self._steps_ahead(restbus), Pacer(h) if self.realtime else None,
-                     Watch(restbus.real_escs, self.s.run.esc_timeout_s, rig.controller, self.s.run.lockstep_timeout_s,
-                           rec.events) if self.realtime else None)
-        rec.counters["plant_steps_while_controller_answers"] = int(pace.ahead)
-        loop0, cpu0 = time.perf_counter(), time.process_time()
-        y, sp = self._look(rig, 0.0)
-        try:
-            steps = self._steps(rig, pace, steps, y, sp)
-        finally:
-            if pace.pacer is not None:
-                rec.realtime = pace.pacer.summary()
-            if restbus.real_escs:
-                rec.bounds.append(_esc_health_bound(pace.watch.esc_health))
-        self.t = steps * h
-        rec.counters["loop_wall_s"] = round(time.perf_counter() - loop0, 3)
-        rec.counters["loop_cpu_s"] = round(time.process_time() - cpu0, 3)     # the bench process's CPU time
-        rec.counters["lockstep_wait_wall_s"] = round(self._waited, 3)
-        rec.sim_time_s = self.t
-        rec.grasp_tries = pilot.tries_at_capture
-        rec.counters.update(restbus.counters())
+    def _counters(self, faults: FaultInjector, restbus: Restbus, pool: Environment, port: BenchPort,
+                  lockstep: Lockstep) -> dict:
+        """summary.json's ``counters``, collected once at the end of the run from the parts that keep them."""
+        counters = {"faults": faults.counters, **self._loop_counters, **restbus.counters()}
+        if pool.counters():
+            counters["pool"] = pool.counters()
+        counters["socket"] = port.socket_counters()
+        counters["node_id_conflicts"] = {str(n): c for n, c in sorted(lockstep.conflicts.items())}
+        counters["answers_ahead_of_echo"] = lockstep.ahead_of_echo
+        return counters
 
-    def _steps(self, rig: _Rig, pace: _Pace, steps: int, y, sp) -> int:
-        """The steps of the loop (see the module docstring) from y(0) and the pilot's setpoint ``sp``;
-        real time: paced and watched each step.  Returns the number of steps taken: ``steps``, or fewer
-        when the procedure is over (``[scenario].end_when_done_s`` after the pilot has finished)."""
-        h, restbus, pilot, obj, pool = self.h, rig.restbus, rig.pilot, rig.obj, rig.pool
-        port, telemetry, faults, lockstep = rig.port, rig.telemetry, rig.faults, rig.lockstep
-        controller = rig.controller
-        ahead, pacer, watch = pace
+    # ------------------------------------------------------------------ the loop
+    def _exchange(self, rig: _Rig):
+        """The run's exchange strategy (:mod:`bench.cosim.exchange`)."""
+        if self.realtime:
+            watch = Watch(rig.restbus.real_escs, self.s.run.esc_timeout_s, rig.controller,
+                          self.s.run.lockstep_timeout_s, self.record.events)
+            return RealtimeExchange(rig.port, rig.restbus.handle, watch)
+        ahead = steps_ahead(rig.restbus.rotors, self.h, self.realtime)
+        cls = AheadExchange if ahead else LockstepExchange
+        return cls(rig.lockstep, rig.port, rig.restbus.handle, rig.controller)
+
+    def _loop(self, rig: _Rig) -> None:
+        rec = self.record
+        exchange = self._exchange(rig)
+        loop = self._loop_counters
+        loop["plant_steps_while_controller_answers"] = int(isinstance(exchange, AheadExchange))
+        loop0, cpu0 = time.perf_counter(), time.process_time()
+        try:
+            steps = self._steps(rig, exchange, int(round(self.s.info.duration_s / self.h)))
+        finally:
+            if self.pacer is not None:
+                rec.realtime = self.pacer.summary()
+            if rig.restbus.real_escs:
+                rec.bounds.append(_esc_health_bound(exchange.watch.esc_health))
+        loop["loop_wall_s"] = round(time.perf_counter() - loop0, 3)
+        loop["loop_cpu_s"] = round(time.process_time() - cpu0, 3)     # the bench process's CPU time
+        loop["lockstep_wait_wall_s"] = round(exchange.waited_s, 3)
+        rec.sim_time_s = steps * self.h
+        rec.grasp_tries = rig.pilot.tries_at_capture
+
+    def _steps(self, rig: _Rig, exchange, steps: int) -> int:
+        """The steps of the loop (see the module docstring) from y(0).  Returns the number of steps taken:
+        ``steps``, or fewer when the procedure is over (``[scenario].end_when_done_s`` after the pilot
+        has finished)."""
+        clock, restbus, pilot, faults, telemetry = self.clock, rig.restbus, rig.pilot, rig.faults, rig.telemetry
         end_when_done = self.s.info.end_when_done_s
         row = RowBuilder().build
+        y, sp = self._look(rig, 0.0)
         for k in range(steps):
-            self.t = t = k * h
-            if pacer is not None:
-                pacer.wait(t)
+            t = clock.tick(k)                        # real time: at the step's wall-clock deadline
             faults.apply(t)
             restbus.publish(t, y, sp)
             telemetry.catch_up()                     # while the controller computes its answer
             stage, try_number = pilot.stage, pilot.try_number
             last = k + 1 == steps
-            if ahead:                                # the plant over [t_k, t_k+1] while the controller answers y(t_k)
-                following = self._advance(rig, t, y, last)
-            sampled = lockstep.owed()                # RawCommands the controller owes (its contract)
-            if sampled and not self.realtime:
-                wait0 = time.perf_counter()
-                for _ in range(sampled):
-                    lockstep.await_answer(port, restbus.handle, controller, t)
-                self._waited += time.perf_counter() - wait0
-            else:
-                self._drain(port, restbus.handle if self.realtime else lockstep.unowed(restbus.handle), t, watch)
-            if watch is not None:
-                watch.check(t)                       # before the plant steps on what the ESCs last said
-            if not ahead:
-                following = self._advance(rig, t, y, last)
-            telemetry.write(row(StepState(t, stage, try_number, sp, y, restbus, obj, pool)))
+            following = exchange.exchange(t, lambda: self._advance(rig, t, y, last))
+            telemetry.write(row(StepState(t, stage, try_number, sp, y, restbus, rig.world.obj, rig.pool)))
             self.progress.update(t, stage, try_number)
             if end_when_done is not None:           # the pilot is asked only when the scenario ends on it
                 done = pilot.finished_at_s
@@ -288,22 +278,6 @@ class CoSimulation:
             if following is not None:
                 y, sp = following
         return steps
-
-    def _steps_ahead(self, restbus) -> bool:
-        """True when the plant can step over [t_k, t_k+1] while the controller works on y(t_k).
-
-        The thrust cannot answer a RawCommand within a step: the ESCs act on it
-        ``dead_time`` s after it arrives (20 ms, two steps of 10 ms), so rotor
-        speeds over [t_k, t_k+1] follow from commands the bench already has.  What
-        the answer could change at once acts from t_k+1 instead (a Jacobi step,
-        one step of latency): a gripper command, and the reset of the ESC's
-        command timeout.  With a dead time shorter than the step, in real-time
-        mode (nothing is waited for) or with real ESCs, the plant steps after the
-        answer (Gauss-Seidel).
-        """
-        if self.realtime or self.real_esc:
-            return False
-        return all(isinstance(esc, EscModel) and esc.params["dead_time"] >= self.h - 1e-9 for esc in restbus.rotors)
 
     def _advance(self, rig: _Rig, t: float, y, last: bool):
         """The plant over [t, t + h]; then y(t + h) and the pilot's setpoint (None after the last step)."""
@@ -314,40 +288,19 @@ class CoSimulation:
         """The plant outputs y(t) and what the pilot, seeing them, sets at ``t``."""
         y = rig.plant.output_values()
         view = View(t, y[I_X], y[I_Y], y[I_Z], y[I_PSI], y[I_PHI], y[I_THETA], y[I_GX], y[I_GY],
-                    rig.restbus.gripper.position, rig.obj.held)
+                    rig.restbus.gripper.position, rig.world.obj.held)
         return y, rig.pilot.update(view)
 
     def _physics(self, rig: _Rig, t: float, y) -> None:
-        """Supply, ESCs, gripper, grasp or release and the object over [t, t + h]; the pool's forces from
-        y(t) (bench.pool); then the FMU steps."""
-        plant, restbus, obj, h, pool = rig.plant, rig.restbus, rig.obj, self.h, rig.pool
-        eta_2 = (y[I_PHI], y[I_THETA], y[I_PSI])
+        """Supply, ESCs, gripper, the world (grasp or release, the object) over [t, t + h]; the pool's
+        forces from y(t) (bench.pool); then the FMU steps."""
+        plant, pool, h = rig.plant, rig.pool, self.h
         pool.supply(t, h)
-        plant.set_rotor_speeds(restbus.step(t, h))
-        gripper = restbus.gripper
-        held_before = obj.held
-        if gripper.closed and not obj.held:
-            if obj.try_capture((y[I_GX], y[I_GY], y[I_GZ]), rig.gripper_b, eta_2):
-                self.record.events.append({"time_s": t, "kind": "grasp", "detail": f"try {rig.pilot.try_number}"})
-                gripper.held_weight_N = obj.net_weight_N
-                pool.hold(obj, y)
-        elif obj.held and gripper.open_enough:
-            obj.release()
-            pool.release()
-            gripper.held_weight_N = 0.0
-            self.record.events.append({"time_s": t, "kind": "release", "detail": f"at x={y[I_X]:.2f} y={y[I_Y]:.2f}"})
-        if obj.held != held_before:
-            plant.set_payload(obj.payload())
-        obj.update(h, (y[I_X], y[I_Y], y[I_Z]), eta_2)
+        plant.set_rotor_speeds(rig.restbus.step(t, h))
+        rig.world.step(t, y)
         if pool.acting:
             plant.set_disturbance(*pool.step(t, h, y))
         plant.do_step(h)
-
-    def _drain(self, port, deliver, t: float, watch: Watch | None) -> None:
-        while (transfer := port.receive(0.0)) is not None:
-            deliver(transfer, t)
-            if watch is not None:
-                watch.saw(transfer)
 
 
 def _esc_health_bound(worst: int) -> BoundResult:

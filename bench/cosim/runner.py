@@ -7,6 +7,7 @@ import shutil
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import can
 
@@ -37,7 +38,11 @@ class RunOptions:
 
 @dataclass(frozen=True)
 class RunOutcome:
-    summary: dict
+    """A finished run, the one result type of ``bench run`` and of :func:`bench.api.run` (``api.Result``):
+    its summary.json as a dict, the verdict's exit status, the run folder, and the master's
+    :class:`~bench.cosim.verdict.RunRecord` the summary was made from (None when the run never started)."""
+
+    summary: dict[str, Any]
     exit_status: int                    # of the verdict: 0 pass, 1 fail, 3 error
     out_dir: Path
     record: RunRecord | None = None
@@ -47,14 +52,33 @@ class RunOutcome:
         return self.summary["verdict"]
 
     @property
+    def expect(self) -> str:
+        return self.summary.get("expect", "pass")
+
+    @property
     def as_expected(self) -> bool:
         """The verdict is the scenario's ``expect`` (a fault scenario that fails as it should)."""
-        return self.summary["verdict"] == self.summary.get("expect", "pass")
+        return self.verdict == self.expect
 
     @property
     def expected_status(self) -> int:
         """The exit status of ``bench run``: 0 when the verdict is the expected one."""
-        return expected_status(self.summary["verdict"], self.summary.get("expect", "pass"))
+        return expected_status(self.verdict, self.expect)
+
+    @property
+    def bounds(self) -> list[dict[str, Any]]:
+        return self.summary["bounds"]
+
+    def bound(self, name: str) -> dict[str, Any]:
+        """The bound called ``name`` (KeyError naming the bounds there are)."""
+        for b in self.bounds:
+            if b["name"] == name:
+                return b
+        raise KeyError(f"{name!r}: no such bound; the run has {[b['name'] for b in self.bounds]}")
+
+    @property
+    def files(self) -> dict[str, Path]:
+        return {name: self.out_dir / rel for name, rel in self.summary.get("files", {}).items()}
 
 
 def default_out_dir(scenario: Scenario) -> Path:

@@ -15,7 +15,8 @@ from typing import Callable
 import dronecan
 
 from ..canbus import codec, ids
-from .lockstep import Process, RunAborted
+from ..errors import RunAborted
+from .lockstep import Process
 
 #: How long the bench waits for the controller's GetNodeInfo response (s, wall clock).
 INFO_WAIT_S = 1.0

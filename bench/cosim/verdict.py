@@ -15,7 +15,8 @@ from pathlib import Path
 from typing import Any
 
 from ..calibration import trust
-from ..errors import BadInput
+from ..errors import EXIT_ABORTED, EXIT_FAIL, EXIT_PASS, BadInput
+from ..events import EventLog
 from ..metrics import evaluate, summary_metrics
 from ..telemetry.table import Telemetry, TelemetryError
 from ..scenario.bounds import Bound, BoundResult
@@ -23,8 +24,6 @@ from ..scenario.loader import POOL_LENGTH_M, POOL_WIDTH_M, Scenario
 
 log = logging.getLogger(__name__)
 
-#: Exit statuses of ``bench run`` (also in docs/report.md).
-EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT, EXIT_ABORTED = 0, 1, 2, 3
 
 
 class Verdict(str, enum.Enum):
@@ -60,7 +59,7 @@ class RunRecord:
     wall_time_s: float = 0.0
     grasp_tries: int = 0
     versions: dict[str, str] = field(default_factory=dict)
-    events: list[dict[str, Any]] = field(default_factory=list)
+    events: EventLog = field(default_factory=EventLog)
     realtime: dict[str, float] | None = None
     bus: str = ""
     counters: dict[str, Any] = field(default_factory=dict)
@@ -151,7 +150,7 @@ def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
         "versions": record.versions,
         "stages": [{"stage": s.stage, "start_s": s.start_s, "end_s": s.end_s} for s in telemetry.stages()]
         if telemetry is not None and len(telemetry) else [],
-        "events": record.events,
+        "events": record.events.as_json(),
         "plant": dict(record.scenario.plant),
         "target": {"x_m": pilot.release_x_m, "y_m": pilot.release_y_m, "radius_m": pilot.release_radius_m},
         "pool": {"x_m": [-POOL_LENGTH_M / 2, POOL_LENGTH_M / 2], "y_m": [-POOL_WIDTH_M / 2, POOL_WIDTH_M / 2]},

@@ -16,8 +16,10 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .. import errors
-from ..canbus import codec, ids
+from ..canbus import codec
+from ..canbus.ids import is_answer
 from ..devices.esc import EscFault, RealEsc
+from ..events import EventLog
 
 #: Jitter histogram bin edges (s): 0 to 2 ms by 0.1 ms, then to one step and beyond.
 HISTOGRAM_EDGES_S = (*(i * 1e-4 for i in range(21)), 5e-3, 1e-2, 1e9)
@@ -62,15 +64,11 @@ class Pacer:
         }
 
 
-def is_answer(transfer: codec.Transfer) -> bool:
-    return transfer.data_type_id == ids.DataTypeId.ESC_RAW_COMMAND and transfer.source_node_id == ids.NodeId.CONTROLLER
-
-
 class Watch:
     """Checked every step of a real-time run (see the module docstring); ``events`` is the run's list."""
 
     def __init__(self, escs: Sequence[RealEsc], esc_timeout_s: float, controller, controller_timeout_s: float,
-                 events: list[dict], clock: Callable[[], float] = time.monotonic):
+                 events: EventLog, clock: Callable[[], float] = time.monotonic):
         self.escs = list(escs)
         self.esc_timeout_s = esc_timeout_s
         self.controller = controller
@@ -91,13 +89,12 @@ class Watch:
         wall = self.clock() - self.wall0
         for esc in self.escs:
             for alert in esc.take_alerts():
-                self.events.append({"time_s": t, "wall_s": round(wall, 3), "kind": "esc_health", "detail": alert})
+                self.events.add(t, "esc_health", alert, wall_s=round(wall, 3))
             since = esc.silent_since(self.esc_timeout_s)
             if since is not None:
                 text = f"{esc.name} silent since t = {since:.1f} s"
-                self.events.append({"time_s": t, "wall_s": round(wall, 3), "kind": "esc_silent",
-                                    "detail": f"{text} (no esc.Status for {self.esc_timeout_s:g} s of wall clock, "
-                                              f"[run].esc_timeout_s)"})
+                self.events.add(t, "esc_silent", f"{text} (no esc.Status for {self.esc_timeout_s:g} s of wall clock, "
+                                f"[run].esc_timeout_s)", wall_s=round(wall, 3))
                 raise EscFault(f"{text} (no esc.Status for more than {self.esc_timeout_s:g} s)")
         code = self.controller.exit_code() if self.controller is not None else None
         if code is not None:

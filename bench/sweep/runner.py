@@ -17,7 +17,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import BadInput
+from ..errors import EXIT_ABORTED, EXIT_FAIL, EXIT_PASS, BadInput
 from .engines import engine
 from .plan import RunPlan, expand
 from .progress import SweepProgress
@@ -28,7 +28,6 @@ from .stats import Requirement
 from .tomlwrite import dumps
 from .worker import Task
 
-EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT, EXIT_ABORTED = 0, 1, 2, 3
 #: Each run, once more if its worker was lost.
 MAX_ATTEMPTS = 2
 

@@ -19,6 +19,7 @@ from typing import Iterator, Mapping
 import numpy as np
 
 from ..errors import BadInput
+from ..events import Event
 from .columns import NAMES
 
 #: Column names of ``telemetry.csv``, in the order the master writes them: the names of the
@@ -51,15 +52,6 @@ class StageInterval:
     @property
     def duration_s(self) -> float:
         return self.end_s - self.start_s
-
-
-@dataclass(frozen=True)
-class Event:
-    """Something that happened at ``time_s`` (s): kind is stage, try, grasp, release or contact."""
-
-    time_s: float
-    kind: str
-    detail: str
 
 
 class Telemetry:

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from dronecan.transport import get_dronecan_data_type
 
+from bench.events import EventLog
 from bench.canbus import codec, ids
 from bench.canbus.codec import Reassembler, Transfer
 from bench.canbus.ids import DataTypeId as D
@@ -88,7 +89,7 @@ def attach_lockstep(port, sensor_timeout_s=0.5):
 
 def injector(faults, port=None, seed=1, **kw):
     port = port or SimpleNamespace(tx_filters=[], listeners=[], send_raw=lambda *frames: None)
-    return FaultInjector(faults, port, restbus(), np.random.default_rng(seed), **kw)
+    return FaultInjector(faults, port, restbus(), np.random.default_rng(seed), lambda: 0.0, **kw)
 
 
 def received(bus):
@@ -134,9 +135,9 @@ def test_a_device_fault_holds_its_seam_only_while_active_and_logs_start_and_end(
         seen.append(esc(rb, 2).forced_rpm)
     assert seen[:10] == [None] * 10 and seen[10:30] == [0.0] * 20 and seen[30:] == [None] * 10
     assert esc(rb, 1).forced_rpm is None and [esc(rb, i).forced_rpm for i in (3, 4)] == [None, None]
-    kinds = [(round(e["time_s"], 3), e["kind"]) for e in inj.events]
+    kinds = [(round(e.time_s, 3), e.kind) for e in inj.events]
     assert kinds == [(1.0, "fault_start"), (3.0, "fault_end")]
-    assert inj.events[0]["detail"] == "esc_dead (index=2) from 1 s for 2 s"
+    assert inj.events[0].detail == "esc_dead (index=2) from 1 s for 2 s"
 
 
 def test_overlapping_faults_on_one_seam_the_latest_wins_and_the_older_comes_back():
@@ -190,7 +191,7 @@ def test_process_faults_signal_the_controller_or_say_why_not():
     assert inj.controller.signals == [signal.SIGSTOP, signal.SIGCONT, signal.SIGKILL]
     alone = injector([fault("controller_kill", 1.0)])
     alone.apply(1.0)
-    assert alone.events[-1]["kind"] == "fault_skipped" and "SIGKILL" in alone.events[-1]["detail"]
+    assert alone.events[-1].kind == "fault_skipped" and "SIGKILL" in alone.events[-1].detail
 
 
 def test_describe_names_every_parameter():
@@ -201,13 +202,13 @@ def test_describe_names_every_parameter():
 # ---------------------------------------------------------------------- bus faults on frames
 def test_bus_drop_rate_one_drops_everything_and_counts_it(wire):
     port, other = wire
-    inj = injector([fault("bus_drop", 0.0, rate=1.0)], port, counters=(counters := {}))
+    inj = injector([fault("bus_drop", 0.0, rate=1.0)], port)
     assert publish_step(port, inj, 0.0) == 0
     assert received(other) == [] and port.frames_sent == 0
     encoded = sum(len(codec.encode(p, source_node_id=40, transfer_id=0, priority=8))
                   for p in (setpoint_payload(0.0), codec.message(D.STATIC_PRESSURE, static_pressure=1e5),
                             ahrs_payload(0.0)))
-    assert counters["faults"] == {"frames_dropped": encoded}
+    assert inj.counters == {"frames_dropped": encoded}
 
 
 def test_bus_drop_follows_its_rate_repeats_with_the_seed_and_leaves_the_run_stream_alone(wire):
@@ -215,7 +216,7 @@ def test_bus_drop_follows_its_rate_repeats_with_the_seed_and_leaves_the_run_stre
 
     def pattern(seed):
         rng = np.random.default_rng(seed)
-        inj = FaultInjector([fault("bus_drop", 0.0, rate=0.3)], port, restbus(), rng)
+        inj = FaultInjector([fault("bus_drop", 0.0, rate=0.3)], port, restbus(), rng, lambda: 0.0)
         kept = []
         for k in range(200):
             publish_step(port, inj, k * 0.01)
@@ -332,7 +333,7 @@ def controller_frames(dtid, **fields):
 
 
 def test_controller_watch_notes_health_and_mode_changes_on_simulated_time():
-    events, clock = [], SimpleNamespace(t=0.0)
+    events, clock = EventLog(), SimpleNamespace(t=0.0)
     watch = ControllerWatch(events, clock=lambda: clock.t)
     status = {"timestamp": {"usec": 1}, "wrench": [0.0] * 4, "thrust": [0.0] * 4, "saturation": 0}
     script = [(0.0, D.NODE_STATUS, {"health": 0}), (0.5, D.CONTROLLER_STATUS, {**status, "mode": 1}),
@@ -343,7 +344,7 @@ def test_controller_watch_notes_health_and_mode_changes_on_simulated_time():
         for frame in controller_frames(dtid, **fields):
             watch.on_message_received(frame)
     watch.on_message_received(can.Message(arbitration_id=(341 << 8) | 21, data=b"\x00" * 7 + b"\xc0"))  # an ESC
-    assert [(e["time_s"], e["kind"], e["detail"]) for e in events] == [
+    assert [(e.time_s, e.kind, e.detail) for e in events] == [
         (0.0, "controller_health", "OK"), (0.5, "controller_mode", "ACTIVE"),
         (2.0, "controller_health", "OK -> WARNING"), (5.5, "controller_mode", "ACTIVE -> FAILSAFE"),
         (6.0, "controller_health", "WARNING -> ERROR")]

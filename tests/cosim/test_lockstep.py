@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import can
 
+from bench.events import EventLog
 from bench.canbus import codec, ids
 from bench.canbus.node import Node
 from bench.cosim.lockstep import Lockstep
@@ -28,7 +29,7 @@ class Bench:
         self.bus = can.Bus(interface="virtual", channel=channel, receive_own_messages=True)
         self.port = BenchPort(self.bus, [ids.NodeId.AHRS, ids.NodeId.PILOT], clock=lambda: 0.0)
         self.lockstep = Lockstep(sensor_timeout_s=0.5, timeout_s=2.0)
-        self.events: list[dict] = []
+        self.events = EventLog()
         self.lockstep.attach(self.port, self.events)
         self.controller = Node(can.Bus(interface="virtual", channel=channel), int(ids.NodeId.CONTROLLER))
         self.delivered: list[codec.Transfer] = []
@@ -59,7 +60,7 @@ def test_an_answer_ahead_of_the_echo_alone_is_the_answer():
         _raw_command(b.controller, 100)          # reaches the bench's socket before ...
         assert b.sample(0.01) == 1               # ... the sample's own echo
         assert b.wait(0.01) == [100]
-        assert b.lockstep.conflicts == {} and b.lockstep.ahead_of_echo == 1 and b.events == []
+        assert b.lockstep.conflicts == {} and b.lockstep.ahead_of_echo == 1 and len(b.events) == 0
     finally:
         b.close()
 
@@ -72,7 +73,7 @@ def test_an_answer_after_the_echo_makes_the_one_ahead_of_it_a_conflict():
         _raw_command(b.controller, 200)          # the controller's answer, after the echo
         assert b.wait(0.01) == [200]
         assert b.lockstep.conflicts == {int(ids.NodeId.CONTROLLER): 1} and b.lockstep.ahead_of_echo == 0
-        assert [e["kind"] for e in b.events] == ["node_id_conflict"]
+        assert [e.kind for e in b.events] == ["node_id_conflict"]
     finally:
         b.close()
 

@@ -2,31 +2,22 @@
 from __future__ import annotations
 
 import csv
-import dataclasses
 from pathlib import Path
 
 import pytest
 
-from bench.canbus.bus import BusSpec
 from bench import params
+from bench.cosim import master
+from bench.cosim.exchange import steps_ahead
 from bench.devices.esc import EscModel
-from bench.cosim.master import CoSimulation
 from bench.cosim.runner import RunOptions, run_scenario
 from bench.scenario import scenarios_dir
 from bench.scenario.loader import load
 
 
-def master(tmp_path, *, step_s: float = 0.01, realtime: bool = False) -> CoSimulation:
-    s = load(scenarios_dir() / "ball.toml")
-    s = dataclasses.replace(s, info=dataclasses.replace(s.info, step_s=step_s))
-    return CoSimulation(s, tmp_path, bus=BusSpec.fresh_default(), controller_argv=None, realtime=realtime,
-                        progress=False)
-
-
-class _Restbus:
-    def __init__(self, dead_time_s: float):
-        esc = {**params.load().values("esc"), "dead_time": dead_time_s}
-        self.rotors = [EscModel(i, esc) for i in range(4)]
+def rotors(dead_time_s: float) -> list[EscModel]:
+    esc = {**params.load().values("esc"), "dead_time": dead_time_s}
+    return [EscModel(i, esc) for i in range(4)]
 
 
 @pytest.mark.parametrize("step_s, dead_time_s, ahead", [
@@ -36,12 +27,12 @@ class _Restbus:
     (0.05, 0.02, False),     # a command acts within the step: the plant waits for it
     (0.01, 0.0, False),
 ])
-def test_the_plant_steps_ahead_only_when_no_command_can_act_within_the_step(tmp_path, step_s, dead_time_s, ahead):
-    assert master(tmp_path, step_s=step_s)._steps_ahead(_Restbus(dead_time_s)) is ahead
+def test_the_plant_steps_ahead_only_when_no_command_can_act_within_the_step(step_s, dead_time_s, ahead):
+    assert steps_ahead(rotors(dead_time_s), step_s, realtime=False) is ahead
 
 
-def test_real_time_runs_step_after_the_answer(tmp_path):
-    assert master(tmp_path, realtime=True)._steps_ahead(_Restbus(0.02)) is False
+def test_real_time_runs_step_after_the_answer():
+    assert steps_ahead(rotors(0.02), 0.01, realtime=True) is False
 
 
 def _telemetry(path: Path) -> list[list[str]]:
@@ -56,7 +47,7 @@ def test_stepping_ahead_gives_the_same_run_as_stepping_after_the_answer(tmp_path
     path = tmp_path / "ball6.toml"
     path.write_text(text)
     ahead = run_scenario(load(path), RunOptions(out_dir=tmp_path / "ahead", progress=False, report=False))
-    monkeypatch.setattr(CoSimulation, "_steps_ahead", lambda self, restbus: False)
+    monkeypatch.setattr(master, "steps_ahead", lambda rotors, h_s, realtime: False)
     after = run_scenario(load(path), RunOptions(out_dir=tmp_path / "after", progress=False, report=False))
     assert ahead.summary["counters"]["plant_steps_while_controller_answers"] == 1
     assert after.summary["counters"]["plant_steps_while_controller_answers"] == 0

@@ -8,7 +8,7 @@ from bench import params
 from bench.canbus import codec, ids
 from bench.canbus.codec import Transfer
 from bench.pilot import Setpoint
-from bench.cosim.lockstep import is_answer
+from bench.canbus.ids import is_answer
 from bench.cosim.restbus import Restbus, build_nodes
 from bench.fmu import OUTPUTS, INDEX
 from bench.scenario import scenarios_dir

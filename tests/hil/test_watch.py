@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from bench.events import EventLog
 from bench.canbus import codec, ids
 from bench.devices.esc import EscFault, RealEsc
 from bench.hil.watch import ControllerSilent, Pacer, Watch
@@ -65,7 +66,7 @@ def test_health_error_is_one_alert_and_the_worst_health_is_kept():
 def test_the_watch_ends_the_run_on_a_silent_esc_with_an_event_never_holding_its_thrust():
     clock = Clock()
     esc = RealEsc(1, clock)
-    events: list[dict] = []
+    events = EventLog()
     watch = Watch([esc], 0.3, None, 5.0, events, clock)
     esc.handle(status(1, 22), 21.4)
     clock.now += 0.29
@@ -74,7 +75,7 @@ def test_the_watch_ends_the_run_on_a_silent_esc_with_an_event_never_holding_its_
     clock.now += 0.02
     with pytest.raises(EscFault, match=r"ESC 2 \(node 22\) silent since t = 21.4 s"):
         watch.check(21.71)
-    assert events[-1]["kind"] == "esc_silent" and events[-1]["time_s"] == 21.71 and "wall_s" in events[-1]
+    assert events[-1].kind == "esc_silent" and events[-1].time_s == 21.71 and "wall_s" in events[-1].as_dict()
 
 
 class Exited:

@@ -15,7 +15,7 @@ import pytest
 from bench import params
 from bench.canbus.log import LogError, decode_log
 from bench.cosim.runner import RunOptions, run_scenario
-from bench.cosim.verdict import EXIT_ABORTED, EXIT_FAIL, EXIT_PASS
+from bench.errors import EXIT_ABORTED, EXIT_FAIL, EXIT_PASS
 from bench.report import write_report
 from bench.telemetry.table import Telemetry
 from bench.scenario.loader import load

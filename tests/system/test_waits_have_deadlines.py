@@ -9,7 +9,8 @@ import can
 import pytest
 
 from bench.canbus import codec, ids
-from bench.cosim.lockstep import Lockstep, RunAborted
+from bench.cosim.lockstep import Lockstep
+from bench.errors import RunAborted
 from bench.cosim.port import BenchPort
 
 D = ids.DataTypeId
