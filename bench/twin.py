@@ -13,6 +13,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from . import params
+from .canbus.attitude import rotation_n_to_b
 from .fmu.variables import OUTPUTS, Payload
 
 ETA = ("x", "y", "z", "phi", "theta", "psi")
@@ -29,12 +30,8 @@ def skew(a: np.ndarray) -> np.ndarray:
 
 
 def rotation_i_to_b(phi: float, theta: float, psi: float) -> np.ndarray:
-    """R_I^B of (1): coordinates in {i} -> coordinates in {b}."""
-    cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
-                              math.cos(psi), math.sin(psi))
-    return np.array([[cp * ct, sp * ct, -st],
-                     [-sp * cf + cp * st * sf, cp * cf + sp * st * sf, sf * ct],
-                     [sp * sf + cp * st * cf, -cp * sf + sp * st * cf, cf * ct]])
+    """R_I^B of (1): coordinates in {i} -> coordinates in {b} (:func:`bench.canbus.attitude.rotation_n_to_b`)."""
+    return np.array(rotation_n_to_b(phi, theta, psi)).reshape(3, 3)
 
 
 def allocation(alpha: float, x_bar: float, y_bar: float) -> np.ndarray:

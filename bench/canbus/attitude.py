@@ -40,14 +40,19 @@ def euler_from_quaternion_xyzw(q: Sequence[float]) -> tuple[float, float, float]
     return phi, theta, psi
 
 
-def body_to_ned_matrix(phi: float, theta: float, psi: float) -> list[list[float]]:
-    """R_I^B(eta_2)^T of (1): maps body coordinates to NED coordinates."""
+def rotation_n_to_b(phi: float, theta: float, psi: float) -> tuple[float, ...]:
+    """R_I^B(eta_2) of (1), its nine entries row by row: coordinates in {n} (NED) -> coordinates in {b}.
+
+    The one copy of the rotation: the sensors, the object, the pool's models and the twin take it from here."""
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
-    cs, ss = math.cos(psi), math.sin(psi)
-    r_ib = [  # (1): inertial -> body
-        [cs * ct, ss * ct, -st],
-        [-ss * cf + cs * st * sf, cs * cf + ss * st * sf, sf * ct],
-        [ss * sf + cs * st * cf, -cs * sf + ss * st * cf, cf * ct],
-    ]
-    return [[r_ib[j][i] for j in range(3)] for i in range(3)]
+    cp, sp = math.cos(psi), math.sin(psi)
+    return (cp * ct, sp * ct, -st,
+            -sp * cf + cp * st * sf, cp * cf + sp * st * sf, sf * ct,
+            sp * sf + cp * st * cf, -cp * sf + sp * st * cf, cf * ct)
+
+
+def body_to_ned_matrix(phi: float, theta: float, psi: float) -> list[list[float]]:
+    """R_I^B(eta_2)^T of (1), as rows: maps body coordinates to NED coordinates."""
+    r = rotation_n_to_b(phi, theta, psi)
+    return [[r[i], r[3 + i], r[6 + i]] for i in range(3)]

@@ -16,6 +16,7 @@ import typing
 from typing import Any, Callable, Mapping, NamedTuple
 
 from bench.telemetry.table import Telemetry
+from bench.tomlwrite import value as toml_value
 
 MetricFunction = Callable[..., float]
 
@@ -53,7 +54,7 @@ class Parameter(NamedTuple):
         elif self.default is None:
             default = "(unset)"
         else:
-            default = "= " + _toml(self.default)
+            default = "= " + toml_value(self.default, short=True)
         kind = {float: "a number", int: "an integer", bool: "true or false", str: "a string"}.get(
             self.kind, "a list of whole numbers" if self.integers else "a list of numbers")
         limits = [f">= {self.minimum:g}"] if self.minimum is not None else []
@@ -149,12 +150,3 @@ def evaluate(telemetry: Telemetry, name: str, context: Mapping[str, float] | Non
         raise TypeError(f"metric {name!r}: {exc}; it accepts: {', '.join(accepted) or 'no parameters'}") from None
     return float(func(telemetry, **merged))
 
-
-def _toml(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return f'"{value}"'
-    if isinstance(value, (tuple, list)):
-        return "[" + ", ".join(_toml(v) for v in value) + "]"
-    return f"{value:g}" if isinstance(value, float) else str(value)

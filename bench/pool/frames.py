@@ -7,9 +7,9 @@ about 150 us; numpy calls on 3-vectors would cost more than the models themselve
 """
 from __future__ import annotations
 
-import math
 from typing import Sequence
 
+from ..canbus.attitude import rotation_n_to_b
 from ..fmu.variables import INDEX
 
 _I_NU_DOT = INDEX["du"]
@@ -31,11 +31,7 @@ class Motion:
         self.outputs = y
         (self.x, self.y, self.z, phi, theta, psi, self.u, self.v, self.w, self.p, self.q, self.r) = y[:12]
         self.phi, self.theta, self.psi = phi, theta, psi
-        cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
-                                  math.cos(psi), math.sin(psi))
-        self.R = (cp * ct, sp * ct, -st,                   # (1), rows: {n} -> {b}
-                  -sp * cf + cp * st * sf, cp * cf + sp * st * sf, sf * ct,
-                  sp * sf + cp * st * cf, -cp * sf + sp * st * cf, cf * ct)
+        self.R = rotation_n_to_b(phi, theta, psi)         # (1), rows: {n} -> {b}
 
     @property
     def nu_dot(self) -> Sequence[float]:

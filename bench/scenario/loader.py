@@ -14,6 +14,8 @@ from types import MappingProxyType
 from typing import Any, Iterable, Mapping
 
 from .. import params as robot_params
+from ..metrics import metric_reference
+from ..tomlwrite import value as toml_value
 from .bounds import Bound, parse_bound
 from .faults import Fault, parse_fault
 from .overrides import apply as apply_overrides
@@ -153,63 +155,41 @@ POSITIVE_PLANT = {"m", "volume", "Ixx", "Iyy", "Izz", "rho", "g", "height", "flo
 
 def key_reference() -> list[str]:
     """``bench list --keys``: every key of every section, with its type, unit, default and meaning."""
-    import dataclasses
-
+    from .pool import MODELS
     from .profile import ProfilePoint
 
     sections = {"scenario": Info, "run": Run, "start": Start, "object": Object, "sensors": Sensors, "pilot": Pilot,
-                "profile": Profile, "profile.points (each point, or each row of the CSV)": ProfilePoint}
+                "profile": Profile}
     lines = []
     for section, cls in sections.items():
-        lines.append(f"[{section}]")
-        for f in dataclasses.fields(cls):
-            r = f.metadata.get("rule")
-            if r is None:
-                continue
-            default = ("(required)" if f.default is dataclasses.MISSING
-                       else "(keeps the previous point's)" if f.default is None and cls.__name__ == "ProfilePoint"
-                       else "(unset)" if f.default is None else f"= {_toml(f.default)}")
-            doc = f"  # {r.doc}" if r.doc else ""
-            lines.append(f"  {f.name} {default}   {r.describe()}{doc}")
+        lines += [f"[{section}]", *field_lines(cls)]
+    lines += ["[profile.points (each point, or each row of the CSV)]",
+              *field_lines(ProfilePoint, unset="(keeps the previous point's)")]
     lines += ["  [object] may be left out with [pilot] kind = \"profile\" (a 1 mg pebble in a corner of the floor)",
               "[plant]", "  any parameter of bench/udrobot.toml [plant], e.g. floor_depth = 1.8",
-              "[[faults]]", "  kind, start_s, ... (the fault kinds: docs/reference/faults.md)",
-              *_pool_reference(),
-              "[[bounds]]", "  name, metric, unit, max | min | range, and params = { the metric's parameters }",
-              *_metric_reference()]
+              "[[faults]]", "  kind, start_s, ... (the fault kinds: docs/reference/faults.md)"]
+    for name, cls in sorted(MODELS.items()):
+        lines += [f"[pool.{name}]   # {(cls.__doc__ or '').strip().splitlines()[0] if cls.__doc__ else ''}",
+                  *field_lines(cls)]
+    lines += ["[[bounds]]", "  name, metric, unit, max | min | range, and params = { the metric's parameters }",
+              *metric_reference()]
     return lines
 
 
-def _metric_reference() -> list[str]:
-    from ..metrics import metric_reference
-
-    return metric_reference()
-
-
-def _pool_reference() -> list[str]:
+def field_lines(cls: type, unset: str = "(unset)") -> list[str]:
+    """One line per declared key of the section class ``cls`` (a dataclass whose fields carry a ``rule``):
+    ``  name = default   what it takes  # doc``; ``unset`` for a key whose default is None."""
     import dataclasses
 
-    from .pool import MODELS
-
     lines = []
-    for name, cls in sorted(MODELS.items()):
-        lines.append(f"[pool.{name}]   # {(cls.__doc__ or '').strip().splitlines()[0] if cls.__doc__ else ''}")
-        for f in dataclasses.fields(cls):
-            r = f.metadata.get("rule")
-            if r is not None:
-                default = "(required)" if f.default is dataclasses.MISSING else f"= {_toml(f.default)}"
-                lines.append(f"  {f.name} {default}   {r.describe()}" + (f"  # {r.doc}" if r.doc else ""))
+    for f in dataclasses.fields(cls):
+        r = f.metadata.get("rule")
+        if r is None:
+            continue
+        default = ("(required)" if f.default is dataclasses.MISSING else unset if f.default is None
+                   else f"= {toml_value(f.default, short=True)}")
+        lines.append(f"  {f.name} {default}   {r.describe()}" + (f"  # {r.doc}" if r.doc else ""))
     return lines
-
-
-def _toml(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return f'"{value}"'
-    if isinstance(value, tuple):
-        return "[" + ", ".join(_toml(v) for v in value) + "]"
-    return f"{value:g}" if isinstance(value, float) else str(value)
 
 
 def _plant_overrides(table: Any, path: Path, known: Mapping[str, Any]) -> Mapping[str, float]:

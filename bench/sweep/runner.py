@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import EXIT_ABORTED, EXIT_FAIL, EXIT_PASS, BadInput
+from ..tomlwrite import dumps
 from .engines import engine
 from .plan import RunPlan, expand
 from .progress import SweepProgress
@@ -25,7 +26,6 @@ from .results import (load_sweep_json, not_judging, requirement_text, run_record
                       write_sweep_json)
 from .spec import Sweep
 from .stats import Requirement
-from .tomlwrite import dumps
 from .worker import Task
 
 #: Each run, once more if its worker was lost.

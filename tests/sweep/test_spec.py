@@ -11,7 +11,7 @@ from bench.scenario.loader import from_document, load as load_scenario
 from bench.scenario.schema import ScenarioError
 from bench.sweep.plan import content_hash, expand
 from bench.sweep.spec import load, runs_per_scenario
-from bench.sweep.tomlwrite import dumps
+from bench.tomlwrite import dumps
 from support.paths import ROOT
 
 DESCENT = ROOT / "sweeps" / "descent.toml"
