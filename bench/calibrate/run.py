@@ -17,7 +17,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from .. import __version__
-from ..errors import BadInput
+from ..errors import EXIT_FAIL, EXIT_PASS, BadInput
 from ..telemetry.table import Telemetry, TelemetryError
 from ..scenario.loader import load
 from ..scenario.resolve import resolve_scenario
@@ -193,7 +193,7 @@ def _status(t: dict) -> int:
     """0 when the calibration meets its target (every cell in the band, every behaviour, both rankings)."""
     ok = all(c["in_band"] for c in t["cells"]) and all(b["present"] for b in t["behaviours"]) \
         and all(t["ranking"].values())
-    return 0 if ok else 1
+    return EXIT_PASS if ok else EXIT_FAIL
 
 
 def recorded(folders: Sequence[Path]) -> tuple[int, str]:
