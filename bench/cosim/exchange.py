@@ -80,17 +80,15 @@ class RealtimeExchange:
         return advance()
 
 
-def steps_ahead(rotors, h_s: float, realtime: bool) -> bool:
+def steps_ahead(rotors, h_s: float) -> bool:
     """True when the plant can step over [t_k, t_k+1] while the controller works on y(t_k).
 
     The thrust cannot answer a RawCommand within a step: the ESCs act on it ``dead_time`` s
     after it arrives (20 ms, two steps of 10 ms), so rotor speeds over [t_k, t_k+1] follow
     from commands the bench already has.  What the answer could change at once acts from
     t_k+1 instead (a Jacobi step, one step of latency): a gripper command, and the reset of
-    the ESC's command timeout.  With a dead time shorter than the step, in real-time mode
-    (nothing is waited for) or with real ESCs (``rotors`` not all models), the plant steps
-    after the answer (Gauss-Seidel).
+    the ESC's command timeout.  With a dead time shorter than the step or with real ESCs
+    (``rotors`` not all models), the plant steps after the answer (Gauss-Seidel); in real
+    time nothing is waited for (:class:`RealtimeExchange`).
     """
-    if realtime:
-        return False
     return all(isinstance(esc, EscModel) and esc.params["dead_time"] >= h_s - 1e-9 for esc in rotors)

@@ -230,8 +230,7 @@ class CoSimulation:
             watch = Watch(rig.restbus.real_escs, self.s.run.esc_timeout_s, rig.controller,
                           self.s.run.lockstep_timeout_s, self.record.events)
             return RealtimeExchange(rig.port, rig.restbus.handle, watch)
-        ahead = steps_ahead(rig.restbus.rotors, self.h, self.realtime)
-        cls = AheadExchange if ahead else LockstepExchange
+        cls = AheadExchange if steps_ahead(rig.restbus.rotors, self.h) else LockstepExchange
         return cls(rig.lockstep, rig.port, rig.restbus.handle, rig.controller)
 
     def _loop(self, rig: _Rig) -> None:

@@ -3,12 +3,15 @@ from __future__ import annotations
 
 import csv
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
 from bench import params
+from bench.canbus.bus import BusSpec
 from bench.cosim import master
-from bench.cosim.exchange import steps_ahead
+from bench.cosim.exchange import AheadExchange, RealtimeExchange, steps_ahead
+from bench.cosim.lockstep import Lockstep
 from bench.devices.esc import EscModel
 from bench.cosim.runner import RunOptions, run_scenario
 from bench.scenario import scenarios_dir
@@ -28,11 +31,16 @@ def rotors(dead_time_s: float) -> list[EscModel]:
     (0.01, 0.0, False),
 ])
 def test_the_plant_steps_ahead_only_when_no_command_can_act_within_the_step(step_s, dead_time_s, ahead):
-    assert steps_ahead(rotors(dead_time_s), step_s, realtime=False) is ahead
+    assert steps_ahead(rotors(dead_time_s), step_s) is ahead
 
 
-def test_real_time_runs_step_after_the_answer():
-    assert steps_ahead(rotors(0.02), 0.01, realtime=True) is False
+@pytest.mark.parametrize("realtime, exchange", [(False, AheadExchange), (True, RealtimeExchange)])
+def test_real_time_runs_step_after_the_answer_and_wait_for_nothing(tmp_path, realtime, exchange):
+    sim = master.CoSimulation(load(scenarios_dir() / "ball.toml"), tmp_path, bus=BusSpec.fresh_default(),
+                              controller_argv=None, realtime=realtime, progress=False)
+    restbus = SimpleNamespace(rotors=rotors(0.02), real_escs=[], handle=lambda transfer, t: None)
+    rig = SimpleNamespace(restbus=restbus, controller=None, port=None, lockstep=Lockstep(0.5, 1.0))
+    assert type(sim._exchange(rig)) is exchange
 
 
 def _telemetry(path: Path) -> list[list[str]]:
@@ -47,7 +55,7 @@ def test_stepping_ahead_gives_the_same_run_as_stepping_after_the_answer(tmp_path
     path = tmp_path / "ball6.toml"
     path.write_text(text)
     ahead = run_scenario(load(path), RunOptions(out_dir=tmp_path / "ahead", progress=False, report=False))
-    monkeypatch.setattr(master, "steps_ahead", lambda rotors, h_s, realtime: False)
+    monkeypatch.setattr(master, "steps_ahead", lambda rotors, h_s: False)
     after = run_scenario(load(path), RunOptions(out_dir=tmp_path / "after", progress=False, report=False))
     assert ahead.summary["counters"]["plant_steps_while_controller_answers"] == 1
     assert after.summary["counters"]["plant_steps_while_controller_answers"] == 0
