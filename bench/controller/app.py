@@ -55,6 +55,7 @@ from bench.canbus.node import Node, NodeStatusClock
 from bench.controller.config import ConfigError, ControllerConfig, load_config
 from bench.controller.core import Command, Controller, Setpoint
 from bench.controller.schedule import OnChange
+from bench.tomlwrite import value as toml_value
 
 log = logging.getLogger("bench.controller")
 
@@ -261,7 +262,7 @@ def configure(args: argparse.Namespace) -> tuple[ControllerConfig, BusSpec]:
     """Configuration and bus spec from the options; ConfigError/ValueError on bad input."""
     overrides = list(args.set)
     if args.bus is not None:
-        overrides.append(f"bus={_toml_string(args.bus)}")
+        overrides.append(f"bus={toml_value(args.bus)}")
     if args.node_id is not None:
         overrides.append(f"node_id={args.node_id}")
     config = load_config(args.config, overrides)
@@ -282,10 +283,6 @@ def _log_receive_errors(node: Node) -> None:
         counts["kernel_drops"] = drops
     if counts:
         log.warning("receive errors: %s", ", ".join(f"{kind}={n}" for kind, n in counts.items()))
-
-
-def _toml_string(text: str) -> str:
-    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
 def main(argv: Sequence[str] | None = None) -> int:
