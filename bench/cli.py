@@ -10,6 +10,7 @@ run (or was interrupted).
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 from pathlib import Path
@@ -210,6 +211,9 @@ def cmd_esc_check(args: argparse.Namespace) -> int:
 def cmd_benchmark(args: argparse.Namespace) -> int:
     from .benchmarks import BENCHMARKS, DEFAULT
 
+    unknown = [name for name in args.which if name not in BENCHMARKS]
+    if unknown:
+        raise BadInput(f"benchmark {unknown[0]!r}: expected one of {', '.join(BENCHMARKS)}")
     for name in args.which or DEFAULT:
         BENCHMARKS[name]()
     return 0
@@ -315,8 +319,11 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("--confirm", action="store_true", help="really spin the propellers")
     check.set_defaults(func=cmd_esc_check)
 
-    bench = sub.add_parser("benchmark", help="print performance figures (fmu, bus, run, soak)")
-    bench.add_argument("which", nargs="*", help="which benchmarks (default: all but soak)")
+    from .benchmarks import BENCHMARKS, DEFAULT
+
+    bench = sub.add_parser("benchmark", help="print performance figures (" + ", ".join(BENCHMARKS) + ")")
+    bench.add_argument("which", nargs="*", metavar="NAME",
+                       help=f"which benchmarks, of {', '.join(BENCHMARKS)} (default: {', '.join(DEFAULT)})")
     bench.set_defaults(func=cmd_benchmark)
     return parser
 
@@ -358,6 +365,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:           # before the run started or after its summary: exit 3 too
         print("bench: interrupted", file=sys.stderr)
         return RunAborted.exit_status
+    except BrokenPipeError:             # bench list --keys | head: the reader stopped reading
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())   # no second error at exit
+        return 0
     finally:
         restore()
 

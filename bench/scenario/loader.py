@@ -16,7 +16,7 @@ from typing import Any, Iterable, Mapping
 from .. import params as robot_params
 from .bounds import Bound, parse_bound
 from .faults import Fault, parse_fault
-from .overrides import apply as apply_overrides
+from .overrides import apply as apply_overrides, blame_override
 from .pilot import Pilot
 from .pool import PROFILES, Pool, parse_pool
 from .profile import Profile, parse_profile
@@ -233,7 +233,8 @@ def read_document(path: str | Path) -> dict[str, Any]:
         with open(path, "rb") as f:
             return tomllib.load(f)
     except FileNotFoundError:
-        raise ScenarioError(path, "(file)", "an existing scenario file") from None
+        from .resolve import did_you_mean
+        raise ScenarioError(path, "(file)", "an existing scenario file" + did_you_mean(path)) from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ScenarioError(path, "(file)", f"valid TOML ({exc})") from None
     except OSError as exc:
@@ -248,9 +249,13 @@ def load(path: str | Path, metric_units: Mapping[str, str] | None = None,
     as ``bench run --set``); a wrong value is reported like one in the file.
     """
     doc = read_document(path)
-    if overrides:
-        doc = apply_overrides(doc, overrides, str(path))
-    return from_document(doc, path, metric_units)
+    if not overrides:
+        return from_document(doc, path, metric_units)
+    items = list(overrides.items() if isinstance(overrides, Mapping) else overrides)
+    try:
+        return from_document(apply_overrides(doc, items, str(path)), path, metric_units)
+    except ScenarioError as exc:
+        raise blame_override(exc, items, path) from None
 
 
 def from_document(doc: Mapping[str, Any], path: str | Path, metric_units: Mapping[str, str] | None = None) -> Scenario:

@@ -8,7 +8,9 @@ document is then validated like the file.
 from __future__ import annotations
 
 import copy
+import re
 import tomllib
+from pathlib import Path
 from typing import Any, Iterable, Mapping
 
 from .schema import ScenarioError
@@ -25,6 +27,25 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     except tomllib.TOMLDecodeError:
         value = raw.strip()
     return key, value
+
+
+def blame_override(error: ScenarioError, overrides: Iterable[tuple[str, Any]], source: str | Path) -> ScenarioError:
+    """``error`` of a scenario changed by ``overrides``, blamed on the ``--set`` whose key it is about
+    (that key, a section or item holding it, or a key inside it); unchanged when none is."""
+    where = re.findall(r"[^\[\].]+", error.key.removeprefix("--set "))
+    for key, value in overrides:
+        parts = key.split(".")
+        if where and (where[: len(parts)] == parts or parts[: len(where)] == where):
+            detail = str(error).removeprefix(f"{error.path}: ").removeprefix("--set ")
+            return ScenarioError(f"--set {key}={_typed(value)} (on {source}): {detail}", "", "")
+    return error
+
+
+def _typed(value: Any) -> str:
+    """A --set value as it was typed: strings bare, other values as TOML writes them."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return value if isinstance(value, str) else repr(value)
 
 
 def apply(doc: Mapping[str, Any], overrides: Mapping[str, Any] | Iterable[tuple[str, Any]],
