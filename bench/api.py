@@ -75,7 +75,7 @@ def run(scenario: Scenario | str | Path, out: str | Path | None = None, *, quiet
 
     ``out`` is the run folder (default: a new temporary folder, kept); ``quiet`` (default) prints
     nothing, ``quiet=False`` shows the progress bar and the bounds table like ``bench run``;
-    ``report=False`` skips the plots, report.html and junit.xml.  The other keywords are those of
+    ``report=False`` skips the plots and report.html (junit.xml is written).  The other keywords are those of
     ``bench run`` (None keeps the scenario's).
     """
     if not isinstance(scenario, Scenario):

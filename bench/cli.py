@@ -46,7 +46,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         prepare_out_dir(Path(args.out), overwrite=args.overwrite)
     options = RunOptions(out_dir=Path(args.out) if args.out else None, controller=args.controller, bus=args.bus,
                          seed=args.seed, realtime=args.realtime, real_esc=args.real_esc,
-                         progress=not args.quiet, fmu=Path(args.fmu) if args.fmu else None)
+                         progress=not args.quiet, fmu=Path(args.fmu) if args.fmu else None,
+                         report=not args.no_report)
     return run_scenario(scenario, options).expected_status
 
 
@@ -241,6 +242,8 @@ def build_parser() -> argparse.ArgumentParser:
                      "rotor speeds from their esc.Status, in real time")
     run.add_argument("--fmu", help="plant FMU to use (default: build fmus/UDrobot for this machine)")
     run.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--no-report", action="store_true", help="no plots and no report.html (summary.json and "
+                     "junit.xml only; bench report DIR makes them later)")
     run.add_argument("--set", action="append", metavar="KEY=VALUE",
                      help="set a scenario key by dotted path, TOML value (scenario.duration_s=30, "
                           "pilot.carry_depths_m=[1.0]); repeatable; see bench list --keys")

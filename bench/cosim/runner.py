@@ -30,7 +30,7 @@ class RunOptions:
     realtime: bool = False
     real_esc: bool | tuple[int, ...] = False     # True: all four ESCs are real; or thruster numbers (1-4)
     progress: bool = True
-    report: bool = True
+    report: bool = True                 # the plots and report.html (junit.xml is always written)
     table: bool = True                  # print the bounds table and the verdict at the end
     fmu: Path | None = None             # the plant FMU to use instead of building fmus/UDrobot
 
@@ -94,16 +94,15 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
     except KeyboardInterrupt as exc:    # the first signal, after the run: once more (later ones do not raise)
         record.error = record.error or f"interrupted ({exc})"
         summary, status = _on_disk(out / "summary.json", write_summary, record)
-    if options.report:
-        from ..report import ReportError, write_report      # matplotlib: only a run that writes its report
+    from ..report import NO_REPORT, RUN_OUTPUTS, ReportError, write_report    # imported when the run has ended
 
-        try:
-            _on_disk(out, write_report, out)
-            summary["files"] = run_files(out)          # the plots, report.html and junit.xml too
-            _on_disk(out / "summary.json", save_summary, out, summary)
-        except (ReportError, RunAborted):
-            if not record.error:            # an aborted run may have no telemetry to draw, or no disk left
-                raise
+    try:                                # the paper's plots, junit.xml, report.html (--no-report: junit.xml)
+        _on_disk(out, write_report, out, RUN_OUTPUTS if options.report else NO_REPORT)
+        summary["files"] = run_files(out)
+        _on_disk(out / "summary.json", save_summary, out, summary)
+    except (ReportError, RunAborted):
+        if not record.error:            # an aborted run may have no telemetry to draw, or no disk left
+            raise
     if options.table:
         print_table(summary, out if options.report else None)
     return RunOutcome(summary, status, out, record)
@@ -199,7 +198,7 @@ def print_table(summary: dict, out: Path | None, stream=None) -> None:
     rows = [("bound", "value", "limit", "verdict")]
     for b in summary["bounds"]:
         unit = "" if b["unit"] == "1" else f" {b['unit']}"
-        value = "n/a" if b["value"] is None else f"{b['value']:.4g}{unit}"
+        value = ("not judged" if b.get("note") else "n/a") if b["value"] is None else f"{b['value']:.4g}{unit}"
         limit = b["limit"]
         limit = (f"[{limit[0]:g}, {limit[1]:g}]" if isinstance(limit, list)
                  else f"{'<=' if b['comparator'] == 'le' else '>='} {limit:g}")
@@ -217,6 +216,8 @@ def print_table(summary: dict, out: Path | None, stream=None) -> None:
           f"wall {summary['wall_time_s']:.1f} s  ({rtf if rtf is not None else 'n/a'}x real time)", file=stream)
     if summary.get("error"):
         print(f"error: {summary['error']}", file=stream)
+    if summary.get("cut_short"):
+        print(f"cut short: {summary['cut_short']}", file=stream)
     expect = summary.get("expect", "pass")
     verdict = summary["verdict"].upper() + (f" (expected {expect})" if expect != "pass" else "")
     print(f"verdict: {verdict}" + (f"   report: {out / 'report.html'}" if out is not None else ""), file=stream)

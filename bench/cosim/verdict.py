@@ -82,6 +82,17 @@ def context(scenario: Scenario) -> dict[str, float]:
     return {**scenario.plant, "target_x_m": p.release_x_m, "target_y_m": p.release_y_m, "radius_m": p.release_radius_m}
 
 
+def cut_short(record: RunRecord, telemetry: Telemetry | None) -> str | None:
+    """Why the run ended before its procedure's last stage, when its duration ran out first
+    ("the run ended in stage 1 (duration_s = 60 s)"); None for a run that got there or aborted."""
+    if record.error or telemetry is None or not len(telemetry) or "stage" not in telemetry:
+        return None
+    reached, last = int(telemetry.stage.max()), record.scenario.last_stage
+    if reached >= last:
+        return None
+    return f"the run ended in stage {reached} (duration_s = {record.scenario.info.duration_s:g} s)"
+
+
 def evaluate_bounds(scenario: Scenario, telemetry: Telemetry) -> list[BoundResult]:
     """Every bound of the scenario against the telemetry (a metric that cannot be computed fails)."""
     results = []
@@ -130,6 +141,10 @@ def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
     metrics = summary_metrics(telemetry, context(record.scenario)) if telemetry is not None and len(telemetry) else {}
     pilot = record.scenario.pilot
     judged = [b.as_dict() for b in bounds]
+    short = cut_short(record, telemetry)
+    for b in judged if short else ():       # undefined on a run that did not get to the stage
+        if b["value"] is None:
+            b["note"] = f"not judged: {short}"
     try:
         trust.annotate(record.scenario, judged, trust.load_record())    # what each RMS bound is worth here
     except BadInput as exc:                 # a broken record costs the notes, never the summary
@@ -142,6 +157,7 @@ def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
         "error": record.error,
         "bounds": judged,
         "metrics": metrics,
+        "cut_short": short and f"{short}, before stage {record.scenario.last_stage}, the procedure's last",
         "grasp_tries": record.grasp_tries,
         "sim_time_s": round(record.sim_time_s, 6),
         "wall_time_s": round(record.wall_time_s, 3),

@@ -19,11 +19,12 @@ from typing import Callable, Mapping, Sequence
 from bench.errors import BadInput
 from bench.report.html import write_html
 from bench.report.junit import write_junit
-from bench.report.plots import PLOTS, PlotOptions, Zone, fault_windows, write_plots
+from bench.metrics.signals import sensor_port
+from bench.report.plots import PAPER_PLOTS, PLOTS, PlotOptions, Zone, fault_windows, write_plots
 from bench.telemetry.table import Telemetry, TelemetryError
 
-__all__ = ["OUTPUTS", "Output", "ReportError", "fault_windows", "load_summary", "plot_options", "write_report",
-           "Telemetry", "TelemetryError"]
+__all__ = ["NO_REPORT", "OUTPUTS", "Output", "RUN_OUTPUTS", "ReportError", "fault_windows", "load_summary",
+           "plot_options", "write_report", "Telemetry", "TelemetryError"]
 
 SUMMARY = "summary.json"
 TELEMETRY = "telemetry.csv"
@@ -81,10 +82,12 @@ def plot_options(summary: Mapping) -> PlotOptions:
         walls = {f"pool_{axis}": tuple(float(v) for v in pool[axis]) for axis in ("x_m", "y_m") if axis in pool}
         if any(len(w) != 2 or not w[0] < w[1] for w in walls.values()):
             raise ValueError(f"walls {walls} are not [min, max] pairs")
-        floor = (summary.get("plant") or {}).get("floor_depth")
+        plant = summary.get("plant") or {}
+        floor = plant.get("floor_depth")
+        port = {f"sensor_{axis}": float(plant[f"sensor_{axis}"]) for axis in "xyz" if f"sensor_{axis}" in plant}
         return PlotOptions(title=str(summary.get("scenario", "")), target=_target(summary),
                            floor_depth_m=None if floor is None else float(floor), faults=fault_windows(summary),
-                           **walls)
+                           sensor_port_m=sensor_port(**port) if port else None, **walls)
     except (KeyError, TypeError, ValueError) as exc:
         raise ReportError(f"summary.json: bad pool or target ({exc}); expected pool = {{x_m: [min, max], "
                           f"y_m: [min, max]}} and target = {{x_m, y_m, radius_m}} in m") from exc
@@ -95,8 +98,13 @@ Output = Callable[[Path, Mapping, Telemetry], Sequence[Path]]
 
 
 def plots_output(run_dir: Path, summary: Mapping, telemetry: Telemetry) -> list[Path]:
-    """depth.png, attitude.png, thrusters.png, path.png (none for a recording without samples)."""
+    """Every plot of PLOTS: depth.png, attitude.png, thrusters.png, ... (none for a recording without samples)."""
     return write_plots(telemetry, run_dir, plot_options(summary))
+
+
+def paper_plots_output(run_dir: Path, summary: Mapping, telemetry: Telemetry) -> list[Path]:
+    """The paper's figures (:data:`PAPER_PLOTS`: depth, attitude, the top view); the others on request."""
+    return write_plots(telemetry, run_dir, plot_options(summary), stems=PAPER_PLOTS)
 
 
 def junit_output(run_dir: Path, summary: Mapping, telemetry: Telemetry) -> list[Path]:
@@ -112,6 +120,11 @@ def html_output(run_dir: Path, summary: Mapping, telemetry: Telemetry) -> list[P
 
 #: The outputs of ``bench report``, in the order they are written.
 OUTPUTS: tuple[Output, ...] = (plots_output, junit_output, html_output)
+#: What ``bench run`` writes after summary.json: the paper's figures, junit.xml, report.html (whose zoomable
+#: panels show the signals of the other figures; ``bench report DIR`` draws those too).
+RUN_OUTPUTS: tuple[Output, ...] = (paper_plots_output, junit_output, html_output)
+#: What ``bench run --no-report`` and a sweep's runs without ``reports`` write: junit.xml.
+NO_REPORT: tuple[Output, ...] = (junit_output,)
 
 
 def write_report(run_dir: str | Path, outputs: Sequence[Output] = OUTPUTS) -> list[Path]:

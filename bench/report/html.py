@@ -20,6 +20,8 @@ from string import Template
 from typing import Iterable, Mapping, Sequence
 from urllib.parse import quote
 
+import numpy as np
+
 from bench import __version__
 from bench.report import interactive
 from bench.metrics import StepResponse, step_responses
@@ -33,6 +35,11 @@ VERDICT_CLASSES = {"pass": "pass", "fail": "fail", "error": "error"}
 def template() -> Template:
     """The packaged page template (bench/report/report.html)."""
     return Template((resources.files("bench.report") / "report.html").read_text(encoding="utf-8"))
+
+
+def style() -> str:
+    """The pages' style sheet (bench/report/report.css), shared with the sweep's report."""
+    return (resources.files("bench.report") / "report.css").read_text(encoding="utf-8")
 
 
 def fmt(value: object) -> str:
@@ -76,12 +83,25 @@ def run_table(summary: Mapping, telemetry: Telemetry) -> str:
         ("seed", summary.get("seed")),
         *((f"version of {name}", version) for name, version in versions.items()),
         ("simulated time (s)", summary.get("sim_time_s")), ("wall time (s)", summary.get("wall_time_s")),
-        ("real-time factor", summary.get("real_time_factor")), ("grasp tries", summary.get("grasp_tries")),
+        ("real-time factor", summary.get("real_time_factor")), *grasp_rows(summary, telemetry),
         ("telemetry rows", len(telemetry)),
     ]
+    if summary.get("cut_short"):
+        pairs.insert(pairs.index(("simulated time (s)", summary.get("sim_time_s"))) + 1,
+                     ("cut short", summary["cut_short"]))
     if summary.get("bus"):
         pairs.insert(3, ("CAN bus", summary["bus"]))
     return _kv_table(pairs)
+
+
+def grasp_rows(summary: Mapping, telemetry: Telemetry) -> list[tuple[str, object]]:
+    """The grasp tries as the plots mark them (the pilot's ``try`` column: a try begins when he lines up
+    on the object) and the try that held it (summary.json's grasp_tries; 0 when none did)."""
+    made = int(np.max(telemetry["try"])) if "try" in telemetry and len(telemetry) else None
+    held = summary.get("grasp_tries")
+    captured = f"try {held}" if isinstance(held, int) and held > 0 else "none (not held)"
+    return [("grasp tries made", made), ("grasp held at", captured)] if made is not None else \
+        [("grasp held at", captured)]
 
 
 def limit_text(bound: Mapping) -> str:
@@ -119,6 +139,8 @@ def bounds_table(bounds: Sequence[Mapping]) -> str:
         verdict = ('<span class="ok">PASS</span>' if passed else '<span class="ko">FAIL</span>'
                    if passed is not None else '<span class="na">not evaluated</span>')
         name = fmt(b.get("name")) + (f'<br><span class="na">{fmt(b["doc"])}</span>' if b.get("doc") else "")
+        if b.get("note"):                   # not judged: the run ended before the stage it is about
+            name += f'<br><span class="warn">{fmt(b["note"])}</span>'
         calibration = b.get("calibration") or {}
         if calibration.get("note"):         # what the bound is worth in this pool (bench.calibration.trust)
             kind = "na" if calibration.get("judges") else "warn"
@@ -206,6 +228,9 @@ def alerts(summary: Mapping, telemetry: Telemetry) -> str:
         parts.append(f'<div class="alert">Error: {html.escape(str(summary["error"]))}</div>')
     if telemetry.truncated:
         parts.append('<div class="note">telemetry.csv ended in a partial row (the run aborted); it was left out.</div>')
+    if summary.get("cut_short"):
+        parts.append(f'<div class="note">Cut short: {html.escape(str(summary["cut_short"]))}; the bounds about '
+                     'the stages it did not reach are not judged.</div>')
     if summary.get("verdict") == "error":
         parts.append('<div class="note">The run did not complete: telemetry and metrics cover it up to the fault.'
                      '</div>')
@@ -223,6 +248,7 @@ def render(summary: Mapping, telemetry: Telemetry, images: Mapping[str, bytes],
                 f"{fmt(summary.get('sim_time_s'))} s simulated")
     return template().substitute(
         title=html.escape(f"{scenario}: {verdict}"),
+        style=style(),
         heading=html.escape(scenario),
         verdict=html.escape(verdict),
         verdict_class=VERDICT_CLASSES.get(verdict, "unknown"),

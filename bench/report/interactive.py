@@ -25,7 +25,8 @@ import numpy as np
 
 from bench.telemetry.columns import BY_NAME
 from bench.report.plots import (EVENT_STYLE, FAULT_COLOUR, MEASURED, REFERENCE, RESPONSE, STAGE_COLOURS,
-                                THRUSTER_COLOURS, fault_windows)
+                                THRUSTER_COLOURS, bucket_size as _bucket_size, fault_windows, minmax_decimate,
+                                sensed_depth)
 from bench.telemetry.table import Telemetry
 
 #: Samples per column embedded at most (two per bucket); 6,000 keeps a 480 s run near 1 MB of data.
@@ -35,6 +36,10 @@ TIME_QUANTUM_S = 1e-3
 #: The value quantum of a column by its unit (in that unit); QUANTA_BY_NAME overrides it.
 QUANTA = {"m": 1e-4, "rad": 1e-4, "rpm": 1.0, "": 1.0, "1": 1e-3, "kg": 1e-4}
 QUANTA_BY_NAME = {"gripper_cmd": 1.0, "payload_attached": 1.0}
+
+
+#: The one panel column not in telemetry.csv: the sensed depth of the body origin (plots.sensed_depth, m).
+SENSED_DEPTH = "sensed_depth_m"
 
 
 @dataclass(frozen=True)
@@ -69,16 +74,16 @@ def _attitude(name: str) -> Panel:
 
 #: The panels of the page, top to bottom.
 PANELS: tuple[Panel, ...] = (
-    Panel("Depth (m)", (Series("sensor_depth_m", "depth sensor", MEASURED),
+    Panel("Depth (m)", (Series(SENSED_DEPTH, "sensed depth (port corrected)", MEASURED),
                         Series("ref_depth_m", "reference", REFERENCE, dash=True),
-                        Series("depth_m", "depth", RESPONSE)), invert=True),
+                        Series("depth_m", "true depth", RESPONSE)), invert=True),
     _attitude("roll"), _attitude("pitch"), _attitude("yaw"),
     Panel("esc.RawCommand (int14)", tuple(Series(f"cmd{i}", f"thruster {i}", c, step=True)
                                           for i, c in enumerate(THRUSTER_COLOURS, start=1))),
     Panel("Rotor speed (rpm)", tuple(Series(f"rpm{i}", f"thruster {i}", c) for i, c in enumerate(THRUSTER_COLOURS, 1))),
     Panel("Gripper (0 open, 1 closed; payload held 0/1)", (
         Series("gripper_cmd", "close command", REFERENCE, dash=True, step=True),
-        Series("gripper_pos", "position", RESPONSE),
+        Series("gripper_pos", "finger position", RESPONSE),
         Series("payload_attached", "payload held", EVENT_STYLE["grasp"][0], step=True))),
 )
 
@@ -92,63 +97,48 @@ def quantum(column: str) -> float:
     """The resolution a column is embedded with, in its unit (columns.py)."""
     if column in QUANTA_BY_NAME:
         return QUANTA_BY_NAME[column]
-    unit = BY_NAME[column].unit if column in BY_NAME else "1"
+    unit = "m" if column == SENSED_DEPTH else BY_NAME[column].unit if column in BY_NAME else "1"
     return QUANTA.get(unit, 1e-4)
 
 
 def bucket_size(samples: int, max_points: int = MAX_POINTS) -> int:
-    """Samples per bucket: 1 (no decimation) up to ``max_points`` samples, else enough for
-    ``max_points / 2`` buckets of two rows each."""
-    if max_points < 2:
-        raise ValueError(f"max_points must be at least 2, not {max_points}")
-    return 1 if samples <= max_points else -(-samples // (max_points // 2))
+    """Samples per bucket of the embedded data (plots.bucket_size)."""
+    return _bucket_size(samples, max_points)
 
 
-def minmax_decimate(time_s: np.ndarray, columns: Mapping[str, np.ndarray],
-                    max_points: int = MAX_POINTS) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """At most ``max_points`` samples of each column that keep every bucket's minimum and maximum.
+def _unit(column: str) -> str:
+    return "m" if column == SENSED_DEPTH else BY_NAME[column].unit if column in BY_NAME else ""
 
-    Returns ``(time_s, columns)``: unchanged when the recording has at most ``max_points``
-    samples; else for each bucket of consecutive samples two rows, at the times of its first and
-    last samples, holding each column's extreme that came first and then the other.  Non-finite
-    samples (a diverged run) are ignored; a bucket with none finite gives nan twice.
-    """
-    t = np.asarray(time_s, dtype=float)
-    n = len(t)
-    if bucket_size(n, max_points) == 1:
-        return t, {name: np.asarray(v, dtype=float) for name, v in columns.items()}
-    size = bucket_size(n, max_points)
-    buckets = -(-n // size)
-    pad = buckets * size - n
-    first = np.arange(buckets) * size
-    last = np.minimum(first + size - 1, n - 1)
-    times = np.column_stack([t[first], t[last]]).ravel()
-    out = {}
-    for name, values in columns.items():
-        v = np.pad(np.asarray(values, dtype=float), (0, pad), constant_values=np.nan).reshape(buckets, size)
-        finite = np.isfinite(v)
-        lo = np.argmin(np.where(finite, v, np.inf), axis=1)
-        hi = np.argmax(np.where(finite, v, -np.inf), axis=1)
-        rows = np.arange(buckets)
-        vmin, vmax = v[rows, lo], v[rows, hi]
-        pair = np.where((lo <= hi)[:, None], np.column_stack([vmin, vmax]), np.column_stack([vmax, vmin]))
-        pair[~finite.any(axis=1)] = np.nan
-        out[name] = pair.ravel()
-    return times, out
+
+def columns(summary: Mapping, telemetry: Telemetry) -> dict[str, np.ndarray]:
+    """The recorded columns the panels show, and the sensed depth where its columns were recorded."""
+    from bench.report import plot_options
+
+    out = {c: telemetry[c] for c in declared_columns() if c in telemetry}
+    sensed = sensed_depth(telemetry, plot_options(summary))
+    if sensed is not None:
+        out[SENSED_DEPTH] = sensed
+    return out
 
 
 def _quantise(values: np.ndarray, step: float) -> list[int | None]:
-    """Values as integers in units of ``step``; None for a non-finite one."""
+    """Values as integers in units of ``step``; None for a non-finite one (numpy does the work: the
+    list is made in C, and only a column with non-finite values is patched value by value)."""
     scaled = np.round(np.asarray(values, dtype=float) / step)
-    return [int(x) if np.isfinite(x) else None for x in scaled.tolist()]
+    finite = np.isfinite(scaled)
+    out = np.where(finite, scaled, 0).astype(np.int64).tolist()
+    for k in np.flatnonzero(~finite).tolist():
+        out[k] = None
+    return out
 
 
 def payload(summary: Mapping, telemetry: Telemetry, max_points: int = MAX_POINTS) -> dict:
     """The JSON document the plotter reads: times, the panels with their columns' values, the
     stages, fault windows and events.  Columns missing from the recording are left out."""
-    panels = [(p, [s for s in p.series if s.column in telemetry]) for p in PANELS]
+    available = columns(summary, telemetry)
+    panels = [(p, [s for s in p.series if s.column in available]) for p in PANELS]
     panels = [(p, series) for p, series in panels if series]
-    shown = {s.column: telemetry[s.column] for _, series in panels for s in series}
+    shown = {s.column: available[s.column] for _, series in panels for s in series}
     t, decimated = minmax_decimate(telemetry.time_s, shown, max_points)
     end_s = float(telemetry.time_s[-1]) if len(telemetry) else 0.0
     return {
@@ -158,7 +148,7 @@ def payload(summary: Mapping, telemetry: Telemetry, max_points: int = MAX_POINTS
         "bucket_samples": bucket_size(len(telemetry), max_points),
         "panels": [{"title": p.title, "invert": p.invert, "series": [
             {"column": s.column, "label": s.label, "colour": s.colour, "dash": s.dash, "wrap": s.wrap,
-             "step": s.step, "unit": BY_NAME[s.column].unit if s.column in BY_NAME else "",
+             "step": s.step, "unit": _unit(s.column),
              "quantum": quantum(s.column), "v": _quantise(decimated[s.column], quantum(s.column))}
             for s in series]} for p, series in panels],
         "stages": [{"stage": s.stage, "start_s": s.start_s, "end_s": s.end_s,

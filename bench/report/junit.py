@@ -35,7 +35,8 @@ def describe(bound: Mapping) -> str:
         comparator = COMPARATORS.get(str(bound.get("comparator")), str(bound.get("comparator")))
         expected = f"limit {comparator} {_number(limit)}{unit}"
     value = bound.get("value")
-    return f"{bound.get('metric', '?')} = {'undefined' if value is None else _number(value)}{unit}, {expected}"
+    note = f" ({bound['note']})" if bound.get("note") else ""
+    return f"{bound.get('metric', '?')} = {'undefined' if value is None else _number(value)}{unit}, {expected}{note}"
 
 
 def _outcome(bound: Mapping, errored: bool, expect: str, sim_time_s: object) -> tuple[str, str] | None:

@@ -1,17 +1,20 @@
 """Plots of a run in the style of the paper's Figures 15-22.
 
-Each plot is a function ``plot(telemetry, options) -> Figure`` registered by
-file stem in :data:`PLOTS`; :func:`write_plots` renders them all to PNG.
+Each plot is a function ``plot(telemetry, options) -> Figure | None`` registered by
+file stem in :data:`PLOTS` (None: nothing worth a figure, e.g. emulated ESCs whose
+status never changes); :func:`write_plots` renders them all to PNG.
 Figures are ``matplotlib.figure.Figure`` drawn by the Agg canvas directly: no
-pyplot, no global state, no display.  Time axes are simulated time; the
-stages of the procedure (Section 5.1) are shaded and numbered 1-4, grasp and
-release are vertical lines.
+pyplot, no global state, no display.  The style is a paper's: white, every axis
+labelled with its unit, lines min/max-decimated to the pixels they cover, a fixed
+layout (no layout pass).  Time axes are simulated time; the stages of the procedure
+(Section 5.1) are shaded on every panel, and a strip above the panels numbers them
+and names the events (grasp tries, grasp, release, faults), clear of the data.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Mapping
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -75,23 +78,28 @@ class PlotOptions:
     ``pool_x_m`` / ``pool_y_m``: the walls (m) in the NED frame of the run (a
     4 m x 2 m pool, Section 5, centred on the origin unless the run says
     otherwise); ``target``: the release zone, if the scenario has one;
-    ``max_points``: samples per line before decimation; ``faults``: the fault windows,
-    shaded on every time axis.
+    ``max_points``: samples per line (min/max-decimated beyond); ``faults``: the fault windows,
+    shaded on every time axis; ``sensor_port_m``: the depth sensor port r_s in {b} (m) that
+    turns the port's depth into the sensed depth of the body origin (udrobot.toml, or the run's
+    [plant] overrides).
     """
 
     pool_x_m: tuple[float, float] = (-2.0, 2.0)
     pool_y_m: tuple[float, float] = (-1.0, 1.0)
     target: Zone | None = None
     title: str = ""
-    dpi: int = 110
-    max_points: int = 6000
+    dpi: int = 100
+    max_points: int = 2000
     floor_depth_m: float | None = None
     faults: tuple[FaultWindow, ...] = ()
+    sensor_port_m: tuple[float, float, float] | None = None
 
 
-PlotFunction = Callable[[Telemetry, PlotOptions], Figure]
+PlotFunction = Callable[[Telemetry, PlotOptions], "Figure | None"]
 #: file stem -> plot function; write_plots renders each to ``<stem>.png``.
 PLOTS: dict[str, PlotFunction] = {}
+#: The figures of the paper (Figures 15-22 and the pool seen from above): what every run draws.
+PAPER_PLOTS = ("depth", "attitude", "path")
 
 
 def plot(stem: str) -> Callable[[PlotFunction], PlotFunction]:
@@ -104,10 +112,13 @@ def plot(stem: str) -> Callable[[PlotFunction], PlotFunction]:
     return register
 
 
-def write_plots(telemetry: Telemetry, out_dir: str | Path, options: PlotOptions | None = None) -> list[Path]:
-    """Render every plot of :data:`PLOTS` to ``out_dir/<stem>.png``; returns the paths written.
+def write_plots(telemetry: Telemetry, out_dir: str | Path, options: PlotOptions | None = None,
+                stems: Sequence[str] | None = None) -> list[Path]:
+    """Render the plots of :data:`PLOTS` (those of ``stems``, default all) to ``out_dir/<stem>.png``;
+    returns the paths written.
 
-    A recording without samples has nothing to plot: no files.
+    A recording without samples has nothing to plot: no files; nor has a plot that returns None
+    (an old file of that name is removed, so the folder shows what this recording holds).
     """
     options = options or PlotOptions()
     out_dir = Path(out_dir)
@@ -115,71 +126,155 @@ def write_plots(telemetry: Telemetry, out_dir: str | Path, options: PlotOptions 
         return []
     paths = []
     for stem, func in PLOTS.items():
-        figure = func(telemetry, options)
+        if stems is not None and stem not in stems:
+            continue
         path = out_dir / f"{stem}.png"
-        FigureCanvasAgg(figure).print_png(str(path))
+        figure = func(telemetry, options)
+        if figure is None:
+            path.unlink(missing_ok=True)
+            continue
+        FigureCanvasAgg(figure).print_png(str(path), pil_kwargs=PNG_OPTIONS)
         paths.append(path)
     return paths
 
 
-# ---------------------------------------------------------------- helpers
-def _decimate(telemetry: Telemetry, max_points: int) -> slice:
-    """A stride keeping at most about ``max_points`` samples per line."""
-    return slice(None, None, max(1, len(telemetry) // max_points))
+#: PNG encoding: a faster zlib level than Pillow's default (6) for about the same size (flat colours).
+PNG_OPTIONS = {"compress_level": 3}
+
+
+# ---------------------------------------------------------------- decimation
+def bucket_size(samples: int, max_points: int) -> int:
+    """Samples per bucket: 1 (no decimation) up to ``max_points`` samples, else enough for
+    ``max_points / 2`` buckets of two rows each."""
+    if max_points < 2:
+        raise ValueError(f"max_points must be at least 2, not {max_points}")
+    return 1 if samples <= max_points else -(-samples // (max_points // 2))
+
+
+def minmax_decimate(time_s: np.ndarray, columns: Mapping[str, np.ndarray],
+                    max_points: int) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """At most ``max_points`` samples of each column that keep every bucket's minimum and maximum.
+
+    Returns ``(time_s, columns)``: unchanged when the recording has at most ``max_points``
+    samples; else for each bucket of consecutive samples two rows, at the times of its first and
+    last samples, holding each column's extreme that came first and then the other.  Non-finite
+    samples (a diverged run) are ignored; a bucket with none finite gives nan twice.
+    """
+    t = np.asarray(time_s, dtype=float)
+    n = len(t)
+    size = bucket_size(n, max_points)
+    if size == 1:
+        return t, {name: np.asarray(v, dtype=float) for name, v in columns.items()}
+    buckets = -(-n // size)
+    pad = buckets * size - n
+    first = np.arange(buckets) * size
+    last = np.minimum(first + size - 1, n - 1)
+    times = np.column_stack([t[first], t[last]]).ravel()
+    out = {}
+    rows = np.arange(buckets)
+    for name, values in columns.items():
+        v = np.pad(np.asarray(values, dtype=float), (0, pad), constant_values=np.nan).reshape(buckets, size)
+        finite = np.isfinite(v)
+        lo = np.argmin(np.where(finite, v, np.inf), axis=1)
+        hi = np.argmax(np.where(finite, v, -np.inf), axis=1)
+        vmin, vmax = v[rows, lo], v[rows, hi]
+        pair = np.where((lo <= hi)[:, None], np.column_stack([vmin, vmax]), np.column_stack([vmax, vmin]))
+        pair[~finite.any(axis=1)] = np.nan
+        out[name] = pair.ravel()
+    return times, out
+
+
+class Lines:
+    """The telemetry min/max-decimated for lines ``max_points`` wide: ``lines.t``, ``lines[name]``."""
+
+    def __init__(self, telemetry: Telemetry, options: PlotOptions, derived: Mapping[str, np.ndarray] | None = None):
+        self._telemetry, self._derived, self._max = telemetry, derived or {}, options.max_points
+        self.t = minmax_decimate(telemetry.time_s, {}, self._max)[0]
+        self._cache: dict[str, np.ndarray] = {}
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name not in self._cache:
+            values = self._derived[name] if name in self._derived else self._telemetry[name]
+            self._cache[name] = minmax_decimate(self._telemetry.time_s, {name: values}, self._max)[1][name]
+        return self._cache[name]
+
+
+# ---------------------------------------------------------------- layout
+#: Margins of every time figure (in): left for the y labels, right for the legends, the title, the time labels.
+LEFT_IN, RIGHT_IN, TOP_IN, BOTTOM_IN, STRIP_IN = 0.9, 1.75, 0.36, 0.5, 0.36
+#: The label of the event strip's axes.
+STRIP = "events"
 
 
 def _figure(options: PlotOptions, rows: int, height_in: float, title: str) -> tuple[Figure, list[Axes]]:
-    figure = Figure(figsize=(10.0, height_in), dpi=options.dpi, layout="constrained")
-    axes = list(np.atleast_1d(figure.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]))
+    """A white figure of ``rows`` time panels sharing the time axis, under an event strip
+    (``figure.strip``, for :func:`_mark_procedure`); fixed margins, no layout engine."""
+    width_in = 10.0
+    figure = Figure(figsize=(width_in, height_in), dpi=options.dpi, facecolor="white")
+    gap_in = 0.22                                     # between two panels
+    panel_in = (height_in - TOP_IN - BOTTOM_IN - STRIP_IN - gap_in * rows) / rows
+    ratios = [STRIP_IN, *[panel_in] * rows]
+    grid = figure.add_gridspec(rows + 1, 1, height_ratios=ratios, hspace=gap_in / (sum(ratios) / len(ratios)),
+                               left=LEFT_IN / width_in, right=1 - RIGHT_IN / width_in,
+                               top=1 - TOP_IN / height_in, bottom=BOTTOM_IN / height_in)
+    axes = [figure.add_subplot(grid[1])]
+    axes += [figure.add_subplot(grid[i + 1], sharex=axes[0]) for i in range(1, rows)]
+    strip = figure.add_subplot(grid[0], sharex=axes[0])           # after the panels: figure.axes[:rows] are they
     full = f"{options.title}: {title}" if options.title else title
-    figure.suptitle(full, fontsize=12, fontweight="bold")
+    figure.suptitle(full, fontsize=12, fontweight="bold", y=1 - 0.08 / height_in, va="top")
+    strip.set_axis_off()
+    strip.set_label(STRIP)
+    strip.set_ylim(0, 1)
     for ax in axes:
         ax.grid(True, color="#dddddd", linewidth=0.6)
         ax.set_axisbelow(True)
         for side in ("top", "right"):
             ax.spines[side].set_visible(False)
+        if ax is not axes[-1]:
+            ax.tick_params(labelbottom=False)
     axes[-1].set_xlabel("Time (s)")
     return figure, axes
 
 
 def _mark_procedure(telemetry: Telemetry, axes: list[Axes], options: PlotOptions | None = None) -> None:
-    """Shade and number the stages on every axis, hatch the fault windows, draw grasp, release and
-    try lines.  Labels sit at the top of the first axis, inside it; stages too short to hold a
-    number get none."""
+    """Shade the stages and hatch the fault windows on every axis, draw grasp, release and try
+    lines; the event strip above them numbers the stages and names the events, never on the
+    data.  Stages too short to hold a number get none; labels that would overlap are staggered."""
     stages = telemetry.stages() if "stage" in telemetry else []
-    events = telemetry.events()
+    events = [e for e in telemetry.events() if e.kind == "try" or e.kind in EVENT_STYLE]
     t = telemetry.time_s
     duration = float(t[-1] - t[0]) if t.size > 1 else 1.0
     faults = options.faults if options is not None else ()
-    for i, ax in enumerate(axes):
-        top = ax.get_xaxis_transform()
-        for s in stages:
+    strip = next((a for a in axes[0].figure.axes if a.get_label() == STRIP), None)
+    for ax in axes + ([strip] if strip is not None and faults else []):
+        for s in stages if ax is not strip else ():
             ax.axvspan(s.start_s, s.end_s, color=STAGE_COLOURS.get(s.stage, "#999999"), alpha=0.10, lw=0)
-            if i == 0 and (s.end_s - s.start_s) >= MIN_LABELLED_SHARE * duration:
-                ax.text((s.start_s + s.end_s) / 2, 1.0, str(s.stage), transform=top,
-                        ha="center", va="bottom", fontsize=10, fontweight="bold", color="white",
-                        bbox=dict(boxstyle="circle,pad=0.25", fc=STAGE_COLOURS.get(s.stage, "#999"), ec="none"))
         for f in faults:
             ax.axvspan(f.start_s, min(f.end_s, float(t[-1])), fc="none", ec=FAULT_COLOUR, hatch="///", lw=0.0,
                        alpha=0.5)
-            if i == 0:
-                ax.text(f.start_s, 0.97, f" {f.label} ", transform=top, ha="left", va="top", fontsize=7,
-                        color=FAULT_COLOUR, bbox=dict(fc="white", ec="none", alpha=0.7, pad=0.5))
+        if ax is strip:
+            continue
         for e in events:
-            if e.kind == "try":
-                ax.axvline(e.time_s, color="#7f7f7f", lw=0.8, ls=":")
-                if i == 0:
-                    ax.text(e.time_s, 0.97, f" {e.detail.removeprefix('grasp ')} ", transform=top,
-                            rotation=90, ha="right", va="top", fontsize=7, color="#555555")
-            if e.kind not in EVENT_STYLE:
-                continue
-            colour, label = EVENT_STYLE[e.kind]
-            ax.axvline(e.time_s, color=colour, lw=1.2, ls="--")
-            if i == 0:
-                ax.text(e.time_s, 0.97, f" {label} ", transform=top, rotation=90,
-                        ha="right", va="top", fontsize=8, color=colour, fontweight="bold")
+            colour = EVENT_STYLE[e.kind][0] if e.kind in EVENT_STYLE else "#7f7f7f"
+            ax.axvline(e.time_s, color=colour, lw=0.8 if e.kind == "try" else 1.2, ls=":" if e.kind == "try" else "--")
     if t.size:
         axes[-1].set_xlim(t[0], t[-1])
+    if strip is None:
+        return
+    for s in stages:
+        if (s.end_s - s.start_s) >= MIN_LABELLED_SHARE * duration:
+            strip.text((s.start_s + s.end_s) / 2, 0.22, str(s.stage), ha="center", va="center", fontsize=9,
+                       fontweight="bold", color="white",
+                       bbox=dict(boxstyle="circle,pad=0.2", fc=STAGE_COLOURS.get(s.stage, "#999"), ec="none"))
+    marks = [(f.start_s, f.label, FAULT_COLOUR) for f in faults]
+    marks += [(e.time_s, EVENT_STYLE[e.kind][1] if e.kind in EVENT_STYLE else e.detail.removeprefix("grasp "),
+               EVENT_STYLE[e.kind][0] if e.kind in EVENT_STYLE else "#555555") for e in events]
+    last_end = {0: -np.inf, 1: -np.inf}
+    for time_s, label, colour in sorted(marks):
+        row = 0 if time_s > last_end[0] else 1           # the upper row, or the lower one when it is taken
+        strip.text(time_s, 0.95 - 0.42 * row, f" {label}", ha="left", va="top", fontsize=8, color=colour,
+                   fontweight="bold" if colour != "#555555" else "normal")
+        last_end[row] = time_s + 0.011 * duration * (len(label) + 2)
 
 
 def _limits(*series: np.ndarray, floor: float, margin: float = 0.12) -> tuple[float, float]:
@@ -223,21 +318,31 @@ def _legend(ax: Axes) -> None:
 
 
 # ---------------------------------------------------------------- plots
+def sensed_depth(telemetry: Telemetry, options: PlotOptions) -> np.ndarray | None:
+    """The depth of the body origin the robot's sensors give (m): the port's depth corrected with the
+    sensed attitude, as the bounds with ``signal = "sensed"`` compute it; None without those columns."""
+    from bench.metrics.signals import sensed_depth_m, sensor_port
+
+    if not telemetry.has("sensor_depth_m", "ahrs_roll_rad", "ahrs_pitch_rad"):
+        return None
+    return sensed_depth_m(telemetry, options.sensor_port_m or sensor_port())
+
+
 @plot("depth")
 def depth_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     """Depth of the body origin vs its reference (m, down is deeper), like Figures 15, 18, 21."""
-    figure, (ax,) = _figure(options, 1, 4.2, "Depth controller")
-    k = _decimate(telemetry, options.max_points)
-    t = telemetry.time_s[k]
+    sensed = sensed_depth(telemetry, options)
+    lines = Lines(telemetry, options, {} if sensed is None else {"sensed": sensed})
+    figure, (ax,) = _figure(options, 1, 4.4, "Depth controller")
     floor = options.floor_depth_m
     if floor is None:
         floor = load_parameters().values("plant")["floor_depth"]
     ax.axhspan(floor, floor + 0.2, color="#c8b89a", alpha=0.5, lw=0, label="pool floor")
     ax.axhline(floor, color="#8a7550", lw=1.0)
-    if "sensor_depth_m" in telemetry:
-        ax.plot(t, telemetry.sensor_depth_m[k], color=MEASURED, lw=0.8, label="depth sensor")
-    ax.plot(t, telemetry.ref_depth_m[k], color=REFERENCE, lw=1.2, ls="--", label="reference")
-    ax.plot(t, telemetry.depth_m[k], color=RESPONSE, lw=1.4, label="depth")
+    if sensed is not None:
+        ax.plot(lines.t, lines["sensed"], color=MEASURED, lw=0.8, label="sensed depth\n(port corrected)")
+    ax.plot(lines.t, lines["ref_depth_m"], color=REFERENCE, lw=1.2, ls="--", label="reference")
+    ax.plot(lines.t, lines["depth_m"], color=RESPONSE, lw=1.4, label="true depth")
     low = _span(telemetry.depth_m, 0.0, 0.0)[0]
     ax.set_ylim(floor + 0.1, low - 0.1)  # inverted: down is deeper
     ax.set_ylabel("Depth (m)")
@@ -250,10 +355,10 @@ def depth_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
 def attitude_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     """Pitch, roll and yaw vs their references (rad), like Figures 16, 19, 22."""
     figure, axes = _figure(options, 3, 7.5, "Attitude controller")
-    k = _decimate(telemetry, options.max_points)
-    t = telemetry.time_s[k]
+    lines = Lines(telemetry, options)
+    t = lines.t
     for ax, (name, symbol) in zip(axes, (("pitch", "\\theta"), ("roll", "\\phi"), ("yaw", "\\psi"))):
-        ref, angle = telemetry[f"ref_{name}_rad"][k], telemetry[f"{name}_rad"][k]
+        ref, angle = lines[f"ref_{name}_rad"], lines[f"{name}_rad"]
         if name == "yaw":
             ax.plot(_time_with_breaks(t, ref), _break_wraps(ref), color=REFERENCE, lw=1.2, ls="--",
                     label="reference")
@@ -273,13 +378,13 @@ def attitude_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
 def thrusters_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     """esc.RawCommand values, rotor speeds (rpm) and thrusts (N) of thrusters 1-4; saturation shaded."""
     figure, axes = _figure(options, 3, 7.5, "Thrusters")
-    k = _decimate(telemetry, options.max_points)
-    t = telemetry.time_s[k]
-    panels = (("cmd{}", "RawCommand"), ("rpm{}", "Rotor speed (rpm)"), ("thrust{}_N", "Thrust (N)"))
+    lines = Lines(telemetry, options)
+    panels = (("cmd{}", f"Command (of \u00b1{RAW_COMMAND_FULL_SCALE})"), ("rpm{}", "Rotor speed (rpm)"),
+              ("thrust{}_N", "Thrust (N)"))
     for ax, (pattern, label) in zip(axes, panels):
         for i, colour in enumerate(THRUSTER_COLOURS, start=1):
             if pattern.format(i) in telemetry:
-                ax.plot(t, telemetry[pattern.format(i)][k], color=colour, lw=0.9, label=f"thruster {i}")
+                ax.plot(lines.t, lines[pattern.format(i)], color=colour, lw=0.9, label=f"thruster {i}")
         ax.set_ylabel(label)
         _legend(ax)
     commands = [telemetry[f"cmd{i}"] for i in range(1, 5) if f"cmd{i}" in telemetry]
@@ -289,25 +394,37 @@ def thrusters_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
             axes[0].axhline(limit, color="#888888", lw=0.8, ls=":")
     axes[0].set_ylim(max(low, -1.15 * RAW_COMMAND_FULL_SCALE), min(high, 1.15 * RAW_COMMAND_FULL_SCALE))
     if "saturation" in telemetry:
-        saturated = np.asarray(telemetry.saturation >= 1)
-        axes[0].fill_between(telemetry.time_s, 0, 1, where=saturated, transform=axes[0].get_xaxis_transform(),
+        saturated = lines["saturation"] >= 1
+        axes[0].fill_between(lines.t, 0, 1, where=saturated, transform=axes[0].get_xaxis_transform(),
                              color="#e74c3c", alpha=0.18, lw=0, label="saturated")
         _legend(axes[0])
     _mark_procedure(telemetry, axes, options)
     return figure
 
 
+#: The panels of the ESC figure: the esc.Status field of the telemetry column, its axis label.
+ESC_PANELS = (("current_A", "Current (A)"), ("voltage_V", "Voltage (V)"), ("temperature_K", "Temperature (K)"),
+              ("error_count", "Errors (count)"))
+
+
 @plot("escs")
-def escs_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
-    """What the ESCs report in esc.Status: current (A), voltage (V), temperature (K) and error_count."""
-    figure, axes = _figure(options, 4, 8.0, "ESC telemetry")
-    k = _decimate(telemetry, options.max_points)
-    panels = (("current_A", "Current (A)"), ("voltage_V", "Voltage (V)"), ("temperature_K", "Temperature (K)"),
-              ("error_count", "error_count"))
-    for ax, (what, label) in zip(axes, panels):
-        for i, colour in enumerate(THRUSTER_COLOURS, start=1):
-            if f"esc{i}_{what}" in telemetry:
-                ax.plot(telemetry.time_s[k], telemetry[f"esc{i}_{what}"][k], color=colour, lw=0.9, label=f"ESC {i}")
+def escs_plot(telemetry: Telemetry, options: PlotOptions) -> Figure | None:
+    """What the ESCs report in esc.Status: current (A), voltage (V), temperature (K) and error count;
+    a field no ESC changes is left out (an emulated ESC's constant temperature), no figure if all are."""
+    def varies(column: str) -> bool:
+        values = telemetry[column][np.isfinite(telemetry[column])]
+        return values.size > 0 and bool(np.ptp(values) > 0)
+
+    panels = [(what, label, [i for i in range(1, 5) if f"esc{i}_{what}" in telemetry])
+              for what, label in ESC_PANELS]
+    panels = [(what, label, esc) for what, label, esc in panels if any(varies(f"esc{i}_{what}") for i in esc)]
+    if not panels:
+        return None
+    figure, axes = _figure(options, len(panels), 1.3 + 1.75 * len(panels), "ESC telemetry (esc.Status)")
+    lines = Lines(telemetry, options)
+    for ax, (what, label, escs) in zip(axes, panels):
+        for i in escs:
+            ax.plot(lines.t, lines[f"esc{i}_{what}"], color=THRUSTER_COLOURS[i - 1], lw=0.9, label=f"ESC {i}")
         ax.set_ylabel(label)
         _legend(ax)
     _mark_procedure(telemetry, axes, options)
@@ -318,18 +435,18 @@ def escs_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
 def errors_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     """Tracking errors, reference minus response: depth (m), pitch, roll and yaw (rad, yaw wrapped)."""
     figure, axes = _figure(options, 4, 8.5, "Tracking errors (reference - response)")
-    k = _decimate(telemetry, options.max_points)
-    t = telemetry.time_s[k]
-    panels = (("depth", "m", lambda: telemetry.ref_depth_m - telemetry.depth_m),
-              ("pitch", "rad", lambda: telemetry.ref_pitch_rad - telemetry.pitch_rad),
-              ("roll", "rad", lambda: telemetry.ref_roll_rad - telemetry.roll_rad),
-              ("yaw", "rad", lambda: _wrap(telemetry.ref_yaw_rad - telemetry.yaw_rad)))
-    for ax, (name, unit, error) in zip(axes, panels):
-        e = np.asarray(error())[k]
+    errors = {"depth": telemetry.ref_depth_m - telemetry.depth_m,
+              "pitch": telemetry.ref_pitch_rad - telemetry.pitch_rad,
+              "roll": telemetry.ref_roll_rad - telemetry.roll_rad,
+              "yaw": _wrap(telemetry.ref_yaw_rad - telemetry.yaw_rad)}
+    lines = Lines(telemetry, options, errors)
+    for ax, name in zip(axes, errors):
+        unit = "m" if name == "depth" else "rad"
+        e = lines[name]
         ax.axhline(0.0, color="#888888", lw=0.8)
-        ax.plot(t, e, color=RESPONSE, lw=0.9, label=f"{name} error")
-        ax.set_ylim(*_limits(e, floor=0.02 if unit == "m" else 0.02))
-        ax.set_ylabel(f"{name.capitalize()} ({unit})")
+        ax.plot(lines.t, e, color=RESPONSE, lw=0.9, label=f"{name} error")
+        ax.set_ylim(*_limits(e, floor=0.02))
+        ax.set_ylabel(f"{name.capitalize()} error ({unit})")
         _legend(ax)
     _mark_procedure(telemetry, axes, options)
     return figure
@@ -339,19 +456,19 @@ def errors_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
 def gripper_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     """The gripper: pilot's command and finger position (0 open, 1 closed), payload held (kg)."""
     figure, axes = _figure(options, 2, 4.8, "Gripper")
-    k = _decimate(telemetry, options.max_points)
-    t = telemetry.time_s[k]
+    lines = Lines(telemetry, options)
     ax = axes[0]
     if "gripper_cmd" in telemetry:
-        ax.step(t, telemetry.gripper_cmd[k], where="post", color=REFERENCE, lw=1.0, ls="--", label="close command")
+        ax.step(lines.t, lines["gripper_cmd"], where="post", color=REFERENCE, lw=1.0, ls="--", label="close command")
     if "gripper_pos" in telemetry:
-        ax.plot(t, telemetry.gripper_pos[k], color=RESPONSE, lw=1.3, label="position")
+        ax.plot(lines.t, lines["gripper_pos"], color=RESPONSE, lw=1.3, label="finger position")
     ax.set_ylim(-0.1, 1.15)
-    ax.set_ylabel("Closed (1)")
+    ax.set_yticks([0.0, 0.5, 1.0])
+    ax.set_ylabel("Closure (0 open, 1 closed)")
     _legend(ax)
     ax = axes[1]
     if "payload_kg" in telemetry:
-        ax.step(t, telemetry.payload_kg[k], where="post", color="#2a9d40", lw=1.3, label="payload held")
+        ax.step(lines.t, lines["payload_kg"], where="post", color="#2a9d40", lw=1.3, label="payload held")
         ax.set_ylim(-0.05, max(0.2, float(np.nanmax(telemetry.payload_kg)) * 1.2))
     ax.set_ylabel("Payload (kg)")
     _legend(ax)
@@ -362,9 +479,11 @@ def gripper_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
 @plot("path")
 def path_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     """Top view of the pool (x north, y east, NED seen from above): path per stage, object, the release zone."""
-    figure = Figure(figsize=(10.0, 4.4), dpi=options.dpi, layout="constrained")
-    ax = figure.subplots()
-    figure.suptitle(f"{options.title}: Top view" if options.title else "Top view", fontsize=12, fontweight="bold")
+    figure = Figure(figsize=(10.0, 4.4), dpi=options.dpi, facecolor="white")
+    ax = figure.add_axes((LEFT_IN / 10.0, BOTTOM_IN / 4.4 + 0.02, 1 - (LEFT_IN + 2.4) / 10.0,
+                          1 - (TOP_IN + BOTTOM_IN) / 4.4 - 0.02))
+    figure.suptitle(f"{options.title}: Top view" if options.title else "Top view", fontsize=12, fontweight="bold",
+                    y=1 - 0.08 / 4.4, va="top")
     (x0, x1), (y0, y1) = options.pool_x_m, options.pool_y_m
     ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fc="#eaf4fb", ec="#2c3e50", lw=2.0, label="pool walls"))
     if options.target is not None:
@@ -394,7 +513,7 @@ def path_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     (xa, xb), (ya, yb) = _span(x, x0, x1), _span(y, y0, y1)
     ax.set_xlim(xa - margin, xb + margin)
     ax.set_ylim(yb + margin, ya - margin)  # y east points down
-    ax.set_aspect("equal")
+    ax.set_aspect("equal", anchor="W")
     ax.set_xlabel("x north (m)")
     ax.set_ylabel("y east (m)")
     ax.grid(True, color="#dddddd", linewidth=0.6)

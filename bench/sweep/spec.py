@@ -47,7 +47,9 @@ class Header:
     seed: int = field(default=0, metadata=rule(int, minimum=0))
     runs: int = field(default=0, metadata=rule(int, minimum=0, maximum=100_000))
     worst: int = field(default=8, metadata=rule(int, minimum=0, maximum=1000, doc="worst runs listed in the report"))
-    reports: bool = field(default=True, metadata=rule(bool, doc="each run writes its plots, report.html and junit.xml"))
+    reports: bool = field(default=False, metadata=rule(bool, doc="each run writes its plots and report.html too "
+                                                       "(else bench report RUN_DIR makes them later); every "
+                                                       "run writes summary.json and junit.xml"))
     scenarios: tuple[str, ...] = ()          # checked by _scenario_names (a string or a list of strings)
 
 

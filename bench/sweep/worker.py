@@ -34,7 +34,7 @@ class Task:
     run_id: str
     scenario_toml: str              # the resolved scenario (seed included)
     out_dir: str | None             # write here; None: a temporary folder, files shipped back
-    reports: bool = True            # plots, report.html, junit.xml of the run
+    reports: bool = False           # the run's plots and report.html (summary.json and junit.xml always)
     spin_s: float | None = None     # the lockstep busy-poll for this run (see bench.canbus.wait); None: unchanged
     fmu_path: str | None = None     # the plant FMU on the worker's file system
     fmu_bytes: bytes | None = None  # or the FMU itself, for workers without a compiler

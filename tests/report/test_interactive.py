@@ -12,6 +12,7 @@ import pytest
 from bench.report import interactive
 from bench.report.html import render
 from bench.report.interactive import declared_columns, minmax_decimate, payload, quantum, section
+from bench.report.plots import PlotOptions, sensed_depth
 from bench.report.synthetic import synthetic_telemetry
 from bench.telemetry.table import Telemetry
 from support.paths import TESTS
@@ -50,7 +51,7 @@ def test_the_page_embeds_the_data_and_the_script_and_references_nothing_external
 def test_the_embedded_json_parses_and_has_the_declared_columns(telemetry):
     document = embedded(render(summary_with_fault(), telemetry, {}))
     columns = [s["column"] for p in document["panels"] for s in p["series"]]
-    assert columns == [c for c in declared_columns() if c in telemetry]
+    assert columns == [c for c in declared_columns() if c in telemetry or c == interactive.SENSED_DEPTH]
     assert {"depth_m", "ref_depth_m", "roll_rad", "ref_yaw_rad", "cmd1", "cmd4", "rpm2", "gripper_pos"} <= set(columns)
     t = np.array(document["t"]) * document["time_quantum_s"]
     assert len(telemetry) <= interactive.MAX_POINTS and document["bucket_samples"] == 1
@@ -59,7 +60,9 @@ def test_the_embedded_json_parses_and_has_the_declared_columns(telemetry):
         for s in p["series"]:
             values = np.array([np.nan if v is None else v for v in s["v"]], dtype=float) * s["quantum"]
             assert len(values) == len(t)
-            np.testing.assert_allclose(values, telemetry[s["column"]], atol=s["quantum"] / 2 + 1e-12)
+            expected = (sensed_depth(telemetry, PlotOptions()) if s["column"] == interactive.SENSED_DEPTH
+                        else telemetry[s["column"]])
+            np.testing.assert_allclose(values, expected, atol=s["quantum"] / 2 + 1e-12)
     assert [f["label"] for f in document["faults"]] == ["esc_dead (index=1)"]
     assert (document["faults"][0]["start_s"], document["faults"][0]["end_s"]) == (10.0, 15.0)
     assert [s["stage"] for s in document["stages"]] == [s.stage for s in telemetry.stages()]
