@@ -42,6 +42,11 @@ def _realtime() -> None:
     realtime.run()
 
 
+def _report() -> None:
+    from ..report import benchmark
+    benchmark.run()
+
+
 def _soak() -> None:
     from . import soak
     soak.run()
@@ -49,7 +54,7 @@ def _soak() -> None:
 
 #: name -> callable printing its figures (modules are imported only when run).
 BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run, "pool": _pool,
-                                             "reaction": _reaction,
+                                             "reaction": _reaction, "report": _report,
                                              "sweep": _sweep, "soak": _soak, "realtime": _realtime}
 #: what ``bench benchmark`` runs when no name is given: the quick ones (not the soak, an hour of simulated
 #: time; not the reaction times, a minute of starting and ending runs; not the sweep, minutes of runs; not the

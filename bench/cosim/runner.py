@@ -14,6 +14,7 @@ from ..calibration import trust
 from ..canbus.bus import BusSpec, open_bus
 from ..errors import BadInput, RunAborted
 from ..scenario.loader import Scenario
+from ..telemetry.table import Telemetry, TelemetryError
 from .master import CoSimulation
 from .process import parse_command
 from .verdict import RunRecord, expected_status, reserve_summary, run_files, save_summary, write_summary
@@ -89,15 +90,16 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
         record.error = record.error or f"cannot write {exc.filename or out}: {exc.strerror}"
     if record.error and record.error.startswith("cannot write"):
         whole_rows(out / "telemetry.csv")
+    telemetry = _telemetry(out)         # read once, for the summary and the report
     try:
-        summary, status = _on_disk(out / "summary.json", write_summary, record)
+        summary, status = _on_disk(out / "summary.json", write_summary, record, telemetry)
     except KeyboardInterrupt as exc:    # the first signal, after the run: once more (later ones do not raise)
         record.error = record.error or f"interrupted ({exc})"
-        summary, status = _on_disk(out / "summary.json", write_summary, record)
+        summary, status = _on_disk(out / "summary.json", write_summary, record, telemetry)
     from ..report import NO_REPORT, RUN_OUTPUTS, ReportError, write_report    # imported when the run has ended
 
     try:                                # the paper's plots, junit.xml, report.html (--no-report: junit.xml)
-        _on_disk(out, write_report, out, RUN_OUTPUTS if options.report else NO_REPORT)
+        _on_disk(out, write_report, out, RUN_OUTPUTS if options.report else NO_REPORT, telemetry)
         summary["files"] = run_files(out)
         _on_disk(out / "summary.json", save_summary, out, summary)
     except (ReportError, RunAborted):
@@ -106,6 +108,14 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
     if options.table:
         print_table(summary, out if options.report else None)
     return RunOutcome(summary, status, out, record)
+
+
+def _telemetry(out: Path) -> Telemetry | None:
+    """The run's telemetry.csv, or None when it cannot be read (write_summary then says why)."""
+    try:
+        return Telemetry.load(out / "telemetry.csv")
+    except TelemetryError:
+        return None
 
 
 def _bus_spec(option: str | None, scenario_value: str) -> BusSpec:

@@ -121,12 +121,12 @@ def built_in_bounds(record: RunRecord) -> list[BoundResult]:
     return [BoundResult(NO_NODE_ID_CONFLICT, total, NO_NODE_ID_CONFLICT.check(total))]
 
 
-def write_summary(record: RunRecord) -> tuple[dict[str, Any], int]:
-    """Compute the verdict, write summary.json, return it with the exit status."""
+def write_summary(record: RunRecord, telemetry: Telemetry | None = None) -> tuple[dict[str, Any], int]:
+    """Compute the verdict, write summary.json, return it with the exit status; ``telemetry``: the run's
+    telemetry.csv already loaded (default: loaded here)."""
     out = record.out_dir
-    telemetry = None
     try:
-        telemetry = Telemetry.load(out / "telemetry.csv")
+        telemetry = telemetry if telemetry is not None else Telemetry.load(out / "telemetry.csv")
     except TelemetryError as exc:
         record.error = record.error or f"telemetry unreadable: {exc}"
     bounds = evaluate_bounds(record.scenario, telemetry) if telemetry is not None and len(telemetry) else []

@@ -127,8 +127,10 @@ RUN_OUTPUTS: tuple[Output, ...] = (paper_plots_output, junit_output, html_output
 NO_REPORT: tuple[Output, ...] = (junit_output,)
 
 
-def write_report(run_dir: str | Path, outputs: Sequence[Output] = OUTPUTS) -> list[Path]:
+def write_report(run_dir: str | Path, outputs: Sequence[Output] = OUTPUTS,
+                 telemetry: Telemetry | None = None) -> list[Path]:
     """Run every output of ``outputs`` over a run directory; returns the paths written, in order.
+    ``telemetry``: its telemetry.csv already loaded (default: loaded here).
 
     Raises :class:`ReportError` when summary.json or telemetry.csv is missing or unreadable.
     """
@@ -139,7 +141,7 @@ def write_report(run_dir: str | Path, outputs: Sequence[Output] = OUTPUTS) -> li
     if not (run_dir / TELEMETRY).is_file():
         raise ReportError(f"{run_dir}: no {TELEMETRY} (is this a run directory?)")
     try:
-        telemetry = Telemetry.load(run_dir / TELEMETRY)
+        telemetry = telemetry if telemetry is not None else Telemetry.load(run_dir / TELEMETRY)
         return [path for output in outputs for path in output(run_dir, summary, telemetry)]
     except TelemetryError as exc:
         raise ReportError(str(exc)) from exc

@@ -99,7 +99,8 @@ def grasp_rows(summary: Mapping, telemetry: Telemetry) -> list[tuple[str, object
     on the object) and the try that held it (summary.json's grasp_tries; 0 when none did)."""
     made = int(np.max(telemetry["try"])) if "try" in telemetry and len(telemetry) else None
     held = summary.get("grasp_tries")
-    captured = f"try {held}" if isinstance(held, int) and held > 0 else "none (not held)"
+    captured = (f"try {int(held)}" if isinstance(held, (int, float)) and not isinstance(held, bool) and held > 0
+                else "none (not held)")
     return [("grasp tries made", made), ("grasp held at", captured)] if made is not None else \
         [("grasp held at", captured)]
 

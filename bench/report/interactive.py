@@ -23,6 +23,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from bench.canbus.ids import RAW_COMMAND_FULL_SCALE
 from bench.telemetry.columns import BY_NAME
 from bench.report.plots import (EVENT_STYLE, FAULT_COLOUR, MEASURED, REFERENCE, RESPONSE, STAGE_COLOURS,
                                 THRUSTER_COLOURS, bucket_size as _bucket_size, fault_windows, minmax_decimate,
@@ -34,7 +35,7 @@ MAX_POINTS = 6000
 #: The time quantum of the embedded data (s).
 TIME_QUANTUM_S = 1e-3
 #: The value quantum of a column by its unit (in that unit); QUANTA_BY_NAME overrides it.
-QUANTA = {"m": 1e-4, "rad": 1e-4, "rpm": 1.0, "": 1.0, "1": 1e-3, "kg": 1e-4}
+QUANTA = {"m": 1e-4, "rad": 1e-4, "rpm": 1.0, "N": 1e-3, "": 1.0, "1": 1e-3, "kg": 1e-4}
 QUANTA_BY_NAME = {"gripper_cmd": 1.0, "payload_attached": 1.0}
 
 
@@ -58,33 +59,40 @@ class Series:
 
 @dataclass(frozen=True)
 class Panel:
-    """One canvas: a title with the unit, its series, ``invert`` for depth (down is deeper)."""
+    """One canvas: a title with the unit, its series, ``invert`` for depth (down is deeper); the value
+    axis spans at least ``min_span`` (in the unit) and always shows the values of ``include`` (a flat
+    signal is drawn on a sane axis, not one a quantum wide)."""
 
     title: str
     series: tuple[Series, ...]
     invert: bool = False
+    min_span: float = 1e-3
+    include: tuple[float, ...] = ()
 
 
 def _attitude(name: str) -> Panel:
     wrap = name == "yaw"
     return Panel(f"{name.capitalize()} (rad)", (
         Series(f"ref_{name}_rad", "reference", REFERENCE, dash=True, wrap=wrap),
-        Series(f"{name}_rad", name, RESPONSE, wrap=wrap)))
+        Series(f"{name}_rad", name, RESPONSE, wrap=wrap)), min_span=0.02)
 
 
 #: The panels of the page, top to bottom.
 PANELS: tuple[Panel, ...] = (
     Panel("Depth (m)", (Series(SENSED_DEPTH, "sensed depth (port corrected)", MEASURED),
                         Series("ref_depth_m", "reference", REFERENCE, dash=True),
-                        Series("depth_m", "true depth", RESPONSE)), invert=True),
+                        Series("depth_m", "true depth", RESPONSE)), invert=True, min_span=0.1),
     _attitude("roll"), _attitude("pitch"), _attitude("yaw"),
-    Panel("esc.RawCommand (int14)", tuple(Series(f"cmd{i}", f"thruster {i}", c, step=True)
-                                          for i, c in enumerate(THRUSTER_COLOURS, start=1))),
-    Panel("Rotor speed (rpm)", tuple(Series(f"rpm{i}", f"thruster {i}", c) for i, c in enumerate(THRUSTER_COLOURS, 1))),
+    Panel(f"esc.RawCommand (of \u00b1{RAW_COMMAND_FULL_SCALE})", tuple(Series(f"cmd{i}", f"thruster {i}", c, step=True)
+                                                 for i, c in enumerate(THRUSTER_COLOURS, start=1)), min_span=200.0),
+    Panel("Rotor speed (rpm)", tuple(Series(f"rpm{i}", f"thruster {i}", c) for i, c in enumerate(THRUSTER_COLOURS, 1)),
+          min_span=100.0),
+    Panel("Thrust (N)", tuple(Series(f"thrust{i}_N", f"thruster {i}", c) for i, c in enumerate(THRUSTER_COLOURS, 1)),
+          min_span=1.0),
     Panel("Gripper (0 open, 1 closed; payload held 0/1)", (
         Series("gripper_cmd", "close command", REFERENCE, dash=True, step=True),
         Series("gripper_pos", "finger position", RESPONSE),
-        Series("payload_attached", "payload held", EVENT_STYLE["grasp"][0], step=True))),
+        Series("payload_attached", "payload held", EVENT_STYLE["grasp"][0], step=True)), include=(0.0, 1.0)),
 )
 
 
@@ -146,7 +154,8 @@ def payload(summary: Mapping, telemetry: Telemetry, max_points: int = MAX_POINTS
         "t": _quantise(t, TIME_QUANTUM_S),
         "samples": len(telemetry),
         "bucket_samples": bucket_size(len(telemetry), max_points),
-        "panels": [{"title": p.title, "invert": p.invert, "series": [
+        "panels": [{"title": p.title, "invert": p.invert, "min_span": p.min_span, "include": list(p.include),
+                    "series": [
             {"column": s.column, "label": s.label, "colour": s.colour, "dash": s.dash, "wrap": s.wrap,
              "step": s.step, "unit": _unit(s.column),
              "quantum": quantum(s.column), "v": _quantise(decimated[s.column], quantum(s.column))}

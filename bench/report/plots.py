@@ -21,6 +21,8 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
+from matplotlib.ticker import MaxNLocator
+from PIL import Image
 
 from bench.canbus.ids import RAW_COMMAND_FULL_SCALE
 from bench.params import load as load_parameters
@@ -30,7 +32,7 @@ STAGE_COLOURS = {1: "#4c72b0", 2: "#dd8452", 3: "#55a868", 4: "#8172b3"}
 STAGE_NAMES = {1: "descend", 2: "grasp", 3: "take off", 4: "carry & release"}
 THRUSTER_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728")
 EVENT_STYLE = {"grasp": ("#2a9d40", "grasp"), "release": ("#c0392b", "release")}
-RESPONSE, REFERENCE, MEASURED = "#1f4e9c", "#222222", "#9bb7e0"
+RESPONSE, REFERENCE, MEASURED = "#1f4e9c", "#222222", "#e39b4c"
 FAULT_COLOUR = "#e74c3c"
 #: A stage shorter than this share of the time axis gets no number (they would overlap).
 MIN_LABELLED_SHARE = 0.04
@@ -89,7 +91,7 @@ class PlotOptions:
     target: Zone | None = None
     title: str = ""
     dpi: int = 100
-    max_points: int = 2000
+    max_points: int = 1500               # two per pixel column of a panel (735 px at 100 dpi)
     floor_depth_m: float | None = None
     faults: tuple[FaultWindow, ...] = ()
     sensor_port_m: tuple[float, float, float] | None = None
@@ -133,13 +135,23 @@ def write_plots(telemetry: Telemetry, out_dir: str | Path, options: PlotOptions 
         if figure is None:
             path.unlink(missing_ok=True)
             continue
-        FigureCanvasAgg(figure).print_png(str(path), pil_kwargs=PNG_OPTIONS)
+        save_png(figure, path)
         paths.append(path)
     return paths
 
 
-#: PNG encoding: a faster zlib level than Pillow's default (6) for about the same size (flat colours).
-PNG_OPTIONS = {"compress_level": 3}
+#: Colours of a saved PNG: a plot's flat fills and anti-aliased lines fit a palette of this many, and a
+#: palette PNG is a third of the size of an RGB one and quicker to compress.
+PNG_COLOURS = 128
+
+
+def save_png(figure: Figure, path: str | Path) -> Path:
+    """Draw ``figure`` with Agg and save it as a palette PNG of :data:`PNG_COLOURS` colours (Pillow)."""
+    canvas = FigureCanvasAgg(figure)
+    canvas.draw()
+    image = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba()).convert("RGB")
+    image.quantize(PNG_COLOURS, method=Image.Quantize.FASTOCTREE).save(path, format="png")
+    return Path(path)
 
 
 # ---------------------------------------------------------------- decimation
@@ -228,6 +240,7 @@ def _figure(options: PlotOptions, rows: int, height_in: float, title: str) -> tu
     for ax in axes:
         ax.grid(True, color="#dddddd", linewidth=0.6)
         ax.set_axisbelow(True)
+        ax.yaxis.set_major_locator(MaxNLocator(5))
         for side in ("top", "right"):
             ax.spines[side].set_visible(False)
         if ax is not axes[-1]:
@@ -354,10 +367,10 @@ def depth_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
 @plot("attitude")
 def attitude_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     """Pitch, roll and yaw vs their references (rad), like Figures 16, 19, 22."""
-    figure, axes = _figure(options, 3, 7.5, "Attitude controller")
+    figure, axes = _figure(options, 3, 6.9, "Attitude controller")
     lines = Lines(telemetry, options)
     t = lines.t
-    for ax, (name, symbol) in zip(axes, (("pitch", "\\theta"), ("roll", "\\phi"), ("yaw", "\\psi"))):
+    for ax, (name, symbol) in zip(axes, (("pitch", "\u03b8"), ("roll", "\u03c6"), ("yaw", "\u03c8"))):
         ref, angle = lines[f"ref_{name}_rad"], lines[f"{name}_rad"]
         if name == "yaw":
             ax.plot(_time_with_breaks(t, ref), _break_wraps(ref), color=REFERENCE, lw=1.2, ls="--",
@@ -368,7 +381,7 @@ def attitude_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
         else:
             ax.plot(t, ref, color=REFERENCE, lw=1.2, ls="--", label="reference")
             ax.plot(t, angle, color=RESPONSE, lw=1.2, label=name)
-        ax.set_ylabel(f"{name.capitalize()} ${symbol}$ (rad)")
+        ax.set_ylabel(f"{name.capitalize()} {symbol} (rad)")       # plain text: no mathtext to lay out
         _legend(ax)
     _mark_procedure(telemetry, axes, options)
     return figure
@@ -492,6 +505,11 @@ def path_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
                             alpha=0.8, label="release zone (the pilot's aim)"))
     x, y = telemetry.x_m, telemetry.y_m
     stage = telemetry.stage.astype(int) if "stage" in telemetry else np.zeros(len(x), int)
+    keep = np.zeros(len(x), bool)                     # every k-th sample, the first of each stage and the last
+    keep[::max(1, len(x) // options.max_points)] = True
+    keep[np.flatnonzero(np.diff(stage)) + 1] = True
+    keep[-1] = True
+    x, y, stage = x[keep], y[keep], stage[keep]
     for s in sorted(set(stage.tolist())):
         inside = np.where(stage == s, 1.0, np.nan)
         # extend each run by one sample so the coloured pieces join up
@@ -507,10 +525,11 @@ def path_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
         if e.kind in EVENT_STYLE:
             i = int(np.searchsorted(telemetry.time_s, e.time_s))
             colour, label = EVENT_STYLE[e.kind]
-            ax.plot(x[i], y[i], marker="D", color=colour, ms=7, ls="none")
-            ax.annotate(label, (x[i], y[i]), xytext=(6, 6), textcoords="offset points", color=colour, fontsize=9)
+            ax.plot(telemetry.x_m[i], telemetry.y_m[i], marker="D", color=colour, ms=7, ls="none")
+            ax.annotate(label, (telemetry.x_m[i], telemetry.y_m[i]), xytext=(6, 6), textcoords="offset points",
+                        color=colour, fontsize=9)
     margin = 0.25
-    (xa, xb), (ya, yb) = _span(x, x0, x1), _span(y, y0, y1)
+    (xa, xb), (ya, yb) = _span(telemetry.x_m, x0, x1), _span(telemetry.y_m, y0, y1)
     ax.set_xlim(xa - margin, xb + margin)
     ax.set_ylim(yb + margin, ya - margin)  # y east points down
     ax.set_aspect("equal", anchor="W")

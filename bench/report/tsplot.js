@@ -6,7 +6,7 @@
   "use strict";
   var data = JSON.parse(document.getElementById("tsplot-data").textContent);
   var root = document.getElementById("tsplot");
-  var H = 180, PAD = {l: 62, r: 14, t: 24, b: 22};
+  var H = 196, PAD = {l: 62, r: 14, t: 26, b: 36};
   var t = data.t.map(function (x) { return x * data.time_quantum_s; });
   if (t.length === 0) { return; }
   var full = [t[0], t[t.length - 1] > t[0] ? t[t.length - 1] : t[0] + 1], view = full.slice();
@@ -84,14 +84,17 @@
     g.beginPath(); g.moveTo(0, 8); g.lineTo(8, 0); g.stroke();
     return ctx.createPattern(c, "repeat");
   }
-  function valueRange(p, i0, i1) {
+  function valueRange(p, i0, i1) {     // the values in view, the panel's "include" values, at least min_span wide
     var lo = Infinity, hi = -Infinity;
     p.series.forEach(function (s) {
       for (var i = i0; i <= i1; i++) { var v = s.v[i]; if (v < lo) { lo = v; } if (v > hi) { hi = v; } }
     });
+    (p.spec.include || []).forEach(function (v) { lo = Math.min(lo, v); hi = Math.max(hi, v); });
     if (!isFinite(lo)) { lo = -1; hi = 1; }
-    var span = hi - lo || Math.max(Math.abs(hi) * 0.1, 1e-3);
-    return [lo - 0.08 * span - (hi === lo ? span / 2 : 0), hi + 0.08 * span + (hi === lo ? span / 2 : 0)];
+    var grow = Math.max(0, (p.spec.min_span || 1e-3) - (hi - lo)) / 2;
+    lo -= grow; hi += grow;
+    var span = hi - lo;
+    return [lo - 0.08 * span, hi + 0.08 * span];
   }
 
   function draw(p) {
@@ -132,13 +135,16 @@
     yt.values.forEach(function (v) { ctx.fillText(v.toFixed(yt.digits), PAD.l - 5, p.y(v)); });
     ctx.textAlign = "center"; ctx.textBaseline = "top";
     xt.values.forEach(function (v) { ctx.fillText(v.toFixed(xt.digits), toX(p, v), bottom + 4); });
-    ctx.textAlign = "left"; ctx.textBaseline = "alphabetic"; ctx.font = "bold 12px sans-serif";
-    ctx.fillText(p.spec.title, PAD.l, 15);
-    var x = PAD.l + ctx.measureText(p.spec.title).width + 14;
-    ctx.font = "11px sans-serif";
-    p.series.forEach(function (s) {
-      ctx.fillStyle = s.spec.colour; ctx.fillText(s.spec.label, x, 15);
-      x += ctx.measureText(s.spec.label).width + 12;
+    ctx.fillStyle = "#555"; ctx.fillText("time (s)", PAD.l + pw / 2, bottom + 19);
+    ctx.fillStyle = "#222"; ctx.textAlign = "left"; ctx.textBaseline = "alphabetic"; ctx.font = "bold 13px sans-serif";
+    ctx.fillText(p.spec.title, PAD.l, 16);
+    var x = PAD.l + ctx.measureText(p.spec.title).width + 18;
+    ctx.font = "12px sans-serif";
+    p.series.forEach(function (s) {             // the legend: a swatch of the line, its label in dark text
+      ctx.strokeStyle = s.spec.colour; ctx.lineWidth = 2.5; ctx.setLineDash(s.spec.dash ? [5, 3] : []);
+      ctx.beginPath(); ctx.moveTo(x, 12); ctx.lineTo(x + 18, 12); ctx.stroke(); ctx.setLineDash([]);
+      ctx.fillStyle = "#333"; ctx.fillText(s.spec.label, x + 23, 16);
+      x += 23 + ctx.measureText(s.spec.label).width + 16;
     });
     if (p.first) { labels(ctx, p); }
   }
@@ -199,6 +205,9 @@
     });
   }
 
-  function drawAll() { panels.forEach(draw); overlays(); }
+  function drawAll() {                 // data-view: the time axis shown (s), for a reader of the page's DOM
+    panels.forEach(draw); overlays();
+    root.setAttribute("data-view", view[0].toFixed(3) + " " + view[1].toFixed(3));
+  }
   drawAll();
 })();

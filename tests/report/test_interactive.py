@@ -155,12 +155,12 @@ def test_the_plotter_draws_every_panel_zooms_all_of_them_and_resets(telemetry, t
     assert out.returncode == 0, out.stderr
     hover, zoomed, hover_zoomed, reset, hover_reset = (json.loads(line) for line in out.stdout.splitlines())
     panels = len(document["panels"])
-    assert len(hover["lines"]) == panels == 7
+    assert len(hover["lines"]) == panels == 8
     assert all(n > len(document["t"]) for n in hover["lines"])          # every series drawn over the whole run
     times = [float(re.match(r"t = ([-\d.]+) s", r).group(1)) for r in hover["read"]]
     assert times == [pytest.approx(20.0, abs=0.02)] * panels            # one cursor over every panel
     depth = telemetry.depth_m[int(np.argmin(np.abs(telemetry.time_s - times[0])))]
-    assert f"depth {depth:.4f} m" in hover["read"][0]
+    assert f"true depth {depth:.4f} m" in hover["read"][0]
     assert all(z < n / 10 for z, n in zip(zoomed["lines"], hover["lines"]))   # 2 s of 40 s drawn, on every panel
     assert hover_zoomed["read"][3].startswith("t = 10.0")               # the left edge is now 10 s (yaw panel)
     assert reset["lines"] == hover["lines"] and hover_reset["read"][0].startswith("t = 0.000 s")

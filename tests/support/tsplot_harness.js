@@ -28,6 +28,7 @@ function element(tag) {
   const el = {
     tag, children: [], style: {}, className: "", textContent: "", clientWidth: WIDTH, width: 0, height: 0,
     appendChild(child) { this.children.push(child); return child; },
+    setAttribute(name, value) { this.attributes = {...this.attributes, [name]: String(value)}; },
     addEventListener(kind, fn) { handlers[kind] = fn; },
     fire(kind, event) { if (handlers[kind]) { handlers[kind](event); } },
     getBoundingClientRect() { return {left: 0, top: 0}; },
