@@ -40,14 +40,15 @@ def test_the_smoke_sweep_on_the_local_pool(tmp_path, capsys):
         run_dir = out / r["dir"]
         assert r["metrics"]["rmse_depth_m"] > 0 and r["sim_time_s"] == pytest.approx(20.0)
         assert all((run_dir / f).exists()
-                   for f in ("scenario.toml", "telemetry.csv", "bus.log", "report.html", "result.json"))
+                   for f in ("scenario.toml", "telemetry.csv", "bus.log", "summary.json", "junit.xml", "result.json"))
+        assert not (run_dir / "report.html").exists()          # per-run reports on request (reports = true)
     rows = (out / "runs.csv").read_text().splitlines()
     assert len(rows) == 7 and "plant.tether_k" in rows[0].split(",") and "rmse_depth_m" in rows[0].split(",")
     junit = ET.parse(out / "junit.xml").getroot()
     assert [s.get("name") for s in junit] == ["smoke.descent", "smoke.requirements"]
     assert len(junit[0].findall("testcase")) == 6 and junit[0].get("failures") == "0"
     html = (out / "report.html").read_text()
-    assert 'href="runs/descent-0000/report.html"' in html and "data:image/png;base64" in html
+    assert 'href="runs/descent-0000/summary.json"' in html and "data:image/png;base64" in html
     assert "FAIL" not in capsys.readouterr().out
     # any run reruns alone from its folder, with the same result
     first = doc["runs"][0]
