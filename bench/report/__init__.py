@@ -17,10 +17,9 @@ from pathlib import Path
 from typing import Callable, Mapping, Sequence
 
 from bench.errors import BadInput
-from bench.report.html import write_html
-from bench.report.junit import write_junit
 from bench.metrics.signals import sensor_port
-from bench.report.plots import PAPER_PLOTS, PLOTS, PlotOptions, Zone, fault_windows, write_plots
+from bench.report.junit import write_junit
+from bench.report.options import PlotOptions, Zone, fault_windows
 from bench.telemetry.table import Telemetry, TelemetryError
 
 __all__ = ["NO_REPORT", "OUTPUTS", "Output", "RUN_OUTPUTS", "ReportError", "fault_windows", "load_summary",
@@ -99,11 +98,15 @@ Output = Callable[[Path, Mapping, Telemetry], Sequence[Path]]
 
 def plots_output(run_dir: Path, summary: Mapping, telemetry: Telemetry) -> list[Path]:
     """Every plot of PLOTS: depth.png, attitude.png, thrusters.png, ... (none for a recording without samples)."""
+    from bench.report.plots import write_plots     # matplotlib: imported by the outputs that draw
+
     return write_plots(telemetry, run_dir, plot_options(summary))
 
 
 def paper_plots_output(run_dir: Path, summary: Mapping, telemetry: Telemetry) -> list[Path]:
-    """The paper's figures (:data:`PAPER_PLOTS`: depth, attitude, the top view); the others on request."""
+    """The paper's figures (plots.PAPER_PLOTS: depth, attitude, the top view); the others on request."""
+    from bench.report.plots import PAPER_PLOTS, write_plots
+
     return write_plots(telemetry, run_dir, plot_options(summary), stems=PAPER_PLOTS)
 
 
@@ -114,6 +117,9 @@ def junit_output(run_dir: Path, summary: Mapping, telemetry: Telemetry) -> list[
 
 def html_output(run_dir: Path, summary: Mapping, telemetry: Telemetry) -> list[Path]:
     """report.html, embedding the plots of this recording and linking every file beside it."""
+    from bench.report.html import write_html
+    from bench.report.plots import PLOTS
+
     plots = [run_dir / f"{stem}.png" for stem in PLOTS] if len(telemetry) else []
     return [write_html(run_dir / "report.html", summary, telemetry, [p for p in plots if p.is_file()])]
 

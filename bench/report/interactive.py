@@ -25,9 +25,9 @@ import numpy as np
 
 from bench.canbus.ids import RAW_COMMAND_FULL_SCALE
 from bench.telemetry.columns import BY_NAME
+from bench.report.options import bucket_size as _bucket_size, fault_windows, minmax_decimate, sensed_depth
 from bench.report.plots import (EVENT_STYLE, FAULT_COLOUR, MEASURED, REFERENCE, RESPONSE, STAGE_COLOURS,
-                                THRUSTER_COLOURS, bucket_size as _bucket_size, fault_windows, minmax_decimate,
-                                sensed_depth)
+                                THRUSTER_COLOURS)
 from bench.telemetry.table import Telemetry
 
 #: Samples per column embedded at most (two per bucket); 6,000 keeps a 480 s run near 1 MB of data.

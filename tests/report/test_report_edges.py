@@ -14,11 +14,11 @@ from PIL import Image
 from bench.report import NO_REPORT, OUTPUTS, RUN_OUTPUTS, load_summary, plot_options, write_report
 from bench.report import interactive
 from bench.report.html import render
-from bench.report.metrics.signals import sensed_depth_m, sensor_port
+from bench.metrics.signals import sensed_depth_m, sensor_port
 from bench.report.plots import (PAPER_PLOTS, PLOTS, STRIP, PlotOptions, depth_plot, escs_plot, minmax_decimate,
                                 write_plots)
 from bench.report.synthetic import synthetic_telemetry, write_synthetic_run
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 from bench.sweep.html import always_zero, write_html as write_sweep_html
 
 
