@@ -10,6 +10,7 @@ run (or was interrupted).
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 from pathlib import Path
@@ -45,7 +46,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         prepare_out_dir(Path(args.out), overwrite=args.overwrite)
     options = RunOptions(out_dir=Path(args.out) if args.out else None, controller=args.controller, bus=args.bus,
                          seed=args.seed, realtime=args.realtime, real_esc=args.real_esc,
-                         progress=not args.quiet, fmu=Path(args.fmu) if args.fmu else None)
+                         progress=not args.quiet, fmu=Path(args.fmu) if args.fmu else None,
+                         report=not args.no_report)
     return run_scenario(scenario, options).expected_status
 
 
@@ -210,6 +212,9 @@ def cmd_esc_check(args: argparse.Namespace) -> int:
 def cmd_benchmark(args: argparse.Namespace) -> int:
     from .benchmarks import BENCHMARKS, DEFAULT
 
+    unknown = [name for name in args.which if name not in BENCHMARKS]
+    if unknown:
+        raise BadInput(f"benchmark {unknown[0]!r}: expected one of {', '.join(BENCHMARKS)}")
     for name in args.which or DEFAULT:
         BENCHMARKS[name]()
     return 0
@@ -237,6 +242,8 @@ def build_parser() -> argparse.ArgumentParser:
                      "rotor speeds from their esc.Status, in real time")
     run.add_argument("--fmu", help="plant FMU to use (default: build fmus/UDrobot for this machine)")
     run.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--no-report", action="store_true", help="no plots and no report.html (summary.json and "
+                     "junit.xml only; bench report DIR makes them later)")
     run.add_argument("--set", action="append", metavar="KEY=VALUE",
                      help="set a scenario key by dotted path, TOML value (scenario.duration_s=30, "
                           "pilot.carry_depths_m=[1.0]); repeatable; see bench list --keys")
@@ -315,8 +322,11 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("--confirm", action="store_true", help="really spin the propellers")
     check.set_defaults(func=cmd_esc_check)
 
-    bench = sub.add_parser("benchmark", help="print performance figures (fmu, bus, run, soak)")
-    bench.add_argument("which", nargs="*", help="which benchmarks (default: all but soak)")
+    from .benchmarks import BENCHMARKS, DEFAULT
+
+    bench = sub.add_parser("benchmark", help="print performance figures (" + ", ".join(BENCHMARKS) + ")")
+    bench.add_argument("which", nargs="*", metavar="NAME",
+                       help=f"which benchmarks, of {', '.join(BENCHMARKS)} (default: {', '.join(DEFAULT)})")
     bench.set_defaults(func=cmd_benchmark)
     return parser
 
@@ -358,6 +368,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:           # before the run started or after its summary: exit 3 too
         print("bench: interrupted", file=sys.stderr)
         return RunAborted.exit_status
+    except BrokenPipeError:             # bench list --keys | head: the reader stopped reading
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())   # no second error at exit
+        return 0
     finally:
         restore()
 
