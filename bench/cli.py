@@ -195,6 +195,16 @@ def cmd_docs(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_judge(args: argparse.Namespace) -> int:
+    from .recorded.command import judge_log
+    from .recorded.nodes import NodeMap
+    from .scenario.loader import load
+
+    scenario = load(resolve_scenario(args.scenario), overrides=_overrides(args))
+    nodes = NodeMap.load(args.nodes) if args.nodes else NodeMap.default()
+    return judge_log(args.log, scenario, nodes=nodes, out=args.out, overwrite=args.overwrite).status
+
+
 def cmd_esc_check(args: argparse.Namespace) -> int:
     from .canbus.bus import BusSpec
     from .hil.esc_check import run_check
@@ -313,6 +323,18 @@ def build_parser() -> argparse.ArgumentParser:
     where.add_argument("--write", metavar="DIR", help="write the pages into DIR (e.g. docs/reference)")
     where.add_argument("--check", metavar="DIR", help="exit 1 naming each page of DIR that is missing or stale")
     docs.set_defaults(func=cmd_docs)
+
+    judge = sub.add_parser("judge", help="judge a recorded CAN log against a scenario's bounds (sensed signals), "
+                           "as bench run judges a run")
+    judge.add_argument("log", help="CAN log of the bus (.log candump, .asc, .blf, .csv, .trc)")
+    judge.add_argument("--scenario", required=True, help="the procedure the log is a run of: file or shipped name")
+    judge.add_argument("--nodes", metavar="FILE", help="TOML of role = node id (controller, esc1-4, gripper, ahrs, "
+                       "depth, pilot) for a bus whose nodes have other ids than the bench's")
+    judge.add_argument("--out", help="folder to write (default runs/judge-<scenario>-<time>)")
+    judge.add_argument("--overwrite", action="store_true", help="replace --out if it is not empty (else refused)")
+    judge.add_argument("--set", action="append", metavar="KEY=VALUE",
+                       help="set a scenario key as the run had it (repeatable; as bench run --set)")
+    judge.set_defaults(func=cmd_judge)
 
     check = sub.add_parser("esc-check", help="sweep real ESCs through a small command profile (real time) and "
                            "print commanded vs reported rpm against the T200 curve")

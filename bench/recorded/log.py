@@ -25,7 +25,7 @@ import numpy as np
 from ..canbus import codec
 from ..errors import BadInput
 from ..report.telemetry import Telemetry
-from .hold import telemetry_columns
+from .hold import held, telemetry_columns
 from .kinds import BY_TYPE_AND_ROLE, KINDS
 from .nodes import NodeMap
 from .run import LOG_COLUMNS, Gap, ReadStats, RecordedRun, Series
@@ -72,7 +72,8 @@ def read_log(path: str | Path, *, nodes: NodeMap | None = None, fd: bool | None 
                      gaps=gaps, time_base=time_base)
     plant_values = _plant(plant)
     columns = telemetry_columns(series, plant_values)
-    stages, events, stage, tries = find_stages(columns, carry_depths)
+    moves = {**columns, "ref_depth_m": held(series["setpoint"], columns["time_s"], "depth_m")}   # as sent
+    stages, events, stage, tries = find_stages(moves, carry_depths)
     columns["stage"], columns["try"] = stage, tries
     telemetry = Telemetry({name: columns[name] for name in LOG_COLUMNS if name in columns}, str(path))
     return RecordedRun(path, telemetry, series, tuple(stages), tuple(events), nodes, read, plant_values)

@@ -99,8 +99,9 @@ class RecordedRun:
     """A CAN log read as a run (see the module docstring).
 
     ``source``: the log file; ``telemetry``: the :data:`LOG_COLUMNS` at the AHRS sample times (``time_s``
-    from 0 at the first sample), each the zero-order hold of the latest message at or before the sample
-    (nan before the first one), ``stage`` and ``try`` as found in the log; ``series``: each message kind
+    from 0 at the first sample), each the latest message at or before the sample (nan before the first one;
+    the references interpolated between setpoints: :mod:`bench.recorded.hold`), ``stage`` and ``try`` as
+    found in the log; ``series``: each message kind
     (``ahrs``, ``depth``, ``setpoint``, ``command``, ``controller_status``, ``gripper``, ``esc1``..``esc4``)
     on its own times; ``stages``: the stage intervals found; ``events``: grasp tries, grasp, release
     (``bench.report.telemetry.Event``-like dicts with time_s, kind, detail); ``nodes``: the roles' node ids;

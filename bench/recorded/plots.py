@@ -1,0 +1,63 @@
+"""The plots of a judged log: what the robot's sensors said against the pilot's references.
+
+A log holds no true state, so the report's depth and attitude plots (true vs reference) become
+sensed vs reference here: the depth of the body origin from the depth sensor and the sensed attitude
+(:func:`bench.report.metrics.sensed_depth_m`, as the RMS errors use it) and the AHRS's Euler angles.  The
+other plots of :data:`bench.report.plots.PLOTS` are drawn when the log has their columns.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from ..report.metrics import sensed_depth_m
+from ..report.metrics.signals import sensor_port
+from ..report.plots import MEASURED, PLOTS, REFERENCE, PlotOptions, _decimate, _figure, _mark_procedure
+from ..report.telemetry import MissingColumn, Telemetry
+
+
+def depth_plot(telemetry: Telemetry, options: PlotOptions, port_b) -> Figure:
+    figure, (ax,) = _figure(options, 1, 4.2, "Depth controller (sensed, from the log)")
+    k = _decimate(telemetry, options.max_points)
+    t = telemetry.time_s[k]
+    ax.plot(t, sensed_depth_m(telemetry, port_b)[k], color=MEASURED, lw=0.9, label="depth (sensor)")
+    ax.plot(t, telemetry.ref_depth_m[k], color=REFERENCE, lw=1.2, ls="--", label="reference")
+    ax.invert_yaxis()
+    ax.set_ylabel("Depth (m)")
+    _mark_procedure(telemetry, [ax], options)
+    ax.legend(loc="lower right", fontsize=8)
+    return figure
+
+
+def attitude_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
+    figure, axes = _figure(options, 3, 7.5, "Attitude controller (AHRS, from the log)")
+    k = _decimate(telemetry, options.max_points)
+    t = telemetry.time_s[k]
+    for ax, name in zip(axes, ("pitch", "roll", "yaw")):
+        ax.plot(t, telemetry[f"ref_{name}_rad"][k], color=REFERENCE, lw=1.2, ls="--", label="reference")
+        ax.plot(t, telemetry[f"ahrs_{name}_rad"][k], color=MEASURED, lw=0.9, label=f"{name} (AHRS)")
+        ax.set_ylabel(f"{name.capitalize()} (rad)")
+        ax.legend(loc="lower right", fontsize=8)
+    _mark_procedure(telemetry, axes, options)
+    return figure
+
+
+def write_plots(telemetry: Telemetry, out_dir: Path, options: PlotOptions, plant: dict) -> list[Path]:
+    """depth.png and attitude.png (sensed), and every plot of the report whose columns the log has."""
+    port = sensor_port(plant.get("sensor_x"), plant.get("sensor_y"), plant.get("sensor_z"))
+    figures = {"depth": lambda: depth_plot(telemetry, options, port), "attitude": lambda: attitude_plot(telemetry,
+                                                                                                        options)}
+    for stem, func in PLOTS.items():
+        figures.setdefault(stem, lambda func=func: func(telemetry, options))
+    paths = []
+    for stem, make in figures.items():
+        try:
+            figure = make()
+        except MissingColumn:                 # a plot of the bench's own columns (the path, the object)
+            continue
+        path = out_dir / f"{stem}.png"
+        FigureCanvasAgg(figure).print_png(str(path))
+        paths.append(path)
+    return paths
