@@ -61,12 +61,11 @@ class NodeMap:
             raise NodesError(path, unknown[0], "one of the roles " + ", ".join(ROLES) + " (unknown key)")
         values = {role: check_value(table[role], _ID, path, role, NodesError) for role in ROLES if role in table}
         nodes = replace(cls(), **values)
-        seen: dict[int, str] = {}
-        for role in ROLES:
-            node = getattr(nodes, role)
-            if node in seen:
-                raise NodesError(path, role, f"a node id no other role has ({seen[node]} is node {node} too)", node)
-            seen[node] = role
+        for role in (r for r in ROLES if r in table):        # a key of the file that takes another role's id
+            other = next((o for o in ROLES if o != role and getattr(nodes, o) == getattr(nodes, role)), None)
+            if other is not None:
+                raise NodesError(path, role, f"a node id no other role has ({other} is node {getattr(nodes, role)} "
+                                 "too)", getattr(nodes, role))
         return nodes
 
     @property
