@@ -38,7 +38,10 @@ def judge_bounds(run: RecordedRun, scenario: Scenario) -> list[dict[str, Any]]:
         except MissingColumn as exc:
             entry = BoundResult(bound, math.nan, False).as_dict()
             match = _COLUMN.search(str(exc))
-            entry.update(passed=None, judgeable=False, needs=match.group(1) if match else str(exc))
+            needs = match.group(1) if match else str(exc)
+            doc = f"{NOT_JUDGEABLE}: its metric needs the column {needs}, which only the bench records"
+            entry.update(passed=None, judgeable=False, needs=needs,
+                         doc=f"{doc}. {entry['doc']}" if entry["doc"] else doc)
             results.append(entry)
             continue
         except (ValueError, ZeroDivisionError, IndexError):

@@ -107,6 +107,10 @@ def _frames(path: Path, fd: bool | None) -> Iterable[can.Message]:
                        ".trc, optionally .gz)") from None
     except _READ_ERRORS as exc:
         raise LogError(f"{path}: cannot be read as a CAN log: {type(exc).__name__}: {exc}") from None
+    told = getattr(reader, "file_size", 0)                 # BLF: the header says how long the file is
+    if isinstance(reader, can.BLFReader) and told and told != size:
+        reader.stop()
+        raise LogError(f"{path}: truncated: its header says {told} bytes, the file has {size} (a partial copy?)")
     return _checked(reader, path, fd)
 
 

@@ -91,3 +91,13 @@ def remap(ids: dict[int, int]) -> Callable:
                 f.arbitration_id = (f.arbitration_id & ~0x7F) | ids[source]
             yield f
     return change
+
+
+def without(*data_type_ids: int) -> Callable:
+    """The message frames of these data type ids left out."""
+    def change(items):
+        for f in items:
+            service = f.arbitration_id & 0x80
+            if service or ((f.arbitration_id >> 8) & 0xFFFF) not in data_type_ids:
+                yield f
+    return change
