@@ -7,11 +7,8 @@ classic and CAN FD frames) turns its frames into transfers, and each transfer of
 sample of that kind's :class:`~bench.recorded.run.Series`.  Frames lost or damaged are counted, not
 fatal; so are transfers of other traffic.
 
-Times.  A message that carries its own uavcan.Timestamp (ahrs.Solution, udrobot.PilotSetpoint) is placed
-by it: the sender's clock, moved onto the log's clock by the median of (frame time - timestamp) of that
-kind, which takes out the logger's jitter; the others by their frame's time.  Everything is then re-based
-to the first AHRS sample (t = 0) and kept in integer microseconds, so that a message stamped at a
-sample's time counts at that sample (a log the bench wrote stamps a step's traffic with the step's time).
+Times: every message on the AHRS's clock, from its first sample (:mod:`bench.recorded.clock`): by its
+own uavcan.Timestamp where it has one (ahrs.Solution, udrobot.PilotSetpoint), else by its frame's time.
 """
 from __future__ import annotations
 
@@ -25,6 +22,7 @@ import numpy as np
 from ..canbus import codec
 from ..errors import BadInput
 from ..report.telemetry import Telemetry
+from .clock import place
 from .hold import held, telemetry_columns
 from .kinds import BY_TYPE_AND_ROLE, KINDS
 from .nodes import NodeMap
@@ -172,25 +170,13 @@ def _transfers(frames: Iterable[can.Message], nodes: NodeMap) -> tuple[dict, dic
 
 # ---------------------------------------------------------------------- times
 def _series(raw: Mapping[str, list]) -> tuple[dict[str, Series], dict[str, str], int]:
-    """Each kind on the common time base (us from the first AHRS sample, as seconds); AHRS samples whose
-    time does not advance are dropped (counted)."""
-    times: dict[str, np.ndarray] = {}
-    time_base: dict[str, str] = {}
-    for kind in KINDS:
-        rows = raw[kind.name]
-        frame_us = np.array([r[0] for r in rows], dtype=np.int64)
-        if kind.stamped and rows and _usable_stamps(np.array([r[1] for r in rows], dtype=np.int64)):
-            stamp = np.array([r[1] for r in rows], dtype=np.int64)
-            times[kind.name] = stamp + int(np.median(frame_us - stamp))
-            time_base[kind.name] = "own timestamp"
-        else:
-            times[kind.name] = frame_us
-            time_base[kind.name] = "frame time"
-    t0 = int(times["ahrs"][0])
+    """Each kind on the run's time base (:func:`bench.recorded.clock.place`, in s); AHRS samples whose time
+    does not advance are dropped (counted)."""
+    times, time_base = place(raw, {kind.name: kind.stamped for kind in KINDS})
     series: dict[str, Series] = {}
     dropped = 0
     for kind in KINDS:
-        t = times[kind.name] - t0
+        t = times[kind.name]
         values = np.array([r[2] for r in raw[kind.name]], dtype=float).reshape(len(t), len(kind.fields))
         order = np.argsort(t, kind="stable")            # a message's place on the time base, log order on ties
         t, values = t[order], values[order]
@@ -201,12 +187,6 @@ def _series(raw: Mapping[str, list]) -> tuple[dict[str, Series], dict[str, str],
         series[kind.name] = Series(t / 1e6, {name: values[:, i] for i, name in enumerate(kind.fields)})
         series[kind.name].time_s.flags.writeable = False
     return series, time_base, dropped
-
-
-def _usable_stamps(stamp: np.ndarray) -> bool:
-    """Timestamps that place samples: set (0 is "unknown" in uavcan.Timestamp; a sender whose clock starts with
-    the log may stamp its first sample 0) and never going back."""
-    return bool(np.all(stamp[1:] > 0) and np.all(np.diff(stamp) >= 0))
 
 
 def _gaps(t: np.ndarray) -> tuple[Gap, ...]:

@@ -70,12 +70,14 @@ def test_every_format_python_can_writes_reads_the_same(quick_run, tmp_path, suff
         assert np.allclose(other[name], reference[name], equal_nan=True, atol=1e-9), (suffix, name)
 
 
-def test_wall_clock_times_with_jitter_and_gaps(quick_run, tmp_path):
+def test_wall_clock_times_with_drift_jitter_and_gaps(quick_run, tmp_path):
     bench = _bench(quick_run)
     path = rewrite(quick_run.out_dir / "bus.log", tmp_path / "pool.log",
-                   wall_clock(jitter_s=0.0015, gaps=[(40.0, 42.0)]))
+                   wall_clock(jitter_s=0.0015, gaps=[(40.0, 42.0)], drift=2e-4))
     run = read_log(path)
     t = run.telemetry.time_s
+    depth_t = run.series["depth"].time_s              # frame-timed, sent every 20 ms: on the AHRS's clock
+    assert np.abs(depth_t - np.round(depth_t / 0.02) * 0.02).max() < 0.0015     # the jitter, not the drift
     missing = (bench.time_s >= 40.0) & (bench.time_s < 42.0)
     assert np.allclose(t, bench.time_s[~missing], atol=1e-6)       # placed by the AHRS's own timestamps
     assert [round(g.length_s, 2) for g in run.stats.gaps] == [2.01]

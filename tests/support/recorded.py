@@ -62,9 +62,10 @@ def first_seconds(seconds: float) -> Callable:
 
 
 def wall_clock(start: float = 1.78e9, jitter_s: float = 0.0015, gaps: Iterable[tuple[float, float]] = (),
-               seed: int = 7) -> Callable:
-    """Frame times as a logger on a PC writes them: Unix time, each frame late by up to ``jitter_s``, the
-    frames between ``(t0, t1)`` of each gap gone (the logger missed them)."""
+               drift: float = 0.0, seed: int = 7) -> Callable:
+    """Frame times as a logger on a PC writes them: Unix time on a clock ``drift`` faster (1e-4: 100 ppm)
+    than the robot's, each frame late by up to ``jitter_s``, the frames between ``(t0, t1)`` of each gap
+    gone (the logger missed them)."""
     rng = random.Random(seed)
     gaps = tuple(gaps)
 
@@ -72,7 +73,7 @@ def wall_clock(start: float = 1.78e9, jitter_s: float = 0.0015, gaps: Iterable[t
         for f in items:
             if any(t0 <= f.timestamp < t1 for t0, t1 in gaps):
                 continue
-            f.timestamp = start + f.timestamp + rng.uniform(0.0, jitter_s)
+            f.timestamp = start + f.timestamp * (1.0 + drift) + rng.uniform(0.0, jitter_s)
             yield f
     return change
 
