@@ -4,7 +4,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from support.recorded import QUICK, set_options
+from support.recorded import QUICK, remap, rewrite, set_options
 
 from bench.cli import main
 
@@ -62,3 +62,15 @@ def test_the_table_is_printed(quick_run, tmp_path, capsys):
     assert status in (0, 1)
     assert "depth RMS error" in text and "not judgeable from a log (needs object_x_m)" in text
     assert "verdict: " in text and "RMS errors on the sensed signals" in text
+
+
+def test_a_bus_with_other_node_ids_is_judged_with_nodes(quick_run, judged, tmp_path):
+    moved = rewrite(quick_run.out_dir / "bus.log", tmp_path / "pool.log", remap({10: 12, 40: 44, 41: 45, 50: 52}))
+    nodes = tmp_path / "nodes.toml"
+    nodes.write_text("controller = 12\nahrs = 44\ndepth = 45\npilot = 52\n")
+    out = tmp_path / "judged"
+    status = main(["judge", str(moved), "--scenario", "ball", "--nodes", str(nodes), "--out", str(out),
+                   *set_options(QUICK)])
+    summary = json.loads((out / "summary.json").read_text())
+    assert status == judged[0] and summary["nodes"]["ahrs"] == 44
+    assert summary["metrics"]["rmse"] == judged[2]["metrics"]["rmse"]
