@@ -29,7 +29,8 @@ from .plots import write_plots
 
 @dataclass(frozen=True)
 class Judged:
-    """What ``bench judge`` did: the summary, the folder it wrote, its exit status (0 pass, 1 fail)."""
+    """What ``bench judge`` did: the summary, the folder it wrote, its exit status (0 the verdict the scenario
+    expects, a pass but for a fault scenario; 1 another)."""
 
     summary: dict[str, Any]
     out_dir: Path
@@ -50,7 +51,7 @@ def judge_log(log: str | Path, scenario: Scenario, *, nodes: NodeMap | None = No
     _write(out_dir, summary, run)
     print(table(summary), file=stream or sys.stdout)
     print(f"report: {out_dir / 'report.html'}", file=stream or sys.stdout)
-    return Judged(summary, out_dir, exit_status(summary["verdict"]))
+    return Judged(summary, out_dir, exit_status(summary))
 
 
 def _default_out(scenario: Scenario) -> Path:

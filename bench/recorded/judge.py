@@ -15,11 +15,11 @@ import math
 import re
 from typing import Any, Mapping
 
-from ..cosim.verdict import EXIT_FAIL, EXIT_PASS, context
+from ..cosim.verdict import context, expected_status
 from ..report.metrics import SUMMARY_METRICS, TARGET_METRICS, evaluate, json_safe
 from ..report.telemetry import MissingColumn
 from ..scenario.bounds import BoundResult
-from ..scenario.loader import Scenario
+from ..scenario.loader import POOL_LENGTH_M, POOL_WIDTH_M, Scenario
 from .run import RecordedRun
 
 #: The text of a bound a log cannot judge (the table's verdict column, summary.json's ``judgeable``).
@@ -57,8 +57,9 @@ def verdict_of(bounds: list[Mapping[str, Any]]) -> str:
     return "pass" if judged and all(b["passed"] for b in judged) else "fail"
 
 
-def exit_status(verdict: str) -> int:
-    return EXIT_PASS if verdict == "pass" else EXIT_FAIL
+def exit_status(summary: Mapping[str, Any]) -> int:
+    """As ``bench run``'s: 0 when the verdict is the scenario's ``expect`` (a pass, but for a fault scenario)."""
+    return expected_status(summary["verdict"], summary["expect"])
 
 
 def judged_metrics(run: RecordedRun, scenario: Scenario) -> dict[str, Any]:
@@ -88,14 +89,13 @@ def summary_of(run: RecordedRun, scenario: Scenario) -> dict[str, Any]:
     bounds = judge_bounds(run, scenario)
     verdict = verdict_of(bounds)
     pilot = scenario.pilot
-    from ..scenario.loader import POOL_LENGTH_M, POOL_WIDTH_M
     return {
         "scenario": scenario.name,
         "scenario_file": str(scenario.path),
         "source_log": str(run.source),
         "judged": "from a CAN log: bounds and metrics on the sensed signals; the plant's true state is not in a log",
         "verdict": verdict,
-        "expect": "pass",
+        "expect": scenario.info.expect,
         "error": None,
         "bounds": bounds,
         "metrics": judged_metrics(run, scenario),
@@ -137,6 +137,7 @@ def table(summary: Mapping[str, Any]) -> str:
     lines.append("RMS errors on the sensed signals: " + ", ".join(
         f"{k} {v:.4g}" for k, v in summary["metrics"]["rmse"].items() if v is not None))
     skipped = sum(not b.get("judgeable", True) for b in summary["bounds"])
-    lines.append(f"verdict: {summary['verdict'].upper()}"
+    expect = summary.get("expect", "pass")
+    lines.append(f"verdict: {summary['verdict'].upper()}" + (f" (expected {expect})" if expect != "pass" else "")
                  + (f" ({skipped} bound{'s' if skipped > 1 else ''} {NOT_JUDGEABLE})" if skipped else ""))
     return "\n".join(lines)

@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 
 from ..report.metrics import sensed_depth_m
 from ..report.metrics.signals import sensor_port
-from ..report.plots import MEASURED, PLOTS, REFERENCE, PlotOptions, _decimate, _figure, _mark_procedure
+from ..report.plots import PLOTS, REFERENCE, RESPONSE, PlotOptions, _decimate, _figure, _mark_procedure
 from ..report.telemetry import MissingColumn, Telemetry
 
 
@@ -22,7 +22,7 @@ def depth_plot(telemetry: Telemetry, options: PlotOptions, port_b) -> Figure:
     figure, (ax,) = _figure(options, 1, 4.2, "Depth controller (sensed, from the log)")
     k = _decimate(telemetry, options.max_points)
     t = telemetry.time_s[k]
-    ax.plot(t, sensed_depth_m(telemetry, port_b)[k], color=MEASURED, lw=0.9, label="depth (sensor)")
+    ax.plot(t, sensed_depth_m(telemetry, port_b)[k], color=RESPONSE, lw=1.1, label="depth (sensor)")
     ax.plot(t, telemetry.ref_depth_m[k], color=REFERENCE, lw=1.2, ls="--", label="reference")
     ax.invert_yaxis()
     ax.set_ylabel("Depth (m)")
@@ -37,7 +37,7 @@ def attitude_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     t = telemetry.time_s[k]
     for ax, name in zip(axes, ("pitch", "roll", "yaw")):
         ax.plot(t, telemetry[f"ref_{name}_rad"][k], color=REFERENCE, lw=1.2, ls="--", label="reference")
-        ax.plot(t, telemetry[f"ahrs_{name}_rad"][k], color=MEASURED, lw=0.9, label=f"{name} (AHRS)")
+        ax.plot(t, telemetry[f"ahrs_{name}_rad"][k], color=RESPONSE, lw=1.1, label=f"{name} (AHRS)")
         ax.set_ylabel(f"{name.capitalize()} (rad)")
         ax.legend(loc="lower right", fontsize=8)
     _mark_procedure(telemetry, axes, options)
