@@ -1,9 +1,9 @@
 """The plots of a judged log: what the robot's sensors said against the pilot's references.
 
-A log holds no true state, so the report's depth and attitude plots (true vs reference) become
-sensed vs reference here: the depth of the body origin from the depth sensor and the sensed attitude
-(:func:`bench.report.metrics.sensed_depth_m`, as the RMS errors use it) and the AHRS's Euler angles.  The
-other plots of :data:`bench.report.plots.PLOTS` are drawn when the log has their columns.
+A log holds no true state, so the report's depth, attitude and tracking-error plots (true vs reference)
+become sensed vs reference here: the depth of the body origin from the depth sensor and the sensed
+attitude (:func:`bench.report.metrics.sensed_depth_m`, as the RMS errors use it) and the AHRS's Euler
+angles.  The other plots of :data:`bench.report.plots.PLOTS` are drawn when the log has their columns.
 """
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from pathlib import Path
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..report.metrics import sensed_depth_m
+from ..report.metrics import sensed_depth_m, wrap_angle
 from ..report.metrics.signals import sensor_port
 from ..report.plots import PLOTS, REFERENCE, RESPONSE, PlotOptions, _decimate, _figure, _mark_procedure
 from ..report.telemetry import MissingColumn, Telemetry
@@ -44,11 +44,29 @@ def attitude_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     return figure
 
 
+def errors_plot(telemetry: Telemetry, options: PlotOptions, port_b) -> Figure:
+    figure, axes = _figure(options, 4, 8.5, "Tracking errors (reference - sensed, from the log)")
+    k = _decimate(telemetry, options.max_points)
+    t = telemetry.time_s[k]
+    errors = (("depth", "m", telemetry.ref_depth_m - sensed_depth_m(telemetry, port_b)),
+              ("pitch", "rad", telemetry.ref_pitch_rad - telemetry.ahrs_pitch_rad),
+              ("roll", "rad", telemetry.ref_roll_rad - telemetry.ahrs_roll_rad),
+              ("yaw", "rad", wrap_angle(telemetry.ref_yaw_rad - telemetry.ahrs_yaw_rad)))
+    for ax, (name, unit, error) in zip(axes, errors):
+        ax.axhline(0.0, color="#888888", lw=0.8)
+        ax.plot(t, error[k], color=RESPONSE, lw=0.9, label=f"{name} error")
+        ax.set_ylabel(f"{name.capitalize()} ({unit})")
+        ax.legend(loc="lower right", fontsize=8)
+    _mark_procedure(telemetry, axes, options)
+    return figure
+
+
 def write_plots(telemetry: Telemetry, out_dir: Path, options: PlotOptions, plant: dict) -> list[Path]:
-    """depth.png and attitude.png (sensed), and every plot of the report whose columns the log has."""
+    """depth.png, attitude.png and errors.png (sensed), and every plot of the report whose columns the log has."""
     port = sensor_port(plant.get("sensor_x"), plant.get("sensor_y"), plant.get("sensor_z"))
-    figures = {"depth": lambda: depth_plot(telemetry, options, port), "attitude": lambda: attitude_plot(telemetry,
-                                                                                                        options)}
+    figures = {"depth": lambda: depth_plot(telemetry, options, port),
+               "attitude": lambda: attitude_plot(telemetry, options),
+               "errors": lambda: errors_plot(telemetry, options, port)}
     for stem, func in PLOTS.items():
         figures.setdefault(stem, lambda func=func: func(telemetry, options))
     paths = []

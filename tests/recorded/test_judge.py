@@ -46,7 +46,8 @@ def test_bounds_a_log_cannot_judge_say_so_and_are_not_passed(judged, capsys):
 
 def test_the_folder_holds_the_runs_files(quick_run, judged):
     status, out, summary = judged
-    assert {"summary.json", "telemetry.csv", "report.html", "junit.xml", "depth.png", "attitude.png"} <= {
+    assert {"summary.json", "telemetry.csv", "report.html", "junit.xml", "depth.png", "attitude.png",
+                                                                                   "errors.png"} <= {
         p.name for p in out.iterdir()}
     assert summary["source_log"] == str(quick_run.out_dir / "bus.log")
     assert [s["stage"] for s in summary["stages"]] == [1, 2, 3, 4]
