@@ -46,9 +46,10 @@ def test_bounds_a_log_cannot_judge_say_so_and_are_not_passed(judged, capsys):
 
 def test_the_folder_holds_the_runs_files(quick_run, judged):
     status, out, summary = judged
+    files = {p.name for p in out.iterdir()}
     assert {"summary.json", "telemetry.csv", "report.html", "junit.xml", "depth.png", "attitude.png",
-                                                                                   "errors.png"} <= {
-        p.name for p in out.iterdir()}
+            "errors.png"} <= files and "path.png" not in files          # no position in a log
+    assert set(summary["files"]) == files
     assert summary["source_log"] == str(quick_run.out_dir / "bus.log")
     assert [s["stage"] for s in summary["stages"]] == [1, 2, 3, 4]
     assert summary["counters"]["log"]["frames"] > 0 and summary["counters"]["log"]["lost_frames"] == 0
