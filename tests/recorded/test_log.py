@@ -126,6 +126,13 @@ def test_classic_frames_read_as_fd_frames_do(classic_run):
     _same_samples(run.telemetry, _bench(classic_run))
 
 
+def test_the_frames_kind_can_be_forced(classic_run):
+    path = classic_run.out_dir / "bus.log"
+    assert len(read_log(path, fd=False).telemetry) == len(read_log(path).telemetry)
+    with pytest.raises(LogError, match="no ahrs.Solution"):          # 8-byte frames taken as FD: all cut short
+        read_log(path, fd=True)
+
+
 def test_other_node_ids_are_mapped_with_nodes(classic_run, tmp_path):
     moved = rewrite(classic_run.out_dir / "bus.log", tmp_path / "moved.log", remap({10: 12, 21: 31, 40: 44, 50: 52}))
     with pytest.raises(LogError, match="no ahrs.Solution from the AHRS \\(node 40\\).*--nodes"):

@@ -31,6 +31,10 @@ def test_stage_changes_within_the_tolerance_of_the_benchs(both):
 def test_tries_grasp_and_release(quick_run, both):
     bench, recorded = both
     assert recorded.tries == quick_run.summary["grasp_tries"] >= 1
+    t = recorded.telemetry.time_s
+    for event in (e for e in recorded.events if e["kind"] == "try"):    # try k from its close request on
+        k = int(np.searchsorted(t, event["time_s"]))
+        assert recorded.telemetry["try"][k] == bench["try"][k], event
     kinds = {e["kind"]: e["time_s"] for e in recorded.events}
     theirs = {e.kind: e.time_s for e in bench.events()}
     assert abs(kinds["grasp"] - theirs["grasp"]) <= 0.15        # the gripper's 10 Hz status reports the weight
