@@ -1,6 +1,6 @@
 """The telemetry columns of a recorded run: each message kind held (zero-order) at the AHRS sample times.
 
-The column names and meanings are telemetry.csv's (:mod:`bench.report.columns`), decoded as the bench's
+The column names and meanings are telemetry.csv's (:mod:`bench.telemetry.columns`), decoded as the bench's
 recorder decodes what it sent: ``sensor_depth_m`` = (p - p_atm) / (rho g) of the last StaticPressure
 (:attr:`bench.cosim.restbus.Restbus.sensor_depth_m`), the AHRS columns from the last ahrs.Solution,
 ``gripper_cmd`` from the last udrobot.PilotSetpoint, ``cmd1-4`` from the last

@@ -16,8 +16,8 @@ import re
 from typing import Any, Mapping
 
 from ..cosim.verdict import context, expected_status
-from ..report.metrics import SUMMARY_METRICS, TARGET_METRICS, evaluate, json_safe
-from ..report.telemetry import MissingColumn
+from ..metrics import SUMMARY_METRICS, TARGET_METRICS, evaluate, json_safe
+from ..telemetry import MissingColumn
 from ..scenario.bounds import BoundResult
 from ..scenario.loader import POOL_LENGTH_M, POOL_WIDTH_M, Scenario
 from .run import RecordedRun

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..canbus import codec
 from ..errors import BadInput
-from ..report.telemetry import Telemetry
+from ..telemetry import Telemetry
 from .clock import place
 from .hold import held, telemetry_columns
 from .kinds import BY_TYPE_AND_ROLE, KINDS

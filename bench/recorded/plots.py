@@ -2,7 +2,7 @@
 
 A log holds no true state, so the report's depth, attitude and tracking-error plots (true vs reference)
 become sensed vs reference here: the depth of the body origin from the depth sensor and the sensed
-attitude (:func:`bench.report.metrics.sensed_depth_m`, as the RMS errors use it) and the AHRS's Euler
+attitude (:func:`bench.metrics.sensed_depth_m`, as the RMS errors use it) and the AHRS's Euler
 angles.  The other plots of :data:`bench.report.plots.PLOTS` are drawn when the log has their columns.
 """
 from __future__ import annotations
@@ -12,10 +12,10 @@ from pathlib import Path
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..report.metrics import sensed_depth_m, wrap_angle
-from ..report.metrics.signals import sensor_port
+from ..metrics import sensed_depth_m, wrap_angle
+from ..metrics.signals import sensor_port
 from ..report.plots import PLOTS, REFERENCE, RESPONSE, PlotOptions, _decimate, _figure, _mark_procedure
-from ..report.telemetry import MissingColumn, Telemetry
+from ..telemetry import MissingColumn, Telemetry
 
 
 def depth_plot(telemetry: Telemetry, options: PlotOptions, port_b) -> Figure:

@@ -2,7 +2,7 @@
 
 :class:`RecordedRun` is what :func:`bench.recorded.log.read_log` returns and what judging, replaying
 and comparing a log build on: the log's sensor, setpoint, command and status messages as a
-:class:`~bench.report.telemetry.Telemetry` on the AHRS sample times (the columns of telemetry.csv a log
+:class:`~bench.telemetry.Telemetry` on the AHRS sample times (the columns of telemetry.csv a log
 can give, :data:`LOG_COLUMNS`), each message kind as its own time series (:class:`Series`), the stages
 found (:mod:`bench.recorded.stages`) and the counters of the reading (:class:`ReadStats`).
 """
@@ -15,8 +15,8 @@ from typing import Mapping
 
 import numpy as np
 
-from ..report.columns import NAMES
-from ..report.telemetry import StageInterval, Telemetry
+from ..telemetry.columns import NAMES
+from ..telemetry import StageInterval, Telemetry
 from .nodes import NodeMap
 
 #: The columns of telemetry.csv that a log of the bus gives (in schema order); the others (the plant's true
@@ -104,7 +104,7 @@ class RecordedRun:
     found in the log; ``series``: each message kind
     (``ahrs``, ``depth``, ``setpoint``, ``command``, ``controller_status``, ``gripper``, ``esc1``..``esc4``)
     on its own times; ``stages``: the stage intervals found; ``events``: grasp tries, grasp, release
-    (``bench.report.telemetry.Event``-like dicts with time_s, kind, detail); ``nodes``: the roles' node ids;
+    (``bench.telemetry.Event``-like dicts with time_s, kind, detail); ``nodes``: the roles' node ids;
     ``stats``: the counters of the reading.
     """
 

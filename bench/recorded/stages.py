@@ -21,7 +21,7 @@ from typing import Mapping
 
 import numpy as np
 
-from ..report.telemetry import StageInterval
+from ..telemetry import StageInterval
 
 #: A move of the depth reference at least this large (m) is the pilot's new goal, not his re-command on an
 #: overshoot or his trim (a few centimetres).

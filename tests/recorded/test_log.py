@@ -9,8 +9,8 @@ from support.recorded import drop, first_seconds, remap, rewrite, wall_clock
 
 from bench.canbus import codec, ids
 from bench.recorded import LOG_COLUMNS, LogError, NodeMap, read_log
-from bench.report.metrics import evaluate
-from bench.report.telemetry import Telemetry
+from bench.metrics import evaluate
+from bench.telemetry import Telemetry
 
 SENSED = ("sensor_depth_m", "ahrs_roll_rad", "ahrs_pitch_rad", "ahrs_yaw_rad", "gyro_p_radps", "gyro_q_radps",
           "gyro_r_radps", "acc_x_mps2", "acc_y_mps2", "acc_z_mps2")

@@ -6,7 +6,7 @@ import pytest
 
 from bench.recorded import read_log
 from bench.recorded.stages import find_stages
-from bench.report.telemetry import Telemetry
+from bench.telemetry import Telemetry
 
 #: How far (s) a stage change found in a log may be from the bench's: the pilot station sends at 10 Hz.
 TOLERANCE_S = 0.12
