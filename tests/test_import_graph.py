@@ -135,6 +135,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("bench.controller",),                              # the unit under test (a process of its own)
     ("bench.telemetry", "bench.metrics"),               # the data model: telemetry.csv and what is computed of it
     ("bench.scenario",),
+    ("bench.recorded",),                                # a CAN log read back as a run (read_log, RecordedRun)
     ("bench.calibration",),                             # the calibration record and the paper's numbers
     ("bench.devices",),
     ("bench.pool",),
@@ -142,6 +143,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("bench.hil",),
     ("bench.report",),
     ("bench.cosim",),                                   # one run: the lockstep exchange and the run's lifecycle
+    ("bench.recorded.judge", "bench.recorded.command", "bench.recorded.plots"),   # bench judge: a log as a run
     ("bench.sweep",),
     ("bench.calibrate",),                               # the bench calibrate command
     ("bench.benchmarks", "bench.reference", "bench.cli", "bench.api", "bench.pytest_plugin"),
