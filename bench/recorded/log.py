@@ -70,7 +70,8 @@ def read_log(path: str | Path, *, nodes: NodeMap | None = None, fd: bool | None 
                      gaps=gaps, time_base=time_base)
     plant_values = _plant(plant)
     columns = telemetry_columns(series, plant_values)
-    moves = {**columns, "ref_depth_m": held(series["setpoint"], columns["time_s"], "depth_m")}   # as sent
+    moves = {**columns, "ref_depth_m": held(series["setpoint"], columns["time_s"], "depth_m"),   # as sent
+             "armed": held(series["setpoint"], columns["time_s"], "armed")}
     stages, events, stage, tries = find_stages(moves, carry_depths)
     columns["stage"], columns["try"] = stage, tries
     telemetry = Telemetry({name: columns[name] for name in LOG_COLUMNS if name in columns}, str(path))

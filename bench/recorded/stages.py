@@ -1,8 +1,9 @@
 """The procedure's stages found in a recorded run, as the bench's pilot defines them (Section 5.1).
 
-From what the log holds (the setpoints' depth reference and gripper request, the gripper's status):
+From what the log holds (the setpoints' depth reference and gripper request, the gripper's status),
+after the pre-roll (stage 0: until the pilot's first setpoint arms the robot):
 
-* stage 1 (descend) from the first sample to the pilot's first gripper close request;
+* stage 1 (descend) from the start to the pilot's first gripper close request;
 * stage 2 (grasp) from there; each close request is a try (``try`` counts them);
 * stage 3 (take off) from the pilot's first deliberate depth change (a move of the depth reference of
   at least :data:`DELIBERATE_M`) after the grasp (the gripper holds a payload: hardpoint.Status reports
@@ -54,7 +55,21 @@ def _falls(flag: np.ndarray) -> np.ndarray:
 def find_stages(columns: Mapping[str, np.ndarray], carry_depths: int | None = None
                 ) -> tuple[list[StageInterval], list[dict], np.ndarray, np.ndarray]:
     """(stage intervals, events, ``stage`` column, ``try`` column) of the columns of a recorded run
-    (``time_s``, ``ref_depth_m``, ``gripper_cmd``, ``payload_attached``)."""
+    (``time_s``, ``ref_depth_m``, ``gripper_cmd``, ``payload_attached``; ``armed`` when known).
+
+    Stage 0 (the pre-roll) lasts until the first setpoint that arms the robot (with no ``armed`` column:
+    the first setpoint): before it the log has no references to track."""
+    t = columns["time_s"]
+    stage, events, tries = _procedure(columns, carry_depths)
+    armed = columns.get("armed")
+    started = np.isfinite(columns["ref_depth_m"]) & (np.nan_to_num(armed) > 0.5 if armed is not None else True)
+    first = int(np.argmax(started)) if started.any() else len(t)
+    stage[:first] = 0
+    return _intervals(t, stage), _with_release(events, t, columns), stage, tries
+
+
+def _procedure(columns: Mapping[str, np.ndarray], carry_depths: int | None) -> tuple[np.ndarray, list, np.ndarray]:
+    """The stages 1-4 (see the module docstring), the try events and the ``try`` column."""
     t = columns["time_s"]
     n = len(t)
     closes = _rises(columns["gripper_cmd"])
@@ -67,7 +82,7 @@ def find_stages(columns: Mapping[str, np.ndarray], carry_depths: int | None = No
               for i, k in enumerate(closes)]
     stage = np.ones(n)
     if not closes.size:
-        return _intervals(t, stage), events, stage, tries
+        return stage, events, tries
     stage[closes[0]:] = 2
     moves = deliberate_moves(t, columns["ref_depth_m"])
     if grasps.size:
@@ -80,7 +95,7 @@ def find_stages(columns: Mapping[str, np.ndarray], carry_depths: int | None = No
         after = t[later[0]] if later.size else np.inf
     take_off = moves[moves > after]
     if not take_off.size:
-        return _intervals(t, stage), _with_release(events, t, columns, grasps), stage, tries
+        return stage, events, tries
     t3 = take_off[0]
     stage[t >= t3 - 1e-9] = 3
     release_requests = t[opens[opens > np.searchsorted(t, t3)]] if opens.size else np.empty(0)
@@ -91,7 +106,7 @@ def find_stages(columns: Mapping[str, np.ndarray], carry_depths: int | None = No
         t4 = until
     if t4 is not None:
         stage[t >= t4 - 1e-9] = 4
-    return _intervals(t, stage), _with_release(events, t, columns, grasps), stage, tries
+    return stage, events, tries
 
 
 def _carry_start(moves: np.ndarray, carry_depths: int | None) -> float | None:
@@ -104,8 +119,8 @@ def _carry_start(moves: np.ndarray, carry_depths: int | None) -> float | None:
     return float(moves[-1]) if len(moves) >= 2 else None
 
 
-def _with_release(events: list[dict], t: np.ndarray, columns: Mapping[str, np.ndarray],
-                  grasps: np.ndarray) -> list[dict]:
+def _with_release(events: list[dict], t: np.ndarray, columns: Mapping[str, np.ndarray]) -> list[dict]:
+    grasps = _rises(columns["payload_attached"])
     if grasps.size:
         falls = _falls(columns["payload_attached"])
         falls = falls[falls > grasps[0]]
@@ -119,4 +134,4 @@ def _intervals(t: np.ndarray, stage: np.ndarray) -> list[StageInterval]:
         return []
     starts = np.flatnonzero(np.r_[True, stage[1:] != stage[:-1]])
     ends = np.r_[starts[1:], len(t) - 1]
-    return [StageInterval(int(stage[s]), float(t[s]), float(t[e])) for s, e in zip(starts, ends)]
+    return [StageInterval(int(stage[s]), float(t[s]), float(t[e])) for s, e in zip(starts, ends) if stage[s] != 0]

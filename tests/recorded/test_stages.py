@@ -3,7 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from support.recorded import rewrite
 
+from bench.canbus.ids import DataTypeId as D
+from bench.metrics import evaluate
 from bench.recorded import read_log
 from bench.recorded.stages import find_stages
 from bench.telemetry import Telemetry
@@ -57,3 +60,17 @@ def test_a_log_without_a_close_request_is_all_stage_1():
     stages, events, stage, tries = find_stages(columns)
     assert [(s.stage, s.start_s, s.end_s) for s in stages] == [(1, 0.0, t[-1])]
     assert events == [] and not tries.any()
+
+
+def test_before_the_first_setpoint_is_the_pre_roll(classic_run, tmp_path):
+    def late_pilot(items):          # the pilot station's first 3 s are not in the log
+        for f in items:
+            if not (f.timestamp < 3.0 and (f.arbitration_id >> 8) & 0xFFFF == D.PILOT_SETPOINT):
+                yield f
+    run = read_log(rewrite(classic_run.out_dir / "bus.log", tmp_path / "late.log", late_pilot))
+    t, stage = run.telemetry.time_s, run.telemetry.stage
+    first = run.series["setpoint"].time_s[0]
+    assert 3.0 <= first < 3.2
+    assert np.all(stage[t < first] == 0) and np.all(stage[t >= first] == 1)
+    assert [(s.stage, s.start_s) for s in run.stages] == [(1, first)]
+    assert np.isfinite(evaluate(run.telemetry, "rmse_depth_m", None, signal="sensed"))   # the pre-roll not counted
