@@ -27,6 +27,12 @@ NOT_JUDGEABLE = "not judgeable from a log"
 _COLUMN = re.compile(r"no column '([^']+)'")
 
 
+def _needs(exc: MissingColumn) -> str:
+    """The column a :class:`MissingColumn` names (its message, ``... no column 'x' ...``), else the message."""
+    match = _COLUMN.search(str(exc))
+    return match.group(1) if match else str(exc)
+
+
 def judge_bounds(run: RecordedRun, scenario: Scenario) -> list[dict[str, Any]]:
     """Every bound of ``scenario`` on the recorded run, as summary.json writes bounds, plus ``judgeable``
     (and ``needs``: the column a bound a log cannot judge asks for)."""
@@ -37,8 +43,7 @@ def judge_bounds(run: RecordedRun, scenario: Scenario) -> list[dict[str, Any]]:
             value = evaluate(run.telemetry, bound.metric, ctx, **dict(bound.params))
         except MissingColumn as exc:
             entry = BoundResult(bound, math.nan, False).as_dict()
-            match = _COLUMN.search(str(exc))
-            needs = match.group(1) if match else str(exc)
+            needs = _needs(exc)
             doc = f"{NOT_JUDGEABLE}: its metric needs the column {needs}, which only the bench records"
             entry.update(passed=None, judgeable=False, needs=needs,
                          doc=f"{doc}. {entry['doc']}" if entry["doc"] else doc)
@@ -76,8 +81,7 @@ def judged_metrics(run: RecordedRun, scenario: Scenario) -> dict[str, Any]:
         try:
             out[name] = evaluate(telemetry, name, ctx)
         except MissingColumn as exc:
-            match = _COLUMN.search(str(exc))
-            missing[name] = match.group(1) if match else str(exc)
+            missing[name] = _needs(exc)
         except (ValueError, ZeroDivisionError, IndexError):
             out[name] = math.nan
     out["not_judgeable"] = missing
@@ -88,6 +92,7 @@ def summary_of(run: RecordedRun, scenario: Scenario) -> dict[str, Any]:
     """summary.json of a judged log, in the run's schema (verdict, bounds, metrics, stages, events, counters)."""
     bounds = judge_bounds(run, scenario)
     verdict = verdict_of(bounds)
+    metrics = judged_metrics(run, scenario)
     pilot = scenario.pilot
     return {
         "scenario": scenario.name,
@@ -98,8 +103,8 @@ def summary_of(run: RecordedRun, scenario: Scenario) -> dict[str, Any]:
         "expect": scenario.info.expect,
         "error": None,
         "bounds": bounds,
-        "metrics": judged_metrics(run, scenario),
-        "grasp_tries": run.tries,
+        "metrics": metrics,
+        "grasp_tries": int(metrics.get("grasp_tries") or 0),      # the try that grasped, 0 without a grasp
         "sim_time_s": round(run.duration_s, 6),
         "seed": None,
         "nodes": run.nodes.as_dict(),
