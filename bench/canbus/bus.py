@@ -31,14 +31,16 @@ Nodes follow the bus: :func:`carries_fd`.
 """
 from __future__ import annotations
 
+import contextlib
 import ipaddress
 import os
 import socket
+import stat
 import struct
 import sys
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any, Mapping
+from typing import Any, Iterator, Mapping
 
 import can
 import numpy as np
@@ -93,6 +95,11 @@ class BusSpec:
 
     def __hash__(self) -> int:
         return hash((self.interface, self.channel, tuple(self.options.items()), self.allow_network))
+
+    @property
+    def carries_fd(self) -> bool:
+        """Whether the bus carries CAN FD frames: udp_multicast unless ``fd=false``, others with ``fd=true``."""
+        return bool(self.options.get("fd", self.interface == DEFAULT_INTERFACE))
 
     # ------------------------------------------------------------------ text form
     @classmethod
@@ -193,6 +200,23 @@ def open_bus(spec: BusSpec) -> can.BusABC:
             bus.shutdown()
             raise
     return bus
+
+
+@contextlib.contextmanager
+def opened(spec: BusSpec) -> Iterator[can.BusABC]:
+    """:func:`open_bus` as a context manager whose exit survives a bus that failed: a serial adapter
+    unplugged in the middle of a run cannot take slcan's closing command, and its port is closed
+    anyway (the error that ended the run stays the one reported)."""
+    bus = open_bus(spec)
+    try:
+        yield bus
+    finally:
+        try:
+            bus.shutdown()
+        except can.CanError:
+            port = getattr(bus, "serialPortOrig", None)
+            if port is not None:
+                port.close()
 
 
 def carries_fd(bus: can.BusABC) -> bool:
@@ -350,12 +374,23 @@ def _loopback_interface(group: str, timeout_s: float = 1.0) -> int:
 
 
 def _socket_of(bus: can.BusABC) -> socket.socket | None:
-    """A duplicate of the bus's socket (close it after use), None if the bus has none."""
+    """A duplicate of the bus's socket (close it after use), None if the bus has none (an interface
+    without a descriptor, or one whose descriptor is not a socket: slcan's serial port)."""
     try:
         fd = bus.fileno()
-    except NotImplementedError:
+    except (NotImplementedError, can.CanOperationError):
         return None
-    return socket.socket(fileno=os.dup(fd)) if fd >= 0 else None
+    if fd < 0 or not stat.S_ISSOCK(os.fstat(fd).st_mode):
+        return None
+    return socket.socket(fileno=os.dup(fd))
+
+
+def serial_pending(bus: can.BusABC) -> bool:
+    """Whether the serial port of a serial-line bus (python-can's ``slcan``) holds bytes not read yet: there,
+    ``recv(0)`` returns None for a line that is no frame (the adapter's acknowledgement of a frame sent)
+    although frames may follow it.  False for every other bus."""
+    port = getattr(bus, "serialPortOrig", None)
+    return port is not None and port.in_waiting > 0
 
 
 def receive_buffer_bytes(bus: can.BusABC) -> int | None:

@@ -29,6 +29,8 @@ import time
 
 import can
 
+from .bus import serial_pending
+
 log = logging.getLogger(__name__)
 #: ``errors`` key of :func:`recv_counted`: a datagram that is not a python-can frame.
 BAD_DATAGRAM = "bad_datagram"
@@ -58,7 +60,11 @@ def recv(bus: can.BusABC, timeout: float | None, spin_s: float | None = None) ->
     ``spin_s=None``: what :data:`SPIN_ENV` sets (no spin unless it is set).
     """
     msg = bus.recv(0.0)
-    if msg is not None or timeout == 0.0:
+    if msg is not None:
+        return msg
+    if timeout == 0.0:
+        while msg is None and serial_pending(bus):      # slcan: an acknowledgement line reads as no frame
+            msg = bus.recv(0.0)
         return msg
     if spin_s is None:
         spin_s = spin_from_env()

@@ -19,7 +19,8 @@ RawCommand per step whatever the order of the messages.
 Until the first timestamped message arrives there is no simulated time: the node
 announces itself with NodeStatus (uptime 0, MODE_INITIALIZATION) at start and then
 every ``announce_s`` of wall-clock I/O wait, so that a bench can see it is up.  This
-is the only use of the wall clock, and it ends when the simulation starts.
+is the only use of the wall clock, and it ends when the simulation starts (the first sensor sample or
+setpoint: real ESCs talking before the bench starts do not end it).
 
 A hostile or overloaded bus does not stop the node: a datagram that is not a CAN
 frame, a frame that does not decode and a frame sent as this node by another node
@@ -160,7 +161,9 @@ class ControllerNode:
                 next_announce = time.monotonic() + announce_s
             transfer = self.node.receive(poll_s)
             if transfer is not None:
-                heard = True            # someone is there: the simulation (or the robot) has started
+                # the simulation (or the robot) has started: a sample or a setpoint, not just other nodes
+                # (real ESCs) talking before the bench
+                heard = heard or transfer.data_type_id in SOURCES
                 self.handle(transfer)
                 received += 1
                 if received % self.OVERLOAD_CHECK_EVERY == 0:

@@ -39,12 +39,13 @@ import traceback
 from pathlib import Path
 from typing import Iterable, NamedTuple, Sequence
 
+import can
 import numpy as np
 
 from .. import __version__, errors
 from .. import params as robot_params
 from ..canbus import ids
-from ..canbus.bus import BusSpec, open_bus
+from ..canbus.bus import BusSpec, opened
 from ..canbus.log import SimTimeLogger
 from ..fmu import INDEX, FmuError, Plant, PlantError, ensure_built
 from ..hil.watch import Pacer, Watch, await_escs
@@ -153,7 +154,7 @@ class CoSimulation:
         logger = SimTimeLogger(self.out / "bus.log", clock=None)      # the port stamps frames with the clock
         controller = None
         try:
-            with open_bus(self.bus_spec) as bus, \
+            with opened(self.bus_spec) as bus, \
                     Plant(fmu_path, {**self._plant_parameters(), **pool_values},
                           self._start()) as plant, \
                     TelemetryRecorder(self.out / "telemetry.csv") as telemetry:
@@ -197,6 +198,10 @@ class CoSimulation:
             rec.error = f"interrupted ({exc})" if str(exc) else "interrupted"
         except (FmuError, ControllerProcessError):
             raise                       # bad input (exit status 2), not a run that went wrong
+        except can.CanOperationError as exc:        # the bus itself failed: an adapter unplugged, a driver down
+            cause = f" ({exc.__cause__})" if exc.__cause__ is not None else ""
+            rec.error = (f"the bus failed at t = {self.t:.2f} s: {exc}{cause}; is the CAN adapter still plugged in "
+                         f"and its driver up? (--bus {self.bus_spec})")
         except Exception as exc:        # a bug of the bench must still leave a verdict and the logs
             if isinstance(exc, OSError) and exc.errno in DISK_ERRNOS:      # a full disk: exit 3 naming the path
                 rec.error = f"cannot write {exc.filename or self.out}: {exc.strerror} (the run directory)"

@@ -18,6 +18,7 @@ from ..scenario.loader import Scenario
 from ..telemetry.table import Telemetry, TelemetryError
 from .master import CoSimulation
 from .process import parse_command
+from .traffic import run_load
 from .verdict import RunRecord, expected_status, reserve_summary, run_files, save_summary, write_summary
 
 
@@ -95,14 +96,19 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
         scenario = scenario.with_seed(options.seed)
     bus = _bus_spec(options.bus, scenario.run.bus)
     argv = _controller_argv(options.controller, scenario.run.controller)
+    real_esc = options.real_esc or scenario.run.real_esc
+    load = run_load(scenario, bus, real_esc)
+    if load.problem():                  # a real bus too slow for the run: refused before anything is written
+        raise BadInput(f"{'--bus' if options.bus is not None else '[run].bus'} {load.problem()}")
     out = open_out_dir(Path(options.out_dir) if options.out_dir else default_out_dir(scenario),
                        explicit=options.out_dir is not None)
     print(f"controller: {'none (an external controller on the bus)' if argv is None else shlex.join(argv)}"
           f" --bus {bus}", flush=True)
+    print("\n".join(load.lines()), flush=True)
     _on_disk(out / "summary.json", reserve_summary, scenario, out, str(bus))
     sim = CoSimulation(scenario, out, bus=bus, controller_argv=argv, realtime=options.realtime,
-                       real_esc=options.real_esc or scenario.run.real_esc, progress=options.progress,
-                       fmu=options.fmu)
+                       real_esc=real_esc, progress=options.progress, fmu=options.fmu)
+    sim.record.counters["bus_load"] = load.summary()
     try:
         record: RunRecord = sim.run()
     except BadInput as exc:             # found at the start (the FMU, the controller's command): exit 2,
