@@ -7,8 +7,9 @@ Each step the master publishes y(t_k), then hands :meth:`exchange` the step of t
   (:mod:`bench.cosim.lockstep`), then step the plant (Gauss-Seidel);
 * :class:`AheadExchange`: step the plant while the controller works on y(t_k), then wait
   (a Jacobi step, exact for the thrust: see :func:`steps_ahead`);
-* :class:`RealtimeExchange`: wait for nothing; handle what arrived, check the watch on real
-  hardware and the controller (:class:`bench.hil.watch.Watch`), then step the plant.
+* :class:`RealtimeExchange`: wait for nothing; handle what arrived (a RawCommand beyond the
+  answers owed is a node-id conflict: :meth:`Lockstep.paced`), check the watch on real hardware
+  and the controller (:class:`bench.hil.watch.Watch`), then step the plant.
 
 Every transfer that arrives goes to ``deliver(transfer, t)`` (the restbus).  The wall clock is
 read here only to count how long the lockstep waited (``lockstep_wait_wall_s``).
@@ -53,6 +54,7 @@ class LockstepExchange:
             for _ in range(sampled):
                 self.lockstep.await_answer(self.port, self.deliver, self.controller, t)
             self.waited_s += time.perf_counter() - wait0
+            self.lockstep.settle(self.port, self.deliver, t)     # a bus without echoes: before the next sample
         else:
             drain(self.port, self._unowed, t)
 
@@ -71,11 +73,12 @@ class RealtimeExchange:
 
     waited_s = 0.0                          # nothing is waited for
 
-    def __init__(self, port, deliver: Deliver, watch: Watch):
-        self.port, self.deliver, self.watch = port, deliver, watch
+    def __init__(self, lockstep: Lockstep, port, deliver: Deliver, watch: Watch):
+        self.lockstep, self.port, self.deliver, self.watch = lockstep, port, deliver, watch
 
     def exchange(self, t: float, advance: Callable[[], T]) -> T:
-        drain(self.port, self.deliver, t, self.watch)
+        # each RawCommand takes one of the answers owed so far: one beyond them is a node-id conflict
+        drain(self.port, self.lockstep.paced(self.deliver, self.lockstep.owed(), t), t, self.watch)
         self.watch.check(t)                             # before the plant steps on what the ESCs last said
         return advance()
 

@@ -29,6 +29,14 @@ counted per node (``conflicts``, summary.json ``counters.node_id_conflicts``), a
 event, one warning line per node, and a built-in bound that fails the run
 (:mod:`bench.cosim.verdict`): a test of a controller under a rogue node is not a
 valid test.
+
+On a bus that echoes nothing (python-can's ``slcan``, SocketCAN without
+``receive_own_messages``) every RawCommand read after the sample was sent is after
+it; what arrived after the answer is read before the next sample goes out
+(:meth:`Lockstep.settle`), so a surplus RawCommand is a conflict there instead of
+the next sample's answer.  In real time (:meth:`Lockstep.paced`) nothing is waited
+for: each RawCommand from node 10 takes one of the answers owed so far, and one
+beyond them is a conflict.
 """
 from __future__ import annotations
 
@@ -123,6 +131,8 @@ class Lockstep:
         self._marks: collections.deque[int] = collections.deque()   # port.frames_sent when an answer fell due
         self.conflicts: dict[int, int] = {}                 # node id -> frames claiming it that were not its
         self.ahead_of_echo = 0                              # answers taken that came before their sample's echo
+        self._credit: collections.deque[float] = collections.deque()   # real time: answers owed, by sample time
+        self._waited = False                                # an answer was waited for (after its echo, if any)
 
     def attach(self, port, events: EventLog) -> None:
         """Follow what ``port`` (a BenchPort) sends and the conflicts it sees; events go to ``events``."""
@@ -170,6 +180,40 @@ class Lockstep:
             return deliver(transfer, t)
         return screened
 
+    def paced(self, deliver: Callable[[codec.Transfer, float], object], owed: int,
+              t: float) -> Callable[[codec.Transfer, float], object]:
+        """``deliver`` for a real-time step, where nothing is waited for: the ``owed`` answers that fell due
+        at ``t`` join those not answered yet, and a RawCommand from node 10 takes the oldest of them; one
+        when none is owed (a rogue node, a second bench, a second answer) is a conflict, not delivered.
+        An answer not given within ``timeout_s`` is no longer owed (the controller skipped that sample:
+        the real-time watch judges its silence)."""
+        credit = self._credit
+        credit.extend([t] * owed)
+        self._marks.clear()                          # the echo marks serve the lockstep's wait only
+        while credit and t - credit[0] > self.timeout_s:
+            credit.popleft()
+
+        def screened(transfer: codec.Transfer, now: float):
+            if is_answer(transfer):
+                if not credit:
+                    self.conflict(ids.NodeId.CONTROLLER, "an esc.RawCommand that answers no sample (more "
+                                  "RawCommands than samples in real time)")
+                    return None
+                credit.popleft()
+            return deliver(transfer, now)
+        return screened
+
+    def settle(self, port, deliver: Callable[[codec.Transfer, float], object], t: float) -> None:
+        """After the answers owed at ``t`` and before the next sample goes out, on a bus that echoes
+        nothing (a serial adapter, SocketCAN without its own frames): read what came since the answer.
+        A RawCommand there answers no sample, so it is a conflict (on such a bus nothing else marks the
+        moment a sample reached the bus: without this, a surplus RawCommand would be taken for the next
+        sample's answer)."""
+        if self._waited and port.echoed_through() is None:      # an answer taken, and no echo before it
+            screened = self.unowed(deliver)
+            while (transfer := port.receive(0.0)) is not None:
+                screened(transfer, t)
+
     def _not_an_answer(self) -> None:
         self.conflict(ids.NodeId.CONTROLLER, "an esc.RawCommand that answers no sample (sent before "
                       "the sample reached the bus, or a second one for a sample)")
@@ -190,6 +234,7 @@ class Lockstep:
         """Block until the controller's RawCommand for the sample at ``t``; every transfer that
         arrives meanwhile goes to ``deliver(transfer, t)`` (the restbus), the answer too."""
         timeout_s = self.timeout_s
+        self._waited = True
         deadline = time.monotonic() + timeout_s
         mark = self._marks.popleft() if self._marks else 0
         held, echoed_at = None, None              # a RawCommand ahead of the echo; when the echo was seen
