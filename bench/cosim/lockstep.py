@@ -210,9 +210,9 @@ class Lockstep:
         moment a sample reached the bus: without this, a surplus RawCommand would be taken for the next
         sample's answer)."""
         if self._waited and port.echoed_through() is None:      # an answer taken, and no echo before it
-            screened = self.unowed(deliver)
-            while (transfer := port.receive(0.0)) is not None:
-                screened(transfer, t)
+            screened, deadline = self.unowed(deliver), time.monotonic() + self.AHEAD_GRACE_S
+            while time.monotonic() < deadline and (transfer := port.receive(0.0)) is not None:
+                screened(transfer, t)                            # (a flood does not hold the step)
 
     def _not_an_answer(self) -> None:
         self.conflict(ids.NodeId.CONTROLLER, "an esc.RawCommand that answers no sample (sent before "
