@@ -24,8 +24,13 @@ jobs:
           UDROBOT_TEST_BUS: socketcan:vcan0
         # --basetemp keeps the tests' run directories (telemetry, bus.log, report.html) under runs/
         run: .venv/bin/python -m pytest -m e2e tests/system/test_e2e_procedures.py --basetemp=runs/pytest --junitxml=runs/junit.xml
-      - name: The ball procedure on socketcan:vcan0, as a user runs it
-        run: .venv/bin/bench run ball --bus socketcan:vcan0 --out runs/ball-vcan -q
+      - name: The procedures on socketcan:vcan0, as a user runs them (the bus load is printed first)
+        run: |
+          for name in ball bottle plant; do .venv/bin/bench run $name --bus socketcan:vcan0 --out runs/$name-vcan -q; done
+      - name: The ball on socketcan:vcan0 without echoes (receive_own_messages=false, as a bus that echoes nothing)
+        run: .venv/bin/bench run ball --bus socketcan:vcan0,receive_own_messages=false --out runs/ball-vcan-no-echo -q
+      - name: SocketCAN tests (vcan0 exists here; they skip with "no vcan0 on this machine" elsewhere)
+        run: .venv/bin/python -m pytest -m socketcan -rs tests
       - name: Keep the run directories
         if: always()
         uses: actions/upload-artifact@v4

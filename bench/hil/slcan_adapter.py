@@ -1,7 +1,7 @@
 """A stand-in for a USB-serial SLCAN adapter (CANable and the like): ``python -m bench.hil.slcan_adapter --bus SPEC``.
 
 A separate process that opens a pseudo-terminal, prints the path of its serial end
-(``/dev/pts/N``: give it to the bench as ``--bus slcan:/dev/pts/N,bitrate=1000000``) and
+(``/dev/pts/N``, or the ``--link`` given: give it to the bench as ``--bus slcan:/dev/pts/N,bitrate=1000000``) and
 speaks the Lawicel/SLCAN ASCII protocol there as python-can's ``slcan`` interface and a
 CANable do, bridged to a virtual classic-CAN bus (``udp_multicast:[GROUP]:PORT,fd=false``,
 hop limit 0) on which the controller and the ESC stand-ins live.  Commands end with
@@ -273,6 +273,7 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     p.add_argument("--tx-queue", type=int, default=64, help="frames the adapter holds for the bus")
     p.add_argument("--rx-queue", type=int, default=512, help="frames the adapter holds for the serial side")
     p.add_argument("--stats", help="write the counters to this JSON file at the end")
+    p.add_argument("--link", help="also name the serial end by this symbolic link (as udev's /dev/serial/by-id)")
     return p.parse_args(argv)
 
 
@@ -293,6 +294,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     tty.setraw(slave)                      # no echo, no line discipline: bytes as a USB CDC port passes them
     os.set_blocking(master, False)
     adapter = Adapter(master, bus, args)
+    if args.link:
+        os.symlink(os.ttyname(slave), args.link)
     print(os.ttyname(slave), flush=True)
     try:
         serve(adapter, stop)
@@ -300,6 +303,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if exc.errno != errno.EIO:
             raise
     finally:
+        if args.link:
+            os.unlink(args.link)
         os.close(master)                   # unplugged: the bench's reads fail
         os.close(slave)
         bus.shutdown()

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import re
 import subprocess
 import sys
@@ -190,3 +191,14 @@ with open_bus(BusSpec.parse(sys.argv[1])) as bus:
         k += 1
         time.sleep(0.003)
 """
+
+
+@pytest.mark.socketcan
+@pytest.mark.skipif(not os.path.exists("/sys/class/net/vcan0"), reason="no vcan0 on this machine")
+def test_socketcan_without_echoes_keeps_the_answer_rule(tmp_path):
+    """SocketCAN without receive_own_messages echoes nothing, as a serial adapter: a quiet run passes, with
+    one answer per sample."""
+    code, summary, text = bench_run(scenario(tmp_path, 3.0), tmp_path / "run",
+                                    "socketcan:vcan0,receive_own_messages=false")
+    assert code == 0 and summary["verdict"] == "pass", text
+    assert summary["counters"]["node_id_conflicts"] == {} and summary["counters"]["commands_received"] == 300
