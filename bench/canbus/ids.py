@@ -89,6 +89,13 @@ GRIPPER_GRIP = 1
 #: Full scale of esc.RawCommand (int14): cmd = RAW_COMMAND_FULL_SCALE * unity.
 RAW_COMMAND_FULL_SCALE = 8191
 
+#: The controller's cadence besides its one esc.RawCommand per sample (docs/controller.md, "It writes"): the
+#: shipped controller's udrobot.ControllerStatus rate (Hz of simulated time, its default ``status_rate_hz``),
+#: its hardpoint.Command repeat (s), and every node's uavcan.protocol.NodeStatus period (s).
+CONTROLLER_STATUS_RATE_HZ = 10.0
+HARDPOINT_REPEAT_S = 1.0
+NODE_STATUS_PERIOD_S = 1.0
+
 #: Transfer priorities (0 highest .. 31 lowest), as ArduPilot uses them.
 PRIORITY_HIGH = 8      # esc.RawCommand, ahrs.Solution
 PRIORITY_MEDIUM = 16   # status messages, setpoints

@@ -113,8 +113,8 @@ class ControllerNode:
         config = controller.config
         self._gripper_close = _constant(DataTypeId.PILOT_SETPOINT, "GRIPPER_CLOSE")
         self._status = RateClock(config.status_rate_hz)
-        self._node_status = NodeStatusClock(node, period_s=1.0)
-        self._gripper = OnChange(repeat_s=1.0)
+        self._node_status = NodeStatusClock(node, period_s=ids.NODE_STATUS_PERIOD_S)
+        self._gripper = OnChange(repeat_s=ids.HARDPOINT_REPEAT_S)
         self._gripper_state: tuple | None = None
         self._answered_s: float | None = None
         self._drops = 0                                                  # kernel drops already reported

@@ -44,7 +44,7 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from bench import params as robot_params
-from bench.canbus.ids import NodeId
+from bench.canbus.ids import CONTROLLER_STATUS_RATE_HZ, NodeId
 from bench.controller.estimator import EstimatorSettings
 from bench.controller.gains import AXES, Gains, Line4, algorithm1, axis_models
 from bench.tables import Rule, TableError, check_value, parse, rules_from_hints
@@ -91,7 +91,7 @@ class ControllerConfig:
     axes: Mapping[str, AxisConfig] = field(default_factory=lambda: DEFAULT_AXES)
     estimator: EstimatorSettings = EstimatorSettings()
     sensor_timeout_s: float = 0.5
-    status_rate_hz: float = 10.0
+    status_rate_hz: float = CONTROLLER_STATUS_RATE_HZ
     node_id: int = int(NodeId.CONTROLLER)
     bus: str | None = None
     parameters: str | None = None

@@ -1,13 +1,15 @@
 """The steady traffic of a run on its bus, for its bus load (:mod:`bench.canbus.load`).
 
 Not a table of rates: :func:`traffic` drives the run's own restbus (:class:`Restbus`,
-built from the scenario as a run builds it) and the shipped controller's node
-(:class:`bench.controller.app.ControllerNode`, fed what the restbus sends) for
-:data:`bench.canbus.load.DRY_RUN_S` of simulated time, and encodes every transfer as
-the bus carries it (classic 8-byte frames or CAN FD).  The controller's side is its
-contract (one esc.RawCommand per ahrs.Solution) and the shipped controller's slower
-messages; a real ESC's esc.Status is counted at :data:`REAL_ESC_STATUS_HZ` (the top of
-the 10-50 Hz that DroneCAN ESCs publish) instead of the emulated ESC's rate.
+built from the scenario as a run builds it) for :data:`bench.canbus.load.DRY_RUN_S` of
+simulated time and encodes every transfer as the bus carries it (classic 8-byte frames
+or CAN FD).  The controller's side is its contract, as the lockstep counts it
+(:class:`bench.cosim.lockstep.ControllerAnswers`: one esc.RawCommand per sample, cmd[0..3]),
+with the other messages the shipped controller sends with each answer at the cadence
+``bench.canbus.ids`` gives them (udrobot.ControllerStatus, hardpoint.Command, NodeStatus;
+docs/controller.md, "It writes").  The bench imports nothing of the controller: it is the
+unit under test.  A real ESC's esc.Status is counted at :data:`REAL_ESC_STATUS_HZ` (the
+top of the 10-50 Hz that DroneCAN ESCs publish) instead of the emulated ESC's rate.
 """
 from __future__ import annotations
 
@@ -17,13 +19,13 @@ import numpy as np
 
 from .. import params as robot_params
 from ..canbus import codec, ids
+from ..canbus.clock import RateClock
 from ..canbus.load import DRY_RUN_S, Load, Stream, bus_load
-from ..controller.app import ControllerNode
-from ..controller.config import load_config
-from ..controller.core import Controller
 from ..fmu import INDEX
+from .lockstep import ControllerAnswers
 from .restbus import ESC_STATUS_RATE_HZ, Restbus, build_nodes
 
+D = ids.DataTypeId
 #: esc.Status of a real ESC (Hz): the top of what DroneCAN ESCs publish.
 REAL_ESC_STATUS_HZ = 50.0
 
@@ -34,7 +36,6 @@ class _Recorder:
     def __init__(self, fd: bool, scale: dict[int, float]):
         self.fd, self.scale = fd, scale
         self.streams: dict[tuple[int, int], Stream] = {}
-        self.inbox: list[codec.Transfer] = []
 
     def record(self, node_id: int, payload, priority: int) -> None:
         dtid = codec.get_dronecan_data_type(payload).default_dtid
@@ -48,26 +49,40 @@ class _Recorder:
 
 
 class _RestbusSide(_Recorder):
-    """The port a dry-run restbus publishes through: every transfer recorded and kept for the controller."""
+    """The port a dry-run restbus publishes through: every transfer recorded, and counted for the contract."""
+
+    def __init__(self, fd: bool, scale: dict[int, float], answers: ControllerAnswers):
+        super().__init__(fd, scale)
+        self.answers = answers
 
     def publish(self, node_id: int, payload, priority: int) -> bool:
         self.record(node_id, payload, priority)
-        self.inbox.append(codec.Transfer(codec.get_dronecan_data_type(payload).default_dtid, int(node_id), 0,
-                                         priority, payload))
+        stamp = getattr(payload, "timestamp", None)
+        if stamp is not None:
+            self.answers.arrived(codec.get_dronecan_data_type(payload).default_dtid, stamp.usec * 1e-6)
         return True
 
 
-class _ControllerSide:
-    """The bus node a dry-run ControllerNode publishes through."""
+class _Controller:
+    """What a controller meeting the contract sends for each answer owed, in the shipped controller's order."""
 
     def __init__(self, recorder: _Recorder):
-        self.recorder, self.node_id, self.bus = recorder, int(ids.NodeId.CONTROLLER), None
+        self.recorder = recorder
+        self.status = RateClock(ids.CONTROLLER_STATUS_RATE_HZ)
+        self.hardpoint = RateClock.every(ids.HARDPOINT_REPEAT_S)
+        self.node_status = RateClock.every(ids.NODE_STATUS_PERIOD_S)
 
-    def publish(self, payload, *, priority: int = ids.PRIORITY_MEDIUM, transfer_id: int | None = None) -> None:
-        self.recorder.record(self.node_id, payload, priority)
-
-    def respond(self, request, payload) -> None:
-        """Service answers (GetNodeInfo at start-up) are not steady traffic."""
+    def answer(self, t: float) -> None:
+        send = self.recorder.record
+        if self.hardpoint.due(t):
+            send(ids.NodeId.CONTROLLER, codec.message(D.HARDPOINT_COMMAND, hardpoint_id=ids.GRIPPER_HARDPOINT_ID,
+                                                      command=ids.GRIPPER_RELEASE), ids.PRIORITY_MEDIUM)
+        if self.status.due(t):
+            send(ids.NodeId.CONTROLLER, codec.message(D.CONTROLLER_STATUS, timestamp={"usec": round(t * 1e6)},
+                                                      wrench=[0.0] * 4, thrust=[0.0] * 4), ids.PRIORITY_MEDIUM)
+        if self.node_status.due(t):
+            send(ids.NodeId.CONTROLLER, codec.message(D.NODE_STATUS, uptime_sec=int(t)), ids.PRIORITY_LOW)
+        send(ids.NodeId.CONTROLLER, codec.message(D.ESC_RAW_COMMAND, cmd=[0] * len(ids.ESC_NODES)), ids.PRIORITY_HIGH)
 
 
 class _Setpoint:
@@ -80,17 +95,17 @@ def traffic(scenario, *, fd: bool, real_esc: Iterable[int] = ()) -> list[Stream]
     robot = robot_params.load()
     plant = {**robot.values("plant"), **scenario.plant}
     scale = {int(ids.ESC_NODES[i]): REAL_ESC_STATUS_HZ / ESC_STATUS_RATE_HZ for i in real_esc}
-    side = _RestbusSide(fd, scale)
+    answers = ControllerAnswers(scenario.run.sensor_timeout_s)
+    side = _RestbusSide(fd, scale, answers)
     restbus = Restbus(build_nodes(scenario, robot, np.random.default_rng(0)), side, plant)
-    controller = ControllerNode(_ControllerSide(side), Controller(load_config()))
+    controller = _Controller(side)
     y = np.zeros(len(INDEX))
     y[INDEX["pressure"]] = plant["p_atm"]
     h = scenario.info.step_s
     for k in range(int(round(DRY_RUN_S / h))):
         restbus.publish(k * h, y, _Setpoint)
-        inbox, side.inbox = side.inbox, []
-        for transfer in inbox:
-            controller.handle(transfer)
+        for _ in range(answers.take()):
+            controller.answer(k * h)
     return sorted(side.streams.values(), key=lambda s: (s.node_id, s.type_name))
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import random
 
+import can
 import pytest
 from support.slcan import SerialRig, bench_run, scenario
 
@@ -92,6 +93,11 @@ def test_a_run_sends_the_frames_its_load_counts(tmp_path):
     assert sent_per_s == pytest.approx(per_s, rel=0.05)
     answers = next(m for m in load["messages"] if m["type"] == "uavcan.equipment.esc.RawCommand")
     assert summary["counters"]["commands_received"] / summary["sim_time_s"] == pytest.approx(answers["frames_per_s"])
+    # the controller's side (its contract and the cadence of ids.py) against what the shipped controller sent
+    controller = sum(m["frames_per_s"] for m in load["messages"] if m["node_id"] == ids.NodeId.CONTROLLER)
+    logged = [f for f in can.LogReader(tmp_path / "run" / "bus.log")
+              if f.arbitration_id & 0x7F == ids.NodeId.CONTROLLER and not f.arbitration_id >> 7 & 1 and f.timestamp > 0]
+    assert len(logged) / summary["sim_time_s"] == pytest.approx(controller, rel=0.05)
 
 
 def test_a_real_bus_too_slow_for_the_run_is_refused(tmp_path):

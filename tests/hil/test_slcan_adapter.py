@@ -11,7 +11,8 @@ import can
 import pytest
 from support.slcan import SerialRig
 
-from bench.canbus.bus import BusSpec, open_bus
+from bench.canbus import wait
+from bench.canbus.bus import BusSpec, kernel_drops, open_bus, opened, receive_buffer_bytes
 from bench.canbus.load import frame_bits
 
 pytestmark = pytest.mark.timeout(120)
@@ -135,3 +136,57 @@ def test_an_unplugged_adapter_is_a_bus_error_for_python_can(tmp_path):
                 bus.shutdown()
             except can.CanError:
                 bus.serialPortOrig.close()
+
+
+def test_a_poll_reads_past_the_adapters_acknowledgements(tmp_path):
+    """python-can's slcan returns no frame for an acknowledgement line; the bench's poll (``wait.recv`` with
+    timeout 0) goes on while the serial port holds more, so frames behind acknowledgements are not left."""
+    with SerialRig(tmp_path) as rig, open_bus(rig.virtual) as other:
+        bus = slcan_bus(rig)
+        try:
+            for i in range(5):
+                other.send(can.Message(arbitration_id=0x2000 + i, data=b"\x01", is_extended_id=True))
+                bus.send(can.Message(arbitration_id=0x3000 + i, data=b"\x02", is_extended_id=True))   # one ack each
+            time.sleep(0.5)                                            # all of it in the pty now
+            polled = []
+            while (msg := wait.recv(bus, 0.0)) is not None:
+                polled.append(msg.arbitration_id)
+            assert polled == [0x2000 + i for i in range(5)]
+        finally:
+            bus.shutdown()
+
+
+def test_a_serial_port_is_no_socket():
+    """The socket counters of a bus whose descriptor is a serial port (a pipe here) are unknown, not an error."""
+    read, write = os.pipe()
+
+    class SerialLike(can.BusABC):
+        def __init__(self):
+            super().__init__(channel="pipe")
+
+        def send(self, msg, timeout=None):
+            pass
+
+        def _recv_internal(self, timeout):
+            return None, False
+
+        def fileno(self):
+            return read
+
+    try:
+        bus = SerialLike()
+        assert receive_buffer_bytes(bus) is None and kernel_drops(bus) is None
+    finally:
+        os.close(read)
+        os.close(write)
+
+
+def test_a_bus_that_fails_its_shutdown_still_closes(tmp_path):
+    with SerialRig(tmp_path) as rig:
+        with pytest.raises(can.CanOperationError):
+            with opened(BusSpec.parse(rig.slcan)) as bus:
+                rig.unplug()
+                for _ in range(50):
+                    bus.recv(0.05)
+                    bus.send(can.Message(arbitration_id=0x10, data=b"\x01", is_extended_id=True))
+        assert not bus.serialPortOrig.is_open                         # the error that ended it stays the one raised
