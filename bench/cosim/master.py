@@ -200,8 +200,8 @@ class CoSimulation:
             raise                       # bad input (exit status 2), not a run that went wrong
         except can.CanOperationError as exc:        # the bus itself failed: an adapter unplugged, a driver down
             cause = f" ({exc.__cause__})" if exc.__cause__ is not None else ""
-            rec.error = (f"the bus failed at t = {self.t:.2f} s: {exc}{cause}; is the CAN adapter still plugged in "
-                         f"and its driver up? (--bus {self.bus_spec})")
+            rec.error = (f"the bus failed at t = {self.clock.t:.2f} s: {exc}{cause}; is the CAN adapter still "
+                         f"plugged in and its driver up? (--bus {self.bus_spec})")
         except Exception as exc:        # a bug of the bench must still leave a verdict and the logs
             if isinstance(exc, OSError) and exc.errno in DISK_ERRNOS:      # a full disk: exit 3 naming the path
                 rec.error = f"cannot write {exc.filename or self.out}: {exc.strerror} (the run directory)"
