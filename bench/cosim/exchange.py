@@ -27,9 +27,11 @@ T = TypeVar("T")
 Deliver = Callable[[object, float], object]
 
 
-def drain(port, deliver: Deliver, t: float, watch: Watch | None = None) -> None:
-    """Everything the port has now goes to ``deliver`` (and, in real time, is seen by ``watch``)."""
-    while (transfer := port.receive(0.0)) is not None:
+def drain(port, deliver: Deliver, t: float, watch: Watch | None = None, until_s: float | None = None) -> None:
+    """Everything the port has now goes to ``deliver`` (and, in real time, is seen by ``watch``); with
+    ``until_s`` (``time.monotonic``), not past it: traffic faster than the bench reads it (a serial adapter)
+    waits for the next step instead of holding this one."""
+    while (until_s is None or time.monotonic() < until_s) and (transfer := port.receive(0.0)) is not None:
         deliver(transfer, t)
         if watch is not None:
             watch.saw(transfer)
@@ -73,12 +75,15 @@ class RealtimeExchange:
 
     waited_s = 0.0                          # nothing is waited for
 
-    def __init__(self, lockstep: Lockstep, port, deliver: Deliver, watch: Watch):
+    def __init__(self, lockstep: Lockstep, port, deliver: Deliver, watch: Watch, step_s: float):
         self.lockstep, self.port, self.deliver, self.watch = lockstep, port, deliver, watch
+        self.step_s = step_s
 
     def exchange(self, t: float, advance: Callable[[], T]) -> T:
-        # each RawCommand takes one of the answers owed so far: one beyond them is a node-id conflict
-        drain(self.port, self.lockstep.paced(self.deliver, self.lockstep.owed(), t), t, self.watch)
+        # each RawCommand takes one of the answers owed so far: one beyond them is a node-id conflict;
+        # reading takes at most one step of wall clock
+        drain(self.port, self.lockstep.paced(self.deliver, self.lockstep.owed(), t), t, self.watch,
+              time.monotonic() + self.step_s)
         self.watch.check(t)                             # before the plant steps on what the ESCs last said
         return advance()
 

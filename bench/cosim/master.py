@@ -234,7 +234,7 @@ class CoSimulation:
         if self.realtime:
             watch = Watch(rig.restbus.real_escs, self.s.run.esc_timeout_s, rig.controller,
                           self.s.run.lockstep_timeout_s, self.record.events)
-            return RealtimeExchange(rig.lockstep, rig.port, rig.restbus.handle, watch)
+            return RealtimeExchange(rig.lockstep, rig.port, rig.restbus.handle, watch, self.h)
         cls = AheadExchange if steps_ahead(rig.restbus.rotors, self.h) else LockstepExchange
         return cls(rig.lockstep, rig.port, rig.restbus.handle, rig.controller)
 

@@ -108,7 +108,6 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
     _on_disk(out / "summary.json", reserve_summary, scenario, out, str(bus))
     sim = CoSimulation(scenario, out, bus=bus, controller_argv=argv, realtime=options.realtime,
                        real_esc=real_esc, progress=options.progress, fmu=options.fmu)
-    sim.record.counters["bus_load"] = load.summary()
     try:
         record: RunRecord = sim.run()
     except BadInput as exc:             # found at the start (the FMU, the controller's command): exit 2,
@@ -118,6 +117,7 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
     except OSError as exc:              # the files of the run could not be closed (a full disk)
         record = sim.record
         record.error = record.error or f"cannot write {exc.filename or out}: {exc.strerror}"
+    record.counters["bus_load"] = load.summary()
     if record.error and record.error.startswith("cannot write"):
         whole_rows(out / "telemetry.csv")
     telemetry = _telemetry(out)         # read once, for the summary and the report
