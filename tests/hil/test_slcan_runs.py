@@ -18,7 +18,7 @@ import pytest
 from support.slcan import SerialRig, bench_run, scenario
 
 from bench.cosim.process import die_with_parent
-from bench.report.telemetry import Telemetry
+from bench.telemetry.table import Telemetry
 
 pytestmark = [pytest.mark.timeout(300), pytest.mark.skipif(not sys.platform.startswith("linux"), reason="ptys")]
 
