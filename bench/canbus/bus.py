@@ -48,6 +48,8 @@ import numpy as np
 DEFAULT_INTERFACE = "udp_multicast"
 #: Option of the text form (not passed to python-can) that lifts the local-only rule.
 ALLOW_NETWORK = "allow_network"
+#: python-can interfaces whose channel is a serial port: one process owns it.
+SERIAL_INTERFACES = frozenset({"slcan", "serial", "robotell", "seeedstudio"})
 #: Receive buffer asked for the default bus's socket (bytes): about 5,000 datagrams, a quarter of a
 #: second of a run's traffic (the kernel caps it at net.core.rmem_max; :func:`receive_buffer_bytes`).
 RECEIVE_BUFFER_BYTES = 4 * 1024 * 1024

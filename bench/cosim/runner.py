@@ -12,7 +12,7 @@ from typing import Any
 import can
 
 from ..calibration import trust
-from ..canbus.bus import BusSpec, open_bus
+from ..canbus.bus import SERIAL_INTERFACES, BusSpec, open_bus
 from ..errors import BadInput, RunAborted
 from ..scenario.loader import Scenario
 from ..telemetry.table import Telemetry, TelemetryError
@@ -96,6 +96,10 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
         scenario = scenario.with_seed(options.seed)
     bus = _bus_spec(options.bus, scenario.run.bus)
     argv = _controller_argv(options.controller, scenario.run.controller)
+    if argv is not None and bus.interface in SERIAL_INTERFACES:
+        raise BadInput(f"--bus {bus}: a serial port has one owner, the bench: the controller it would start "
+                       "cannot open it too; run the controller on the robot (or behind another adapter) and give "
+                       "--controller none")
     real_esc = options.real_esc or scenario.run.real_esc
     load = run_load(scenario, bus, real_esc)
     if load.problem():                  # a real bus too slow for the run: refused before anything is written

@@ -46,8 +46,8 @@ from ..canbus.bus import BusSpec, open_bus
 from ..canbus.identity import NodeIdentity
 from ..canbus.load import frame_bits, stuff_bits
 
-BITRATES = {"S0": 10_000, "S1": 20_000, "S2": 50_000, "S3": 100_000, "S4": 125_000, "S5": 250_000,
-            "S6": 500_000, "S7": 750_000, "S8": 1_000_000, "S9": 83_300}
+BITRATES = {b"S0": 10_000, b"S1": 20_000, b"S2": 50_000, b"S3": 100_000, b"S4": 125_000, b"S5": 250_000,
+            b"S6": 500_000, b"S7": 750_000, b"S8": 1_000_000, b"S9": 83_300}
 OK, ERROR = b"\r", b"\a"
 VERSION = b"V1013\r"                  # hardware 10, software 13 (python-can reads two digits each)
 SERIAL_NUMBER = b"NUDRB\r"
@@ -55,7 +55,8 @@ FLAG_TX_FULL, FLAG_OVERRUN = 0x02, 0x08
 
 
 def wire_s(frame: can.Message, bitrate: int) -> float:
-    """Bus time of a classic frame (s): its bits with its own stuffing, then the interframe space."""
+    """Bus time of a classic frame (s): its bits with its own stuffing, then the interframe space (an 11-bit
+    frame's stuffing is counted as if its id were the top of a 29-bit one: close enough for a bound)."""
     data = b"" if frame.is_remote_frame else bytes(frame.data)
     bits = frame_bits(len(data), worst=False)[0] - (20 if not frame.is_extended_id else 0)
     return (bits + stuff_bits(frame.arbitration_id if frame.is_extended_id else frame.arbitration_id << 18,
@@ -109,10 +110,10 @@ class Adapter:
     def command(self, line: bytes) -> bytes:
         """The answer to one command line (without its ``\\r``)."""
         head = line[:1]
-        if line in BITRATES_B:
+        if line in BITRATES:
             if self.open:
                 return ERROR
-            self.bitrate = BITRATES_B[line]
+            self.bitrate = BITRATES[line]
             return OK
         if head in (b"O", b"L"):
             if self.open:
@@ -235,9 +236,6 @@ class Adapter:
                 "refused_closed": c["refused_closed"], "refused_commands": c["refused_commands"],
                 "not_classic": c["not_classic"], "bad_datagrams": c["bad_datagrams"],
                 "bus_load_pct": round(100 * self.busy_s / elapsed, 2), "elapsed_s": round(elapsed, 2)}
-
-
-BITRATES_B = {key.encode(): value for key, value in BITRATES.items()}
 
 
 def serve(adapter: Adapter, stop: list) -> None:

@@ -1,5 +1,6 @@
 """Bus load: bits per frame (classic CAN, CAN FD's two rates), the traffic recorded from the run's own restbus and
-the shipped controller, checked against what a run put on its bus, and the refusal of a real bus too slow for it."""
+the shipped controller, checked against what a run put on its bus, and the refusal of a real bus too slow for it
+(and of a serial bus that the controller the bench starts would have to share)."""
 from __future__ import annotations
 
 import json
@@ -113,3 +114,9 @@ def test_a_real_bus_too_slow_for_the_run_is_refused(tmp_path):
     load = summary["counters"]["bus_load"]
     assert load["load_worst_pct"] > 50 and load["bitrate"] == 250000 and load["real_bus"]
 
+
+def test_a_serial_bus_is_refused_to_a_controller_the_bench_would_start(tmp_path):
+    with SerialRig(tmp_path) as rig:
+        code, _, text = bench_run(scenario(tmp_path, 3.0), tmp_path / "run", rig.slcan)
+    assert code == 2 and "a serial port has one owner" in text and "--controller none" in text, text
+    assert not (tmp_path / "run").exists()
