@@ -19,7 +19,8 @@ RawCommand per step whatever the order of the messages.
 Until the first timestamped message arrives there is no simulated time: the node
 announces itself with NodeStatus (uptime 0, MODE_INITIALIZATION) at start and then
 every ``announce_s`` of wall-clock I/O wait, so that a bench can see it is up.  This
-is the only use of the wall clock, and it ends when the simulation starts.
+is the only use of the wall clock, and it ends when the simulation starts (the first sensor sample or
+setpoint: real ESCs talking before the bench starts do not end it).
 
 A hostile or overloaded bus does not stop the node: a datagram that is not a CAN
 frame, a frame that does not decode and a frame sent as this node by another node
@@ -112,8 +113,8 @@ class ControllerNode:
         config = controller.config
         self._gripper_close = _constant(DataTypeId.PILOT_SETPOINT, "GRIPPER_CLOSE")
         self._status = RateClock(config.status_rate_hz)
-        self._node_status = NodeStatusClock(node, period_s=1.0)
-        self._gripper = OnChange(repeat_s=1.0)
+        self._node_status = NodeStatusClock(node, period_s=ids.NODE_STATUS_PERIOD_S)
+        self._gripper = OnChange(repeat_s=ids.HARDPOINT_REPEAT_S)
         self._gripper_state: tuple | None = None
         self._answered_s: float | None = None
         self._drops = 0                                                  # kernel drops already reported
@@ -160,7 +161,9 @@ class ControllerNode:
                 next_announce = time.monotonic() + announce_s
             transfer = self.node.receive(poll_s)
             if transfer is not None:
-                heard = True            # someone is there: the simulation (or the robot) has started
+                # the simulation (or the robot) has started: a sample or a setpoint, not just other nodes
+                # (real ESCs) talking before the bench
+                heard = heard or transfer.data_type_id in SOURCES
                 self.handle(transfer)
                 received += 1
                 if received % self.OVERLOAD_CHECK_EVERY == 0:

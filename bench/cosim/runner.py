@@ -12,12 +12,13 @@ from typing import Any
 import can
 
 from ..calibration import trust
-from ..canbus.bus import BusSpec, open_bus
+from ..canbus.bus import SERIAL_INTERFACES, BusSpec, open_bus
 from ..errors import BadInput, RunAborted
 from ..scenario.loader import Scenario
 from ..telemetry.table import Telemetry, TelemetryError
 from .master import CoSimulation
 from .process import parse_command
+from .traffic import run_load
 from .verdict import RunRecord, expected_status, reserve_summary, run_files, save_summary, write_summary
 
 
@@ -95,14 +96,22 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
         scenario = scenario.with_seed(options.seed)
     bus = _bus_spec(options.bus, scenario.run.bus)
     argv = _controller_argv(options.controller, scenario.run.controller)
+    if argv is not None and bus.interface in SERIAL_INTERFACES:
+        raise BadInput(f"--bus {bus}: a serial port has one owner, the bench: the controller it would start "
+                       "cannot open it too; run the controller on the robot (or behind another adapter) and give "
+                       "--controller none")
+    real_esc = options.real_esc or scenario.run.real_esc
+    load = run_load(scenario, bus, real_esc)
+    if load.problem():                  # a real bus too slow for the run: refused before anything is written
+        raise BadInput(f"{'--bus' if options.bus is not None else '[run].bus'} {load.problem()}")
     out = open_out_dir(Path(options.out_dir) if options.out_dir else default_out_dir(scenario),
                        explicit=options.out_dir is not None)
     print(f"controller: {'none (an external controller on the bus)' if argv is None else shlex.join(argv)}"
           f" --bus {bus}", flush=True)
+    print("\n".join(load.lines()), flush=True)
     _on_disk(out / "summary.json", reserve_summary, scenario, out, str(bus))
     sim = CoSimulation(scenario, out, bus=bus, controller_argv=argv, realtime=options.realtime,
-                       real_esc=options.real_esc or scenario.run.real_esc, progress=options.progress,
-                       fmu=options.fmu)
+                       real_esc=real_esc, progress=options.progress, fmu=options.fmu)
     try:
         record: RunRecord = sim.run()
     except BadInput as exc:             # found at the start (the FMU, the controller's command): exit 2,
@@ -112,6 +121,7 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
     except OSError as exc:              # the files of the run could not be closed (a full disk)
         record = sim.record
         record.error = record.error or f"cannot write {exc.filename or out}: {exc.strerror}"
+    record.counters["bus_load"] = load.summary()
     if record.error and record.error.startswith("cannot write"):
         whole_rows(out / "telemetry.csv")
     telemetry = _telemetry(out)         # read once, for the summary and the report
