@@ -33,7 +33,7 @@ ROW_CLASSES = {"fail": "failed", "error": "errored", "pass": ""}
 def _png(fig: Figure) -> str:
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=100, facecolor="white")
-    return f'<img alt="" src="data:image/png;base64,{base64.b64encode(buffer.getvalue()).decode()}">'
+    return f'<figure><img alt="" src="data:image/png;base64,{base64.b64encode(buffer.getvalue()).decode()}"></figure>'
 
 
 def _limits(metric: str, runs: Sequence[dict], requirements: Sequence[dict]) -> list[tuple[str, float]]:
