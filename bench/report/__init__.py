@@ -86,7 +86,7 @@ def plot_options(summary: Mapping) -> PlotOptions:
         port = {f"sensor_{axis}": float(plant[f"sensor_{axis}"]) for axis in "xyz" if f"sensor_{axis}" in plant}
         return PlotOptions(title=str(summary.get("scenario", "")), target=_target(summary),
                            floor_depth_m=None if floor is None else float(floor), faults=fault_windows(summary),
-                           sensor_port_m=sensor_port(**port) if port else None, **walls)
+                           sensor_port_m=sensor_port(**port), **walls)
     except (KeyError, TypeError, ValueError) as exc:
         raise ReportError(f"summary.json: bad pool or target ({exc}); expected pool = {{x_m: [min, max], "
                           f"y_m: [min, max]}} and target = {{x_m, y_m, radius_m}} in m") from exc
