@@ -89,7 +89,19 @@ GRIPPER_GRIP = 1
 #: Full scale of esc.RawCommand (int14): cmd = RAW_COMMAND_FULL_SCALE * unity.
 RAW_COMMAND_FULL_SCALE = 8191
 
+#: The controller's cadence besides its one esc.RawCommand per sample (docs/controller.md, "It writes"): the
+#: shipped controller's udrobot.ControllerStatus rate (Hz of simulated time, its default ``status_rate_hz``),
+#: its hardpoint.Command repeat (s), and every node's uavcan.protocol.NodeStatus period (s).
+CONTROLLER_STATUS_RATE_HZ = 10.0
+HARDPOINT_REPEAT_S = 1.0
+NODE_STATUS_PERIOD_S = 1.0
+
 #: Transfer priorities (0 highest .. 31 lowest), as ArduPilot uses them.
 PRIORITY_HIGH = 8      # esc.RawCommand, ahrs.Solution
 PRIORITY_MEDIUM = 16   # status messages, setpoints
 PRIORITY_LOW = 24      # NodeStatus
+
+
+def is_answer(transfer) -> bool:
+    """The controller's esc.RawCommand (a reassembled transfer): what answers a sensor sample, sent last for it."""
+    return transfer.data_type_id == DataTypeId.ESC_RAW_COMMAND and transfer.source_node_id == NodeId.CONTROLLER

@@ -14,12 +14,12 @@ from typing import Any, Mapping
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..report.html import _table, fmt
-from ..report.metrics import sensed_depth_m, wrap_angle
-from ..report.metrics.signals import sensor_port
-from ..report.telemetry import PROCEDURE, Telemetry
+from ..report.html import _table, fmt, style
+from ..metrics import sensed_depth_m, wrap_angle
+from ..metrics.signals import sensor_port
+from ..telemetry import PROCEDURE, Telemetry
 from ..scenario.loader import Scenario
-from ..sweep.html import STYLE, _png
+from ..sweep.html import _png
 
 LOG, BENCH, REFERENCE = "#c0392b", "#1f4e9c", "#222222"
 LABELS = {"depth_m": "Depth (m)", "roll_rad": "Roll (rad)", "pitch_rad": "Pitch (rad)", "yaw_rad": "Yaw (rad)"}
@@ -62,7 +62,7 @@ def _rmse_rows(log: Mapping[str, float], median: Mapping[str, float], spread: Ma
         within = ratio is not None and band[0] <= ratio <= band[1]
         span = f"[{fmt(spread[axis][0])}, {fmt(spread[axis][1])}]" if spread else ""
         rows.append([axis, fmt(log[axis]), fmt(median[axis]), span, fmt(ratio), "yes" if within else "no"])
-        classes.append("pass" if within else "fail")
+        classes.append("" if within else "failed")
     return rows, classes
 
 
@@ -91,7 +91,7 @@ def write_report(out: Path, doc: Mapping[str, Any], log: Telemetry, scenario: Sc
     bounds = [[b["name"], fmt(b["value"]), "n/a" if b["passed"] is None else ("pass" if b["passed"] else "fail")]
               for b in doc["log"]["bounds"]]
     text = f"""<!DOCTYPE html><html><head><meta charset="utf-8"><title>bench compare</title>
-<style>{STYLE}</style></head><body>
+<style>{style()}</style></head><body>
 <h1>{html.escape(Path(doc['log']['file']).name)} against the bench</h1>
 <p>Scenario {html.escape(bench['scenario'])}; set-file {html.escape(str(bench['set_file'] or 'none'))};
 seeds {html.escape(', '.join(str(s) for s in bench['seeds']))}.  The bench flew the log's setpoints

@@ -38,8 +38,8 @@ import numpy as np
 
 from ..cosim.verdict import context
 from ..errors import BadInput, RunAborted
-from ..report.metrics import evaluate, first_release_index, json_safe
-from ..report.telemetry import PROCEDURE, Telemetry
+from ..metrics import evaluate, first_release_index, json_safe
+from ..telemetry import PROCEDURE, Telemetry
 from ..scenario.loader import Scenario
 from ..scenario.resolve import resolve_scenario
 from ..scenario.setfile import load_set_file, load_with

@@ -7,16 +7,18 @@ import shutil
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import can
 
 from ..calibration import trust
-from ..canbus.bus import BusSpec, open_bus
+from ..canbus.bus import SERIAL_INTERFACES, BusSpec, open_bus
 from ..errors import BadInput, RunAborted
-from ..report import ReportError, write_report
 from ..scenario.loader import Scenario
+from ..telemetry.table import Telemetry, TelemetryError
 from .master import CoSimulation
 from .process import parse_command
+from .traffic import run_load
 from .verdict import RunRecord, expected_status, reserve_summary, run_files, save_summary, write_summary
 
 
@@ -31,14 +33,18 @@ class RunOptions:
     realtime: bool = False
     real_esc: bool | tuple[int, ...] = False     # True: all four ESCs are real; or thruster numbers (1-4)
     progress: bool = True
-    report: bool = True
+    report: bool = True                 # the plots and report.html (junit.xml is always written)
     table: bool = True                  # print the bounds table and the verdict at the end
     fmu: Path | None = None             # the plant FMU to use instead of building fmus/UDrobot
 
 
 @dataclass(frozen=True)
 class RunOutcome:
-    summary: dict
+    """A finished run, the one result type of ``bench run`` and of :func:`bench.api.run` (``api.Result``):
+    its summary.json as a dict, the verdict's exit status, the run folder, and the master's
+    :class:`~bench.cosim.verdict.RunRecord` the summary was made from (None when the run never started)."""
+
+    summary: dict[str, Any]
     exit_status: int                    # of the verdict: 0 pass, 1 fail, 3 error
     out_dir: Path
     record: RunRecord | None = None
@@ -48,14 +54,33 @@ class RunOutcome:
         return self.summary["verdict"]
 
     @property
+    def expect(self) -> str:
+        return self.summary.get("expect", "pass")
+
+    @property
     def as_expected(self) -> bool:
         """The verdict is the scenario's ``expect`` (a fault scenario that fails as it should)."""
-        return self.summary["verdict"] == self.summary.get("expect", "pass")
+        return self.verdict == self.expect
 
     @property
     def expected_status(self) -> int:
         """The exit status of ``bench run``: 0 when the verdict is the expected one."""
-        return expected_status(self.summary["verdict"], self.summary.get("expect", "pass"))
+        return expected_status(self.verdict, self.expect)
+
+    @property
+    def bounds(self) -> list[dict[str, Any]]:
+        return self.summary["bounds"]
+
+    def bound(self, name: str) -> dict[str, Any]:
+        """The bound called ``name`` (KeyError naming the bounds there are)."""
+        for b in self.bounds:
+            if b["name"] == name:
+                return b
+        raise KeyError(f"{name!r}: no such bound; the run has {[b['name'] for b in self.bounds]}")
+
+    @property
+    def files(self) -> dict[str, Path]:
+        return {name: self.out_dir / rel for name, rel in self.summary.get("files", {}).items()}
 
 
 def default_out_dir(scenario: Scenario) -> Path:
@@ -71,14 +96,22 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
         scenario = scenario.with_seed(options.seed)
     bus = _bus_spec(options.bus, scenario.run.bus)
     argv = _controller_argv(options.controller, scenario.run.controller)
+    if argv is not None and bus.interface in SERIAL_INTERFACES:
+        raise BadInput(f"--bus {bus}: a serial port has one owner, the bench: the controller it would start "
+                       "cannot open it too; run the controller on the robot (or behind another adapter) and give "
+                       "--controller none")
+    real_esc = options.real_esc or scenario.run.real_esc
+    load = run_load(scenario, bus, real_esc)
+    if load.problem():                  # a real bus too slow for the run: refused before anything is written
+        raise BadInput(f"{'--bus' if options.bus is not None else '[run].bus'} {load.problem()}")
     out = open_out_dir(Path(options.out_dir) if options.out_dir else default_out_dir(scenario),
                        explicit=options.out_dir is not None)
     print(f"controller: {'none (an external controller on the bus)' if argv is None else shlex.join(argv)}"
           f" --bus {bus}", flush=True)
+    print("\n".join(load.lines()), flush=True)
     _on_disk(out / "summary.json", reserve_summary, scenario, out, str(bus))
     sim = CoSimulation(scenario, out, bus=bus, controller_argv=argv, realtime=options.realtime,
-                       real_esc=options.real_esc or scenario.run.real_esc, progress=options.progress,
-                       fmu=options.fmu)
+                       real_esc=real_esc, progress=options.progress, fmu=options.fmu)
     try:
         record: RunRecord = sim.run()
     except BadInput as exc:             # found at the start (the FMU, the controller's command): exit 2,
@@ -88,24 +121,35 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
     except OSError as exc:              # the files of the run could not be closed (a full disk)
         record = sim.record
         record.error = record.error or f"cannot write {exc.filename or out}: {exc.strerror}"
+    record.counters["bus_load"] = load.summary()
     if record.error and record.error.startswith("cannot write"):
         whole_rows(out / "telemetry.csv")
+    telemetry = _telemetry(out)         # read once, for the summary and the report
     try:
-        summary, status = _on_disk(out / "summary.json", write_summary, record)
+        summary, status = _on_disk(out / "summary.json", write_summary, record, telemetry)
     except KeyboardInterrupt as exc:    # the first signal, after the run: once more (later ones do not raise)
         record.error = record.error or f"interrupted ({exc})"
-        summary, status = _on_disk(out / "summary.json", write_summary, record)
-    if options.report:
-        try:
-            _on_disk(out, write_report, out)
-            summary["files"] = run_files(out)          # the plots, report.html and junit.xml too
-            _on_disk(out / "summary.json", save_summary, out, summary)
-        except (ReportError, RunAborted):
-            if not record.error:            # an aborted run may have no telemetry to draw, or no disk left
-                raise
+        summary, status = _on_disk(out / "summary.json", write_summary, record, telemetry)
+    from ..report import NO_REPORT, RUN_OUTPUTS, ReportError, write_report    # imported when the run has ended
+
+    try:                                # the paper's plots, junit.xml, report.html (--no-report: junit.xml)
+        _on_disk(out, write_report, out, RUN_OUTPUTS if options.report else NO_REPORT, telemetry)
+        summary["files"] = run_files(out)
+        _on_disk(out / "summary.json", save_summary, out, summary)
+    except (ReportError, RunAborted):
+        if not record.error:            # an aborted run may have no telemetry to draw, or no disk left
+            raise
     if options.table:
         print_table(summary, out if options.report else None)
     return RunOutcome(summary, status, out, record)
+
+
+def _telemetry(out: Path) -> Telemetry | None:
+    """The run's telemetry.csv, or None when it cannot be read (write_summary then says why)."""
+    try:
+        return Telemetry.load(out / "telemetry.csv")
+    except TelemetryError:
+        return None
 
 
 def _bus_spec(option: str | None, scenario_value: str) -> BusSpec:
@@ -198,7 +242,7 @@ def print_table(summary: dict, out: Path | None, stream=None) -> None:
     rows = [("bound", "value", "limit", "verdict")]
     for b in summary["bounds"]:
         unit = "" if b["unit"] == "1" else f" {b['unit']}"
-        value = "n/a" if b["value"] is None else f"{b['value']:.4g}{unit}"
+        value = ("not judged" if b.get("note") else "n/a") if b["value"] is None else f"{b['value']:.4g}{unit}"
         limit = b["limit"]
         limit = (f"[{limit[0]:g}, {limit[1]:g}]" if isinstance(limit, list)
                  else f"{'<=' if b['comparator'] == 'le' else '>='} {limit:g}")
@@ -216,6 +260,8 @@ def print_table(summary: dict, out: Path | None, stream=None) -> None:
           f"wall {summary['wall_time_s']:.1f} s  ({rtf if rtf is not None else 'n/a'}x real time)", file=stream)
     if summary.get("error"):
         print(f"error: {summary['error']}", file=stream)
+    if summary.get("cut_short"):
+        print(f"cut short: {summary['cut_short']}", file=stream)
     expect = summary.get("expect", "pass")
     verdict = summary["verdict"].upper() + (f" (expected {expect})" if expect != "pass" else "")
     print(f"verdict: {verdict}" + (f"   report: {out / 'report.html'}" if out is not None else ""), file=stream)

@@ -1,4 +1,4 @@
-"""Before t = 0: wait until the controller is on the bus, as the README and the contract say.
+"""Before t = 0: wait until the controller is on the bus, as the contract (docs/controller.md) says.
 
 The bench waits (wall clock, ``[run].startup_timeout_s``) for the controller's
 uavcan.protocol.NodeStatus: every DroneCAN node sends it from its start, and
@@ -15,7 +15,8 @@ from typing import Callable
 import dronecan
 
 from ..canbus import codec, ids
-from .lockstep import Process, RunAborted
+from ..errors import RunAborted
+from .lockstep import Process
 
 #: How long the bench waits for the controller's GetNodeInfo response (s, wall clock).
 INFO_WAIT_S = 1.0

@@ -1,90 +1,49 @@
-"""The object to grasp: where it is, when the gripper captures it, how it settles.
+"""The world around the robot over one step: the gripper meets the object, catches it or lets it go.
 
-The bench decides capture the way the pool does: when the gripper has closed,
-the object is caught if its centre is within the capture radius of the grasp
-point.  A caught object becomes the FMU's payload at the position where it was
-caught (an off-centre grasp gives the roll offset the paper reports); a released
-object sinks (or rises) at its terminal speed until it rests on the floor.
+:meth:`World.step` decides, from the plant outputs y(t_k), whether the closed gripper caught
+the object (:meth:`bench.pool.object.GraspObject.try_capture`) or the opened one let it go;
+either way the pool's models learn of it (``[pool.mass]``, ``[pool.swing]``, ``[pool.jets]``),
+the gripper feels the held weight, the FMU gets the new payload and the run's log an event.
+Then the object moves with the robot or settles toward the floor.
 """
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+from typing import Sequence
 
-from ..canbus.attitude import body_to_ned_matrix
-from ..fmu import Payload
-from ..scenario.loader import Object
+from ..events import EventLog
+from ..fmu import INDEX, Plant
+from ..pilot import Pilot
+from ..pool import Environment
+from ..pool.object import GraspObject
+
+I_X, I_Y, I_Z, I_PHI, I_THETA, I_PSI = (INDEX[n] for n in ("x", "y", "z", "phi", "theta", "psi"))
+I_GX, I_GY, I_GZ = INDEX["gripper_x"], INDEX["gripper_y"], INDEX["gripper_z"]
 
 
-@dataclass
-class GraspObject:
-    """State of the object of Table 1 in the pool."""
+class World:
+    """The object, the gripper that reaches for it and the pool models that hold it, for one run."""
 
-    spec: Object
-    floor_depth_m: float
-    rho_kg_m3: float
-    g_mps2: float
+    def __init__(self, obj: GraspObject, gripper, gripper_b: tuple[float, float, float], pool: Environment,
+                 plant: Plant, pilot: Pilot, events: EventLog, h_s: float):
+        self.obj, self.gripper, self.gripper_b, self.pool = obj, gripper, gripper_b, pool
+        self.plant, self.pilot, self.events, self.h_s = plant, pilot, events, h_s
 
-    def __post_init__(self) -> None:
-        self.position = [self.spec.x_m, self.spec.y_m, self.rest_depth_m]
-        self.held = False
-        self.offset_b: tuple[float, float, float] | None = None   # position in {b} while held
-        self.captures = 0
-
-    @property
-    def rest_depth_m(self) -> float:
-        return self.floor_depth_m - self.spec.height_m / 2
-
-    @property
-    def grasp_point(self) -> list[float]:
-        """Where the fingers must close: ``hang_m`` above the object's centre (a stem, a rope)."""
-        return [self.position[0], self.position[1], self.position[2] - self.spec.hang_m]
-
-    @property
-    def net_weight_N(self) -> float:
-        """(m - rho V) g: what the payload adds to the robot's net weight."""
-        return (self.spec.mass_kg - self.rho_kg_m3 * self.spec.volume_m3) * self.g_mps2
-
-    def try_capture(self, grasp_point_n, grasp_point_b, eta_2) -> bool:
-        """Called when the gripper has closed; attaches the object if its grasp point is within reach.
-
-        The object is held where it was caught: its centre, in {b}, is the grasp
-        point of the gripper plus the miss (R^T d) plus ``hang_m`` below."""
-        if self.held:
-            return True
-        target = self.grasp_point
-        d = [target[i] - grasp_point_n[i] for i in range(3)]
-        if math.sqrt(sum(c * c for c in d)) > self.spec.capture_radius_m:
-            return False
-        R = body_to_ned_matrix(*eta_2)
-        d_b = [sum(R[j][i] * d[j] for j in range(3)) for i in range(3)]   # R^T d
-        self.offset_b = (grasp_point_b[0] + d_b[0], grasp_point_b[1] + d_b[1],
-                         grasp_point_b[2] + d_b[2] + self.spec.hang_m)
-        self.held = True
-        self.captures += 1
-        return True
-
-    def payload(self) -> Payload | None:
-        """The FMU payload while held, else None."""
-        if not self.held:
-            return None
-        s = self.spec
-        return Payload(mass_kg=s.mass_kg, volume_m3=s.volume_m3, position_b_m=self.offset_b,
-                       added_mass_kg=s.added_mass_kg, drag_Kq=s.drag_Kq)
-
-    def release(self) -> None:
-        self.held = False
-
-    def update(self, h_s: float, eta_1, eta_2) -> None:
-        """Move with the robot while held; otherwise settle toward the floor."""
-        if self.held:
-            R = body_to_ned_matrix(*eta_2)
-            o = self.offset_b
-            for i in range(3):
-                self.position[i] = eta_1[i] + R[i][0] * o[0] + R[i][1] * o[1] + R[i][2] * o[2]
-            return
-        rest = self.rest_depth_m
-        if self.position[2] < rest or self.net_weight_N < 0:
-            drag = max(self.spec.drag_Kq, 0.5 * self.rho_kg_m3 * 1.0 * math.pi * (self.spec.height_m / 2) ** 2)
-            v = math.copysign(math.sqrt(abs(self.net_weight_N) / drag), self.net_weight_N)
-            self.position[2] = min(max(self.position[2] + v * h_s, 0.0), rest)
+    def step(self, t: float, y: Sequence[float]) -> None:
+        """Grasp or release at ``t`` from y(t) (eta_1 m, eta_2 rad, the gripper's position in {n}); then
+        the object over [t, t + h]."""
+        obj, gripper, pool = self.obj, self.gripper, self.pool
+        eta_2 = (y[I_PHI], y[I_THETA], y[I_PSI])
+        held_before = obj.held
+        if gripper.closed and not obj.held:
+            if obj.try_capture((y[I_GX], y[I_GY], y[I_GZ]), self.gripper_b, eta_2):
+                self.events.add(t, "grasp", f"try {self.pilot.try_number}")
+                gripper.held_weight_N = obj.net_weight_N
+                pool.hold(obj, y)
+        elif obj.held and gripper.open_enough:
+            obj.release()
+            pool.release()
+            gripper.held_weight_N = 0.0
+            self.events.add(t, "release", f"at x={y[I_X]:.2f} y={y[I_Y]:.2f}")
+        if obj.held != held_before:
+            self.plant.set_payload(obj.payload())
+        obj.update(self.h_s, (y[I_X], y[I_Y], y[I_Z]), eta_2)

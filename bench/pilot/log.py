@@ -20,7 +20,7 @@ from typing import Sequence
 import numpy as np
 
 from ..errors import BadInput
-from ..report.telemetry import Telemetry
+from ..telemetry import Telemetry
 from ..scenario.loader import Scenario
 from .base import Setpoint, View
 

@@ -15,16 +15,22 @@ import math
 import re
 from typing import Any, Mapping
 
-from ..cosim.verdict import EXIT_FAIL, EXIT_PASS, context
-from ..report.metrics import SUMMARY_METRICS, TARGET_METRICS, evaluate, json_safe
-from ..report.telemetry import MissingColumn
+from ..cosim.verdict import context, expected_status
+from ..metrics import SUMMARY_METRICS, TARGET_METRICS, evaluate, json_safe
+from ..telemetry import MissingColumn
 from ..scenario.bounds import BoundResult
-from ..scenario.loader import Scenario
+from ..scenario.loader import POOL_LENGTH_M, POOL_WIDTH_M, Scenario
 from .run import RecordedRun
 
 #: The text of a bound a log cannot judge (the table's verdict column, summary.json's ``judgeable``).
 NOT_JUDGEABLE = "not judgeable from a log"
 _COLUMN = re.compile(r"no column '([^']+)'")
+
+
+def _needs(exc: MissingColumn) -> str:
+    """The column a :class:`MissingColumn` names (its message, ``... no column 'x' ...``), else the message."""
+    match = _COLUMN.search(str(exc))
+    return match.group(1) if match else str(exc)
 
 
 def judge_bounds(run: RecordedRun, scenario: Scenario) -> list[dict[str, Any]]:
@@ -37,8 +43,7 @@ def judge_bounds(run: RecordedRun, scenario: Scenario) -> list[dict[str, Any]]:
             value = evaluate(run.telemetry, bound.metric, ctx, **dict(bound.params))
         except MissingColumn as exc:
             entry = BoundResult(bound, math.nan, False).as_dict()
-            match = _COLUMN.search(str(exc))
-            needs = match.group(1) if match else str(exc)
+            needs = _needs(exc)
             doc = f"{NOT_JUDGEABLE}: its metric needs the column {needs}, which only the bench records"
             entry.update(passed=None, judgeable=False, needs=needs,
                          doc=f"{doc}. {entry['doc']}" if entry["doc"] else doc)
@@ -57,8 +62,9 @@ def verdict_of(bounds: list[Mapping[str, Any]]) -> str:
     return "pass" if judged and all(b["passed"] for b in judged) else "fail"
 
 
-def exit_status(verdict: str) -> int:
-    return EXIT_PASS if verdict == "pass" else EXIT_FAIL
+def exit_status(summary: Mapping[str, Any]) -> int:
+    """As ``bench run``'s: 0 when the verdict is the scenario's ``expect`` (a pass, but for a fault scenario)."""
+    return expected_status(summary["verdict"], summary["expect"])
 
 
 def judged_metrics(run: RecordedRun, scenario: Scenario) -> dict[str, Any]:
@@ -75,8 +81,7 @@ def judged_metrics(run: RecordedRun, scenario: Scenario) -> dict[str, Any]:
         try:
             out[name] = evaluate(telemetry, name, ctx)
         except MissingColumn as exc:
-            match = _COLUMN.search(str(exc))
-            missing[name] = match.group(1) if match else str(exc)
+            missing[name] = _needs(exc)
         except (ValueError, ZeroDivisionError, IndexError):
             out[name] = math.nan
     out["not_judgeable"] = missing
@@ -87,19 +92,19 @@ def summary_of(run: RecordedRun, scenario: Scenario) -> dict[str, Any]:
     """summary.json of a judged log, in the run's schema (verdict, bounds, metrics, stages, events, counters)."""
     bounds = judge_bounds(run, scenario)
     verdict = verdict_of(bounds)
+    metrics = judged_metrics(run, scenario)
     pilot = scenario.pilot
-    from ..scenario.loader import POOL_LENGTH_M, POOL_WIDTH_M
     return {
         "scenario": scenario.name,
         "scenario_file": str(scenario.path),
         "source_log": str(run.source),
         "judged": "from a CAN log: bounds and metrics on the sensed signals; the plant's true state is not in a log",
         "verdict": verdict,
-        "expect": "pass",
+        "expect": scenario.info.expect,
         "error": None,
         "bounds": bounds,
-        "metrics": judged_metrics(run, scenario),
-        "grasp_tries": run.tries,
+        "metrics": metrics,
+        "grasp_tries": int(metrics.get("grasp_tries") or 0),      # the try that grasped, 0 without a grasp
         "sim_time_s": round(run.duration_s, 6),
         "seed": None,
         "nodes": run.nodes.as_dict(),
@@ -137,6 +142,7 @@ def table(summary: Mapping[str, Any]) -> str:
     lines.append("RMS errors on the sensed signals: " + ", ".join(
         f"{k} {v:.4g}" for k, v in summary["metrics"]["rmse"].items() if v is not None))
     skipped = sum(not b.get("judgeable", True) for b in summary["bounds"])
-    lines.append(f"verdict: {summary['verdict'].upper()}"
+    expect = summary.get("expect", "pass")
+    lines.append(f"verdict: {summary['verdict'].upper()}" + (f" (expected {expect})" if expect != "pass" else "")
                  + (f" ({skipped} bound{'s' if skipped > 1 else ''} {NOT_JUDGEABLE})" if skipped else ""))
     return "\n".join(lines)

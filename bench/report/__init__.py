@@ -17,13 +17,13 @@ from pathlib import Path
 from typing import Callable, Mapping, Sequence
 
 from bench.errors import BadInput
-from bench.report.html import write_html
+from bench.metrics.signals import sensor_port
 from bench.report.junit import write_junit
-from bench.report.plots import PLOTS, PlotOptions, Zone, fault_windows, write_plots
-from bench.report.telemetry import Telemetry, TelemetryError
+from bench.report.options import PlotOptions, Zone, fault_windows
+from bench.telemetry.table import Telemetry, TelemetryError
 
-__all__ = ["OUTPUTS", "Output", "ReportError", "fault_windows", "load_summary", "plot_options", "write_report",
-           "Telemetry", "TelemetryError"]
+__all__ = ["NO_REPORT", "OUTPUTS", "Output", "RUN_OUTPUTS", "ReportError", "fault_windows", "load_summary",
+           "plot_options", "write_report", "Telemetry", "TelemetryError"]
 
 SUMMARY = "summary.json"
 TELEMETRY = "telemetry.csv"
@@ -81,10 +81,12 @@ def plot_options(summary: Mapping) -> PlotOptions:
         walls = {f"pool_{axis}": tuple(float(v) for v in pool[axis]) for axis in ("x_m", "y_m") if axis in pool}
         if any(len(w) != 2 or not w[0] < w[1] for w in walls.values()):
             raise ValueError(f"walls {walls} are not [min, max] pairs")
-        floor = (summary.get("plant") or {}).get("floor_depth")
+        plant = summary.get("plant") or {}
+        floor = plant.get("floor_depth")
+        port = {f"sensor_{axis}": float(plant[f"sensor_{axis}"]) for axis in "xyz" if f"sensor_{axis}" in plant}
         return PlotOptions(title=str(summary.get("scenario", "")), target=_target(summary),
                            floor_depth_m=None if floor is None else float(floor), faults=fault_windows(summary),
-                           **walls)
+                           sensor_port_m=sensor_port(**port), **walls)
     except (KeyError, TypeError, ValueError) as exc:
         raise ReportError(f"summary.json: bad pool or target ({exc}); expected pool = {{x_m: [min, max], "
                           f"y_m: [min, max]}} and target = {{x_m, y_m, radius_m}} in m") from exc
@@ -95,8 +97,17 @@ Output = Callable[[Path, Mapping, Telemetry], Sequence[Path]]
 
 
 def plots_output(run_dir: Path, summary: Mapping, telemetry: Telemetry) -> list[Path]:
-    """depth.png, attitude.png, thrusters.png, path.png (none for a recording without samples)."""
+    """Every plot of PLOTS: depth.png, attitude.png, thrusters.png, ... (none for a recording without samples)."""
+    from bench.report.plots import write_plots     # matplotlib: imported by the outputs that draw
+
     return write_plots(telemetry, run_dir, plot_options(summary))
+
+
+def paper_plots_output(run_dir: Path, summary: Mapping, telemetry: Telemetry) -> list[Path]:
+    """The paper's figures (plots.PAPER_PLOTS: depth, attitude, the top view); the others on request."""
+    from bench.report.plots import PAPER_PLOTS, write_plots
+
+    return write_plots(telemetry, run_dir, plot_options(summary), stems=PAPER_PLOTS)
 
 
 def junit_output(run_dir: Path, summary: Mapping, telemetry: Telemetry) -> list[Path]:
@@ -106,16 +117,26 @@ def junit_output(run_dir: Path, summary: Mapping, telemetry: Telemetry) -> list[
 
 def html_output(run_dir: Path, summary: Mapping, telemetry: Telemetry) -> list[Path]:
     """report.html, embedding the plots of this recording and linking every file beside it."""
+    from bench.report.html import write_html
+    from bench.report.plots import PLOTS
+
     plots = [run_dir / f"{stem}.png" for stem in PLOTS] if len(telemetry) else []
     return [write_html(run_dir / "report.html", summary, telemetry, [p for p in plots if p.is_file()])]
 
 
 #: The outputs of ``bench report``, in the order they are written.
 OUTPUTS: tuple[Output, ...] = (plots_output, junit_output, html_output)
+#: What ``bench run`` writes after summary.json: the paper's figures, junit.xml, report.html (whose zoomable
+#: panels show the signals of the other figures; ``bench report DIR`` draws those too).
+RUN_OUTPUTS: tuple[Output, ...] = (paper_plots_output, junit_output, html_output)
+#: What ``bench run --no-report`` and a sweep's runs without ``reports`` write: junit.xml.
+NO_REPORT: tuple[Output, ...] = (junit_output,)
 
 
-def write_report(run_dir: str | Path, outputs: Sequence[Output] = OUTPUTS) -> list[Path]:
+def write_report(run_dir: str | Path, outputs: Sequence[Output] = OUTPUTS,
+                 telemetry: Telemetry | None = None) -> list[Path]:
     """Run every output of ``outputs`` over a run directory; returns the paths written, in order.
+    ``telemetry``: its telemetry.csv already loaded (default: loaded here).
 
     Raises :class:`ReportError` when summary.json or telemetry.csv is missing or unreadable.
     """
@@ -126,7 +147,7 @@ def write_report(run_dir: str | Path, outputs: Sequence[Output] = OUTPUTS) -> li
     if not (run_dir / TELEMETRY).is_file():
         raise ReportError(f"{run_dir}: no {TELEMETRY} (is this a run directory?)")
     try:
-        telemetry = Telemetry.load(run_dir / TELEMETRY)
+        telemetry = telemetry if telemetry is not None else Telemetry.load(run_dir / TELEMETRY)
         return [path for output in outputs for path in output(run_dir, summary, telemetry)]
     except TelemetryError as exc:
         raise ReportError(str(exc)) from exc

@@ -1,97 +1,52 @@
 """Plots of a run in the style of the paper's Figures 15-22.
 
-Each plot is a function ``plot(telemetry, options) -> Figure`` registered by
-file stem in :data:`PLOTS`; :func:`write_plots` renders them all to PNG.
+Each plot is a function ``plot(telemetry, options) -> Figure | None`` registered by
+file stem in :data:`PLOTS` (None: nothing worth a figure, e.g. emulated ESCs whose
+status never changes); :func:`write_plots` renders them all to PNG.
 Figures are ``matplotlib.figure.Figure`` drawn by the Agg canvas directly: no
-pyplot, no global state, no display.  Time axes are simulated time; the
-stages of the procedure (Section 5.1) are shaded and numbered 1-4, grasp and
-release are vertical lines.
+pyplot, no global state, no display.  The style is a paper's: white, every axis
+labelled with its unit, lines min/max-decimated to the pixels they cover, a fixed
+layout (no layout pass).  Time axes are simulated time; the stages of the procedure
+(Section 5.1) are shaded on every panel, and a strip above the panels numbers them
+and names the events (grasp tries, grasp, release, faults), clear of the data.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Mapping
+from typing import Callable, Sequence
 
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
+from matplotlib.ticker import MaxNLocator
+from PIL import Image
 
 from bench.canbus.ids import RAW_COMMAND_FULL_SCALE
 from bench.params import load as load_parameters
-from bench.report.telemetry import Telemetry
+from bench.report.options import (FaultWindow, Lines, PlotOptions, Zone, bucket_size, fault_windows,
+                                  minmax_decimate, sensed_depth)
+from bench.telemetry.table import Telemetry
+
+__all__ = ["FaultWindow", "Lines", "PLOTS", "PAPER_PLOTS", "PlotOptions", "Zone", "bucket_size", "fault_windows",
+           "minmax_decimate", "plot", "save_png", "sensed_depth", "write_plots"]
 
 STAGE_COLOURS = {1: "#4c72b0", 2: "#dd8452", 3: "#55a868", 4: "#8172b3"}
 STAGE_NAMES = {1: "descend", 2: "grasp", 3: "take off", 4: "carry & release"}
 THRUSTER_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728")
 EVENT_STYLE = {"grasp": ("#2a9d40", "grasp"), "release": ("#c0392b", "release")}
-RESPONSE, REFERENCE, MEASURED = "#1f4e9c", "#222222", "#9bb7e0"
+RESPONSE, REFERENCE, MEASURED = "#1f4e9c", "#222222", "#e39b4c"
 FAULT_COLOUR = "#e74c3c"
 #: A stage shorter than this share of the time axis gets no number (they would overlap).
 MIN_LABELLED_SHARE = 0.04
 
 
-@dataclass(frozen=True)
-class Zone:
-    """A circular zone on the pool floor (the pilot's release point and its radius): centre (m) and radius (m)."""
-
-    x_m: float
-    y_m: float
-    radius_m: float
-
-
-@dataclass(frozen=True)
-class FaultWindow:
-    """A declared fault, active from ``start_s`` to ``end_s`` (s of simulated time)."""
-
-    start_s: float
-    end_s: float
-    label: str
-
-
-def fault_windows(summary: Mapping) -> tuple[FaultWindow, ...]:
-    """The faults of a run from its ``fault_start`` / ``fault_end`` events (a fault still
-    active when the run ended lasts to its end)."""
-    events = [e for e in summary.get("events") or [] if isinstance(e, Mapping)]
-    end_of_run = float(summary.get("sim_time_s") or 0.0)
-    windows, open_ = [], {}
-    for e in events:
-        if e.get("kind") == "fault_start":
-            open_.setdefault(e.get("detail", ""), []).append(float(e["time_s"]))
-        elif e.get("kind") == "fault_end" and open_.get(e.get("detail", "")):
-            start = open_[e["detail"]].pop(0)
-            windows.append(FaultWindow(start, float(e["time_s"]), str(e["detail"]).split(" from ")[0]))
-    for detail, starts in open_.items():
-        windows.extend(FaultWindow(start, end_of_run, str(detail).split(" from ")[0]) for start in starts)
-    return tuple(sorted(windows, key=lambda w: w.start_s))
-
-
-@dataclass(frozen=True)
-class PlotOptions:
-    """What the plots need besides the telemetry.
-
-    ``pool_x_m`` / ``pool_y_m``: the walls (m) in the NED frame of the run (a
-    4 m x 2 m pool, Section 5, centred on the origin unless the run says
-    otherwise); ``target``: the release zone, if the scenario has one;
-    ``max_points``: samples per line before decimation; ``faults``: the fault windows,
-    shaded on every time axis.
-    """
-
-    pool_x_m: tuple[float, float] = (-2.0, 2.0)
-    pool_y_m: tuple[float, float] = (-1.0, 1.0)
-    target: Zone | None = None
-    title: str = ""
-    dpi: int = 110
-    max_points: int = 6000
-    floor_depth_m: float | None = None
-    faults: tuple[FaultWindow, ...] = ()
-
-
-PlotFunction = Callable[[Telemetry, PlotOptions], Figure]
+PlotFunction = Callable[[Telemetry, PlotOptions], "Figure | None"]
 #: file stem -> plot function; write_plots renders each to ``<stem>.png``.
 PLOTS: dict[str, PlotFunction] = {}
+#: The figures of the paper (Figures 15-22 and the pool seen from above): what every run draws.
+PAPER_PLOTS = ("depth", "attitude", "path")
 
 
 def plot(stem: str) -> Callable[[PlotFunction], PlotFunction]:
@@ -104,10 +59,13 @@ def plot(stem: str) -> Callable[[PlotFunction], PlotFunction]:
     return register
 
 
-def write_plots(telemetry: Telemetry, out_dir: str | Path, options: PlotOptions | None = None) -> list[Path]:
-    """Render every plot of :data:`PLOTS` to ``out_dir/<stem>.png``; returns the paths written.
+def write_plots(telemetry: Telemetry, out_dir: str | Path, options: PlotOptions | None = None,
+                stems: Sequence[str] | None = None) -> list[Path]:
+    """Render the plots of :data:`PLOTS` (those of ``stems``, default all) to ``out_dir/<stem>.png``;
+    returns the paths written.
 
-    A recording without samples has nothing to plot: no files.
+    A recording without samples has nothing to plot: no files; nor has a plot that returns None
+    (an old file of that name is removed, so the folder shows what this recording holds).
     """
     options = options or PlotOptions()
     out_dir = Path(out_dir)
@@ -115,71 +73,109 @@ def write_plots(telemetry: Telemetry, out_dir: str | Path, options: PlotOptions 
         return []
     paths = []
     for stem, func in PLOTS.items():
-        figure = func(telemetry, options)
+        if stems is not None and stem not in stems:
+            continue
         path = out_dir / f"{stem}.png"
-        FigureCanvasAgg(figure).print_png(str(path))
+        figure = func(telemetry, options)
+        if figure is None:
+            path.unlink(missing_ok=True)
+            continue
+        save_png(figure, path)
         paths.append(path)
     return paths
 
 
-# ---------------------------------------------------------------- helpers
-def _decimate(telemetry: Telemetry, max_points: int) -> slice:
-    """A stride keeping at most about ``max_points`` samples per line."""
-    return slice(None, None, max(1, len(telemetry) // max_points))
+#: Colours of a saved PNG: a plot's flat fills and anti-aliased lines fit a palette of this many, and a
+#: palette PNG is a third of the size of an RGB one and quicker to compress.
+PNG_COLOURS = 128
+
+
+def save_png(figure: Figure, path: str | Path) -> Path:
+    """Draw ``figure`` with Agg and save it as a palette PNG of :data:`PNG_COLOURS` colours (Pillow)."""
+    canvas = FigureCanvasAgg(figure)
+    canvas.draw()
+    image = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba()).convert("RGB")
+    image.quantize(PNG_COLOURS, method=Image.Quantize.FASTOCTREE).save(path, format="png")
+    return Path(path)
+
+
+# ---------------------------------------------------------------- layout
+#: Margins of every time figure (in): left for the y labels, right for the legends, the title, the time labels.
+LEFT_IN, RIGHT_IN, TOP_IN, BOTTOM_IN, STRIP_IN = 0.9, 1.75, 0.36, 0.5, 0.36
+#: The label of the event strip's axes.
+STRIP = "events"
 
 
 def _figure(options: PlotOptions, rows: int, height_in: float, title: str) -> tuple[Figure, list[Axes]]:
-    figure = Figure(figsize=(10.0, height_in), dpi=options.dpi, layout="constrained")
-    axes = list(np.atleast_1d(figure.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]))
+    """A white figure of ``rows`` time panels sharing the time axis, under an event strip
+    (``figure.strip``, for :func:`_mark_procedure`); fixed margins, no layout engine."""
+    width_in = 10.0
+    figure = Figure(figsize=(width_in, height_in), dpi=options.dpi, facecolor="white")
+    gap_in = 0.22                                     # between two panels
+    panel_in = (height_in - TOP_IN - BOTTOM_IN - STRIP_IN - gap_in * rows) / rows
+    ratios = [STRIP_IN, *[panel_in] * rows]
+    grid = figure.add_gridspec(rows + 1, 1, height_ratios=ratios, hspace=gap_in / (sum(ratios) / len(ratios)),
+                               left=LEFT_IN / width_in, right=1 - RIGHT_IN / width_in,
+                               top=1 - TOP_IN / height_in, bottom=BOTTOM_IN / height_in)
+    axes = [figure.add_subplot(grid[1])]
+    axes += [figure.add_subplot(grid[i + 1], sharex=axes[0]) for i in range(1, rows)]
+    strip = figure.add_subplot(grid[0], sharex=axes[0])           # after the panels: figure.axes[:rows] are they
     full = f"{options.title}: {title}" if options.title else title
-    figure.suptitle(full, fontsize=12, fontweight="bold")
+    figure.suptitle(full, fontsize=12, fontweight="bold", y=1 - 0.08 / height_in, va="top")
+    strip.set_axis_off()
+    strip.set_label(STRIP)
+    strip.set_ylim(0, 1)
     for ax in axes:
         ax.grid(True, color="#dddddd", linewidth=0.6)
         ax.set_axisbelow(True)
+        ax.yaxis.set_major_locator(MaxNLocator(5))
         for side in ("top", "right"):
             ax.spines[side].set_visible(False)
+        if ax is not axes[-1]:
+            ax.tick_params(labelbottom=False)
     axes[-1].set_xlabel("Time (s)")
     return figure, axes
 
 
 def _mark_procedure(telemetry: Telemetry, axes: list[Axes], options: PlotOptions | None = None) -> None:
-    """Shade and number the stages on every axis, hatch the fault windows, draw grasp, release and
-    try lines.  Labels sit at the top of the first axis, inside it; stages too short to hold a
-    number get none."""
+    """Shade the stages and hatch the fault windows on every axis, draw grasp, release and try
+    lines; the event strip above them numbers the stages and names the events, never on the
+    data.  Stages too short to hold a number get none; labels that would overlap are staggered."""
     stages = telemetry.stages() if "stage" in telemetry else []
-    events = telemetry.events()
+    events = [e for e in telemetry.events() if e.kind == "try" or e.kind in EVENT_STYLE]
     t = telemetry.time_s
     duration = float(t[-1] - t[0]) if t.size > 1 else 1.0
     faults = options.faults if options is not None else ()
-    for i, ax in enumerate(axes):
-        top = ax.get_xaxis_transform()
-        for s in stages:
+    strip = next((a for a in axes[0].figure.axes if a.get_label() == STRIP), None)
+    for ax in axes + ([strip] if strip is not None and faults else []):
+        for s in stages if ax is not strip else ():
             ax.axvspan(s.start_s, s.end_s, color=STAGE_COLOURS.get(s.stage, "#999999"), alpha=0.10, lw=0)
-            if i == 0 and (s.end_s - s.start_s) >= MIN_LABELLED_SHARE * duration:
-                ax.text((s.start_s + s.end_s) / 2, 1.0, str(s.stage), transform=top,
-                        ha="center", va="bottom", fontsize=10, fontweight="bold", color="white",
-                        bbox=dict(boxstyle="circle,pad=0.25", fc=STAGE_COLOURS.get(s.stage, "#999"), ec="none"))
         for f in faults:
             ax.axvspan(f.start_s, min(f.end_s, float(t[-1])), fc="none", ec=FAULT_COLOUR, hatch="///", lw=0.0,
                        alpha=0.5)
-            if i == 0:
-                ax.text(f.start_s, 0.97, f" {f.label} ", transform=top, ha="left", va="top", fontsize=7,
-                        color=FAULT_COLOUR, bbox=dict(fc="white", ec="none", alpha=0.7, pad=0.5))
+        if ax is strip:
+            continue
         for e in events:
-            if e.kind == "try":
-                ax.axvline(e.time_s, color="#7f7f7f", lw=0.8, ls=":")
-                if i == 0:
-                    ax.text(e.time_s, 0.97, f" {e.detail.removeprefix('grasp ')} ", transform=top,
-                            rotation=90, ha="right", va="top", fontsize=7, color="#555555")
-            if e.kind not in EVENT_STYLE:
-                continue
-            colour, label = EVENT_STYLE[e.kind]
-            ax.axvline(e.time_s, color=colour, lw=1.2, ls="--")
-            if i == 0:
-                ax.text(e.time_s, 0.97, f" {label} ", transform=top, rotation=90,
-                        ha="right", va="top", fontsize=8, color=colour, fontweight="bold")
+            colour = EVENT_STYLE[e.kind][0] if e.kind in EVENT_STYLE else "#7f7f7f"
+            ax.axvline(e.time_s, color=colour, lw=0.8 if e.kind == "try" else 1.2, ls=":" if e.kind == "try" else "--")
     if t.size:
         axes[-1].set_xlim(t[0], t[-1])
+    if strip is None:
+        return
+    for s in stages:
+        if (s.end_s - s.start_s) >= MIN_LABELLED_SHARE * duration:
+            strip.text((s.start_s + s.end_s) / 2, 0.22, str(s.stage), ha="center", va="center", fontsize=9,
+                       fontweight="bold", color="white",
+                       bbox=dict(boxstyle="circle,pad=0.2", fc=STAGE_COLOURS.get(s.stage, "#999"), ec="none"))
+    marks = [(f.start_s, f.label, FAULT_COLOUR) for f in faults]
+    marks += [(e.time_s, EVENT_STYLE[e.kind][1] if e.kind in EVENT_STYLE else e.detail.removeprefix("grasp "),
+               EVENT_STYLE[e.kind][0] if e.kind in EVENT_STYLE else "#555555") for e in events]
+    last_end = {0: -np.inf, 1: -np.inf}
+    for time_s, label, colour in sorted(marks):
+        row = 0 if time_s > last_end[0] else 1           # the upper row, or the lower one when it is taken
+        strip.text(time_s, 0.95 - 0.42 * row, f" {label}", ha="left", va="top", fontsize=8, color=colour,
+                   fontweight="bold" if colour != "#555555" else "normal")
+        last_end[row] = time_s + 0.011 * duration * (len(label) + 2)
 
 
 def _limits(*series: np.ndarray, floor: float, margin: float = 0.12) -> tuple[float, float]:
@@ -226,18 +222,18 @@ def _legend(ax: Axes) -> None:
 @plot("depth")
 def depth_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     """Depth of the body origin vs its reference (m, down is deeper), like Figures 15, 18, 21."""
-    figure, (ax,) = _figure(options, 1, 4.2, "Depth controller")
-    k = _decimate(telemetry, options.max_points)
-    t = telemetry.time_s[k]
+    sensed = sensed_depth(telemetry, options)
+    lines = Lines(telemetry, options, {} if sensed is None else {"sensed": sensed})
+    figure, (ax,) = _figure(options, 1, 4.4, "Depth controller")
     floor = options.floor_depth_m
     if floor is None:
         floor = load_parameters().values("plant")["floor_depth"]
     ax.axhspan(floor, floor + 0.2, color="#c8b89a", alpha=0.5, lw=0, label="pool floor")
     ax.axhline(floor, color="#8a7550", lw=1.0)
-    if "sensor_depth_m" in telemetry:
-        ax.plot(t, telemetry.sensor_depth_m[k], color=MEASURED, lw=0.8, label="depth sensor")
-    ax.plot(t, telemetry.ref_depth_m[k], color=REFERENCE, lw=1.2, ls="--", label="reference")
-    ax.plot(t, telemetry.depth_m[k], color=RESPONSE, lw=1.4, label="depth")
+    if sensed is not None:
+        ax.plot(lines.t, lines["sensed"], color=MEASURED, lw=0.8, label="sensed depth\n(port corrected)")
+    ax.plot(lines.t, lines["ref_depth_m"], color=REFERENCE, lw=1.2, ls="--", label="reference")
+    ax.plot(lines.t, lines["depth_m"], color=RESPONSE, lw=1.4, label="true depth")
     low = _span(telemetry.depth_m, 0.0, 0.0)[0]
     ax.set_ylim(floor + 0.1, low - 0.1)  # inverted: down is deeper
     ax.set_ylabel("Depth (m)")
@@ -249,11 +245,11 @@ def depth_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
 @plot("attitude")
 def attitude_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     """Pitch, roll and yaw vs their references (rad), like Figures 16, 19, 22."""
-    figure, axes = _figure(options, 3, 7.5, "Attitude controller")
-    k = _decimate(telemetry, options.max_points)
-    t = telemetry.time_s[k]
-    for ax, (name, symbol) in zip(axes, (("pitch", "\\theta"), ("roll", "\\phi"), ("yaw", "\\psi"))):
-        ref, angle = telemetry[f"ref_{name}_rad"][k], telemetry[f"{name}_rad"][k]
+    figure, axes = _figure(options, 3, 6.9, "Attitude controller")
+    lines = Lines(telemetry, options)
+    t = lines.t
+    for ax, (name, symbol) in zip(axes, (("pitch", "\u03b8"), ("roll", "\u03c6"), ("yaw", "\u03c8"))):
+        ref, angle = lines[f"ref_{name}_rad"], lines[f"{name}_rad"]
         if name == "yaw":
             ax.plot(_time_with_breaks(t, ref), _break_wraps(ref), color=REFERENCE, lw=1.2, ls="--",
                     label="reference")
@@ -263,7 +259,7 @@ def attitude_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
         else:
             ax.plot(t, ref, color=REFERENCE, lw=1.2, ls="--", label="reference")
             ax.plot(t, angle, color=RESPONSE, lw=1.2, label=name)
-        ax.set_ylabel(f"{name.capitalize()} ${symbol}$ (rad)")
+        ax.set_ylabel(f"{name.capitalize()} {symbol} (rad)")       # plain text: no mathtext to lay out
         _legend(ax)
     _mark_procedure(telemetry, axes, options)
     return figure
@@ -273,13 +269,13 @@ def attitude_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
 def thrusters_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     """esc.RawCommand values, rotor speeds (rpm) and thrusts (N) of thrusters 1-4; saturation shaded."""
     figure, axes = _figure(options, 3, 7.5, "Thrusters")
-    k = _decimate(telemetry, options.max_points)
-    t = telemetry.time_s[k]
-    panels = (("cmd{}", "RawCommand"), ("rpm{}", "Rotor speed (rpm)"), ("thrust{}_N", "Thrust (N)"))
+    lines = Lines(telemetry, options)
+    panels = (("cmd{}", f"Command (of \u00b1{RAW_COMMAND_FULL_SCALE})"), ("rpm{}", "Rotor speed (rpm)"),
+              ("thrust{}_N", "Thrust (N)"))
     for ax, (pattern, label) in zip(axes, panels):
         for i, colour in enumerate(THRUSTER_COLOURS, start=1):
             if pattern.format(i) in telemetry:
-                ax.plot(t, telemetry[pattern.format(i)][k], color=colour, lw=0.9, label=f"thruster {i}")
+                ax.plot(lines.t, lines[pattern.format(i)], color=colour, lw=0.9, label=f"thruster {i}")
         ax.set_ylabel(label)
         _legend(ax)
     commands = [telemetry[f"cmd{i}"] for i in range(1, 5) if f"cmd{i}" in telemetry]
@@ -289,25 +285,37 @@ def thrusters_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
             axes[0].axhline(limit, color="#888888", lw=0.8, ls=":")
     axes[0].set_ylim(max(low, -1.15 * RAW_COMMAND_FULL_SCALE), min(high, 1.15 * RAW_COMMAND_FULL_SCALE))
     if "saturation" in telemetry:
-        saturated = np.asarray(telemetry.saturation >= 1)
-        axes[0].fill_between(telemetry.time_s, 0, 1, where=saturated, transform=axes[0].get_xaxis_transform(),
+        saturated = lines["saturation"] >= 1
+        axes[0].fill_between(lines.t, 0, 1, where=saturated, transform=axes[0].get_xaxis_transform(),
                              color="#e74c3c", alpha=0.18, lw=0, label="saturated")
         _legend(axes[0])
     _mark_procedure(telemetry, axes, options)
     return figure
 
 
+#: The panels of the ESC figure: the esc.Status field of the telemetry column, its axis label.
+ESC_PANELS = (("current_A", "Current (A)"), ("voltage_V", "Voltage (V)"), ("temperature_K", "Temperature (K)"),
+              ("error_count", "Errors (count)"))
+
+
 @plot("escs")
-def escs_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
-    """What the ESCs report in esc.Status: current (A), voltage (V), temperature (K) and error_count."""
-    figure, axes = _figure(options, 4, 8.0, "ESC telemetry")
-    k = _decimate(telemetry, options.max_points)
-    panels = (("current_A", "Current (A)"), ("voltage_V", "Voltage (V)"), ("temperature_K", "Temperature (K)"),
-              ("error_count", "error_count"))
-    for ax, (what, label) in zip(axes, panels):
-        for i, colour in enumerate(THRUSTER_COLOURS, start=1):
-            if f"esc{i}_{what}" in telemetry:
-                ax.plot(telemetry.time_s[k], telemetry[f"esc{i}_{what}"][k], color=colour, lw=0.9, label=f"ESC {i}")
+def escs_plot(telemetry: Telemetry, options: PlotOptions) -> Figure | None:
+    """What the ESCs report in esc.Status: current (A), voltage (V), temperature (K) and error count;
+    a field no ESC changes is left out (an emulated ESC's constant temperature), no figure if all are."""
+    def varies(column: str) -> bool:
+        values = telemetry[column][np.isfinite(telemetry[column])]
+        return values.size > 0 and bool(np.ptp(values) > 0)
+
+    panels = [(what, label, [i for i in range(1, 5) if f"esc{i}_{what}" in telemetry])
+              for what, label in ESC_PANELS]
+    panels = [(what, label, esc) for what, label, esc in panels if any(varies(f"esc{i}_{what}") for i in esc)]
+    if not panels:
+        return None
+    figure, axes = _figure(options, len(panels), 1.3 + 1.75 * len(panels), "ESC telemetry (esc.Status)")
+    lines = Lines(telemetry, options)
+    for ax, (what, label, escs) in zip(axes, panels):
+        for i in escs:
+            ax.plot(lines.t, lines[f"esc{i}_{what}"], color=THRUSTER_COLOURS[i - 1], lw=0.9, label=f"ESC {i}")
         ax.set_ylabel(label)
         _legend(ax)
     _mark_procedure(telemetry, axes, options)
@@ -318,18 +326,18 @@ def escs_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
 def errors_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     """Tracking errors, reference minus response: depth (m), pitch, roll and yaw (rad, yaw wrapped)."""
     figure, axes = _figure(options, 4, 8.5, "Tracking errors (reference - response)")
-    k = _decimate(telemetry, options.max_points)
-    t = telemetry.time_s[k]
-    panels = (("depth", "m", lambda: telemetry.ref_depth_m - telemetry.depth_m),
-              ("pitch", "rad", lambda: telemetry.ref_pitch_rad - telemetry.pitch_rad),
-              ("roll", "rad", lambda: telemetry.ref_roll_rad - telemetry.roll_rad),
-              ("yaw", "rad", lambda: _wrap(telemetry.ref_yaw_rad - telemetry.yaw_rad)))
-    for ax, (name, unit, error) in zip(axes, panels):
-        e = np.asarray(error())[k]
+    errors = {"depth": telemetry.ref_depth_m - telemetry.depth_m,
+              "pitch": telemetry.ref_pitch_rad - telemetry.pitch_rad,
+              "roll": telemetry.ref_roll_rad - telemetry.roll_rad,
+              "yaw": _wrap(telemetry.ref_yaw_rad - telemetry.yaw_rad)}
+    lines = Lines(telemetry, options, errors)
+    for ax, name in zip(axes, errors):
+        unit = "m" if name == "depth" else "rad"
+        e = lines[name]
         ax.axhline(0.0, color="#888888", lw=0.8)
-        ax.plot(t, e, color=RESPONSE, lw=0.9, label=f"{name} error")
-        ax.set_ylim(*_limits(e, floor=0.02 if unit == "m" else 0.02))
-        ax.set_ylabel(f"{name.capitalize()} ({unit})")
+        ax.plot(lines.t, e, color=RESPONSE, lw=0.9, label=f"{name} error")
+        ax.set_ylim(*_limits(e, floor=0.02))
+        ax.set_ylabel(f"{name.capitalize()} error ({unit})")
         _legend(ax)
     _mark_procedure(telemetry, axes, options)
     return figure
@@ -339,19 +347,19 @@ def errors_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
 def gripper_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     """The gripper: pilot's command and finger position (0 open, 1 closed), payload held (kg)."""
     figure, axes = _figure(options, 2, 4.8, "Gripper")
-    k = _decimate(telemetry, options.max_points)
-    t = telemetry.time_s[k]
+    lines = Lines(telemetry, options)
     ax = axes[0]
     if "gripper_cmd" in telemetry:
-        ax.step(t, telemetry.gripper_cmd[k], where="post", color=REFERENCE, lw=1.0, ls="--", label="close command")
+        ax.step(lines.t, lines["gripper_cmd"], where="post", color=REFERENCE, lw=1.0, ls="--", label="close command")
     if "gripper_pos" in telemetry:
-        ax.plot(t, telemetry.gripper_pos[k], color=RESPONSE, lw=1.3, label="position")
+        ax.plot(lines.t, lines["gripper_pos"], color=RESPONSE, lw=1.3, label="finger position")
     ax.set_ylim(-0.1, 1.15)
-    ax.set_ylabel("Closed (1)")
+    ax.set_yticks([0.0, 0.5, 1.0])
+    ax.set_ylabel("Closure (0 open, 1 closed)")
     _legend(ax)
     ax = axes[1]
     if "payload_kg" in telemetry:
-        ax.step(t, telemetry.payload_kg[k], where="post", color="#2a9d40", lw=1.3, label="payload held")
+        ax.step(lines.t, lines["payload_kg"], where="post", color="#2a9d40", lw=1.3, label="payload held")
         ax.set_ylim(-0.05, max(0.2, float(np.nanmax(telemetry.payload_kg)) * 1.2))
     ax.set_ylabel("Payload (kg)")
     _legend(ax)
@@ -362,9 +370,11 @@ def gripper_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
 @plot("path")
 def path_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     """Top view of the pool (x north, y east, NED seen from above): path per stage, object, the release zone."""
-    figure = Figure(figsize=(10.0, 4.4), dpi=options.dpi, layout="constrained")
-    ax = figure.subplots()
-    figure.suptitle(f"{options.title}: Top view" if options.title else "Top view", fontsize=12, fontweight="bold")
+    figure = Figure(figsize=(10.0, 4.4), dpi=options.dpi, facecolor="white")
+    ax = figure.add_axes((LEFT_IN / 10.0, BOTTOM_IN / 4.4 + 0.02, 1 - (LEFT_IN + 2.4) / 10.0,
+                          1 - (TOP_IN + BOTTOM_IN) / 4.4 - 0.02))
+    figure.suptitle(f"{options.title}: Top view" if options.title else "Top view", fontsize=12, fontweight="bold",
+                    y=1 - 0.08 / 4.4, va="top")
     (x0, x1), (y0, y1) = options.pool_x_m, options.pool_y_m
     ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fc="#eaf4fb", ec="#2c3e50", lw=2.0, label="pool walls"))
     if options.target is not None:
@@ -373,6 +383,11 @@ def path_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
                             alpha=0.8, label="release zone (the pilot's aim)"))
     x, y = telemetry.x_m, telemetry.y_m
     stage = telemetry.stage.astype(int) if "stage" in telemetry else np.zeros(len(x), int)
+    keep = np.zeros(len(x), bool)                     # every k-th sample, the first of each stage and the last
+    keep[::max(1, len(x) // options.max_points)] = True
+    keep[np.flatnonzero(np.diff(stage)) + 1] = True
+    keep[-1] = True
+    x, y, stage = x[keep], y[keep], stage[keep]
     for s in sorted(set(stage.tolist())):
         inside = np.where(stage == s, 1.0, np.nan)
         # extend each run by one sample so the coloured pieces join up
@@ -388,13 +403,14 @@ def path_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
         if e.kind in EVENT_STYLE:
             i = int(np.searchsorted(telemetry.time_s, e.time_s))
             colour, label = EVENT_STYLE[e.kind]
-            ax.plot(x[i], y[i], marker="D", color=colour, ms=7, ls="none")
-            ax.annotate(label, (x[i], y[i]), xytext=(6, 6), textcoords="offset points", color=colour, fontsize=9)
+            ax.plot(telemetry.x_m[i], telemetry.y_m[i], marker="D", color=colour, ms=7, ls="none")
+            ax.annotate(label, (telemetry.x_m[i], telemetry.y_m[i]), xytext=(6, 6), textcoords="offset points",
+                        color=colour, fontsize=9)
     margin = 0.25
-    (xa, xb), (ya, yb) = _span(x, x0, x1), _span(y, y0, y1)
+    (xa, xb), (ya, yb) = _span(telemetry.x_m, x0, x1), _span(telemetry.y_m, y0, y1)
     ax.set_xlim(xa - margin, xb + margin)
     ax.set_ylim(yb + margin, ya - margin)  # y east points down
-    ax.set_aspect("equal")
+    ax.set_aspect("equal", anchor="W")
     ax.set_xlabel("x north (m)")
     ax.set_ylabel("y east (m)")
     ax.grid(True, color="#dddddd", linewidth=0.6)

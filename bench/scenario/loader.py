@@ -14,9 +14,11 @@ from types import MappingProxyType
 from typing import Any, Iterable, Mapping
 
 from .. import params as robot_params
+from ..metrics import metric_reference
+from ..tomlwrite import value as toml_value
 from .bounds import Bound, parse_bound
 from .faults import Fault, parse_fault
-from .overrides import apply as apply_overrides
+from .overrides import apply as apply_overrides, blame_override
 from .pilot import Pilot
 from .pool import PROFILES, Pool, parse_pool
 from .profile import Profile, parse_profile
@@ -153,63 +155,41 @@ POSITIVE_PLANT = {"m", "volume", "Ixx", "Iyy", "Izz", "rho", "g", "height", "flo
 
 def key_reference() -> list[str]:
     """``bench list --keys``: every key of every section, with its type, unit, default and meaning."""
-    import dataclasses
-
+    from .pool import MODELS
     from .profile import ProfilePoint
 
     sections = {"scenario": Info, "run": Run, "start": Start, "object": Object, "sensors": Sensors, "pilot": Pilot,
-                "profile": Profile, "profile.points (each point, or each row of the CSV)": ProfilePoint}
+                "profile": Profile}
     lines = []
     for section, cls in sections.items():
-        lines.append(f"[{section}]")
-        for f in dataclasses.fields(cls):
-            r = f.metadata.get("rule")
-            if r is None:
-                continue
-            default = ("(required)" if f.default is dataclasses.MISSING
-                       else "(keeps the previous point's)" if f.default is None and cls.__name__ == "ProfilePoint"
-                       else "(unset)" if f.default is None else f"= {_toml(f.default)}")
-            doc = f"  # {r.doc}" if r.doc else ""
-            lines.append(f"  {f.name} {default}   {r.describe()}{doc}")
+        lines += [f"[{section}]", *field_lines(cls)]
+    lines += ["[profile.points (each point, or each row of the CSV)]",
+              *field_lines(ProfilePoint, unset="(keeps the previous point's)")]
     lines += ["  [object] may be left out with [pilot] kind = \"profile\" (a 1 mg pebble in a corner of the floor)",
               "[plant]", "  any parameter of bench/udrobot.toml [plant], e.g. floor_depth = 1.8",
-              "[[faults]]", "  kind, start_s, ... (see the fault kinds in README 'Scenarios')",
-              *_pool_reference(),
-              "[[bounds]]", "  name, metric, unit, max | min | range, and params = { the metric's parameters }",
-              *_metric_reference()]
+              "[[faults]]", "  kind, start_s, ... (the fault kinds: docs/reference/faults.md)"]
+    for name, cls in sorted(MODELS.items()):
+        lines += [f"[pool.{name}]   # {(cls.__doc__ or '').strip().splitlines()[0] if cls.__doc__ else ''}",
+                  *field_lines(cls)]
+    lines += ["[[bounds]]", "  name, metric, unit, max | min | range, and params = { the metric's parameters }",
+              *metric_reference()]
     return lines
 
 
-def _metric_reference() -> list[str]:
-    from ..report.metrics import metric_reference
-
-    return metric_reference()
-
-
-def _pool_reference() -> list[str]:
+def field_lines(cls: type, unset: str = "(unset)") -> list[str]:
+    """One line per declared key of the section class ``cls`` (a dataclass whose fields carry a ``rule``):
+    ``  name = default   what it takes  # doc``; ``unset`` for a key whose default is None."""
     import dataclasses
 
-    from .pool import MODELS
-
     lines = []
-    for name, cls in sorted(MODELS.items()):
-        lines.append(f"[pool.{name}]   # {(cls.__doc__ or '').strip().splitlines()[0] if cls.__doc__ else ''}")
-        for f in dataclasses.fields(cls):
-            r = f.metadata.get("rule")
-            if r is not None:
-                default = "(required)" if f.default is dataclasses.MISSING else f"= {_toml(f.default)}"
-                lines.append(f"  {f.name} {default}   {r.describe()}" + (f"  # {r.doc}" if r.doc else ""))
+    for f in dataclasses.fields(cls):
+        r = f.metadata.get("rule")
+        if r is None:
+            continue
+        default = ("(required)" if f.default is dataclasses.MISSING else unset if f.default is None
+                   else f"= {toml_value(f.default, short=True)}")
+        lines.append(f"  {f.name} {default}   {r.describe()}" + (f"  # {r.doc}" if r.doc else ""))
     return lines
-
-
-def _toml(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return f'"{value}"'
-    if isinstance(value, tuple):
-        return "[" + ", ".join(_toml(v) for v in value) + "]"
-    return f"{value:g}" if isinstance(value, float) else str(value)
 
 
 def _plant_overrides(table: Any, path: Path, known: Mapping[str, Any]) -> Mapping[str, float]:
@@ -233,7 +213,8 @@ def read_document(path: str | Path) -> dict[str, Any]:
         with open(path, "rb") as f:
             return tomllib.load(f)
     except FileNotFoundError:
-        raise ScenarioError(path, "(file)", "an existing scenario file") from None
+        from .resolve import did_you_mean
+        raise ScenarioError(path, "(file)", "an existing scenario file" + did_you_mean(path)) from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ScenarioError(path, "(file)", f"valid TOML ({exc})") from None
     except OSError as exc:
@@ -248,9 +229,13 @@ def load(path: str | Path, metric_units: Mapping[str, str] | None = None,
     as ``bench run --set``); a wrong value is reported like one in the file.
     """
     doc = read_document(path)
-    if overrides:
-        doc = apply_overrides(doc, overrides, str(path))
-    return from_document(doc, path, metric_units)
+    if not overrides:
+        return from_document(doc, path, metric_units)
+    items = list(overrides.items() if isinstance(overrides, Mapping) else overrides)
+    try:
+        return from_document(apply_overrides(doc, items, str(path)), path, metric_units)
+    except ScenarioError as exc:
+        raise blame_override(exc, items, path) from None
 
 
 def from_document(doc: Mapping[str, Any], path: str | Path, metric_units: Mapping[str, str] | None = None) -> Scenario:
@@ -262,7 +247,7 @@ def from_document(doc: Mapping[str, Any], path: str | Path, metric_units: Mappin
                             "one of the sections " + ", ".join(SECTIONS) + " (unknown section)")
     metric_parameters = None
     if metric_units is None:
-        from ..report.metrics import metric_units as registered_units, parameters as metric_parameters
+        from ..metrics import metric_units as registered_units, parameters as metric_parameters
         metric_units = registered_units()
     known = robot_params.load().plant
     pilot = parse(Pilot, doc.get("pilot", {}), path, "[pilot]")

@@ -19,7 +19,8 @@ import tomllib
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
-from .loader import SECTIONS, Scenario, load as load_scenario
+from .loader import SECTIONS, Scenario, from_document, load as load_scenario, read_document
+from .overrides import apply as apply_overrides, blame_override
 from .schema import ScenarioError
 
 KEY_PATTERN = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.([A-Za-z_][A-Za-z0-9_]*|[0-9]+))+$")
@@ -71,14 +72,12 @@ def dotted(scenario_key: str) -> str:
     return re.sub(r"\.+", ".", text).strip(".")
 
 
-def explain(exc: ScenarioError, keys: Mapping[str, Any], set_file: str | Path,
-            later: Iterable[str] = ()) -> ScenarioError:
+def explain(exc: ScenarioError, keys: Mapping[str, Any], set_file: str | Path) -> ScenarioError:
     """``exc`` of a scenario loaded with the set-file's ``keys``, as an error of the set-file when it is
-    about one of them (and no later ``--set`` changed that key); else ``exc`` itself."""
+    about one of them; else ``exc`` itself."""
     key = dotted(exc.key)
-    later = set(later)
     for k in keys:
-        if (key == k or key.startswith(k + ".") or k.startswith(key + ".")) and k not in later:
+        if key and (key == k or key.startswith(k + ".") or k.startswith(key + ".")):
             return ScenarioError(set_file, k, f"{exc.expected} (in the scenario {exc.path} as {exc.key})",
                                  keys[k])
     return exc
@@ -87,15 +86,18 @@ def explain(exc: ScenarioError, keys: Mapping[str, Any], set_file: str | Path,
 def load_with(scenario: str | Path, set_file: str | Path | None = None,
               overrides: Iterable[tuple[str, Any]] = (), keys: Mapping[str, Any] | None = None) -> Scenario:
     """The scenario at ``scenario`` with the set-file's keys (``keys``, when already read), then ``overrides``
-    (``--set``), validated; an error about a set-file key names the set-file."""
-    if set_file is None:
-        return load_scenario(scenario, overrides=list(overrides))
-    keys = load_set_file(set_file) if keys is None else keys
+    (``--set``), validated; an error about a ``--set`` key is blamed on it, one about a set-file key names
+    the set-file."""
     overrides = list(overrides)
+    if set_file is None:
+        return load_scenario(scenario, overrides=overrides)
+    keys = load_set_file(set_file) if keys is None else keys
+    doc = read_document(scenario)
     try:
-        return load_scenario(scenario, overrides=[*keys.items(), *overrides])
+        return from_document(apply_overrides(doc, [*keys.items(), *overrides], str(scenario)), scenario)
     except ScenarioError as exc:
-        raise explain(exc, keys, set_file, [k for k, _ in overrides]) from None
+        blamed = blame_override(exc, overrides, scenario)
+        raise (blamed if blamed is not exc else explain(exc, keys, set_file)) from None
 
 
 def check(scenarios: Iterable[str | Path], set_file: str | Path) -> dict[str, Any]:

@@ -17,7 +17,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import BadInput
+from ..errors import EXIT_ABORTED, EXIT_FAIL, EXIT_PASS, BadInput
+from ..tomlwrite import dumps
 from .engines import engine
 from .plan import RunPlan, expand
 from .progress import SweepProgress
@@ -25,10 +26,8 @@ from .results import (load_sweep_json, not_judging, requirement_text, run_record
                       write_sweep_json)
 from .spec import Sweep
 from .stats import Requirement
-from .tomlwrite import dumps
 from .worker import Task
 
-EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT, EXIT_ABORTED = 0, 1, 2, 3
 #: Each run, once more if its worker was lost.
 MAX_ATTEMPTS = 2
 

@@ -13,8 +13,8 @@ from bench.cli import main
 from bench.compare import AXES, BAND, stage_rmse
 from bench.compare.run import median_run, side_by_side, summarise_runs
 from bench.recorded import read_log
-from bench.report.metrics import evaluate
-from bench.report.telemetry import Telemetry
+from bench.metrics import evaluate
+from bench.telemetry import Telemetry
 
 
 def run(rid, verdict, **rmse):

@@ -10,8 +10,8 @@ from bench.pilot import View
 from bench.pilot.log import LogPilot
 from bench.errors import BadInput
 from bench.recorded import read_log
-from bench.report.metrics import evaluate
-from bench.report.telemetry import Telemetry
+from bench.metrics import evaluate
+from bench.telemetry import Telemetry
 from bench.scenario.schema import ScenarioError
 
 REFS = ("ref_depth_m", "ref_roll_rad", "ref_pitch_rad", "ref_yaw_rad", "gripper_cmd")

@@ -4,7 +4,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from support.recorded import QUICK, set_options
+from support.recorded import QUICK, remap, rewrite, set_options
 
 from bench.cli import main
 
@@ -46,8 +46,10 @@ def test_bounds_a_log_cannot_judge_say_so_and_are_not_passed(judged, capsys):
 
 def test_the_folder_holds_the_runs_files(quick_run, judged):
     status, out, summary = judged
-    assert {"summary.json", "telemetry.csv", "report.html", "junit.xml", "depth.png", "attitude.png"} <= {
-        p.name for p in out.iterdir()}
+    files = {p.name for p in out.iterdir()}
+    assert {"summary.json", "telemetry.csv", "report.html", "junit.xml", "depth.png", "attitude.png",
+            "errors.png"} <= files and "path.png" not in files          # no position in a log
+    assert set(summary["files"]) == files
     assert summary["source_log"] == str(quick_run.out_dir / "bus.log")
     assert [s["stage"] for s in summary["stages"]] == [1, 2, 3, 4]
     assert summary["counters"]["log"]["frames"] > 0 and summary["counters"]["log"]["lost_frames"] == 0
@@ -62,3 +64,15 @@ def test_the_table_is_printed(quick_run, tmp_path, capsys):
     assert status in (0, 1)
     assert "depth RMS error" in text and "not judgeable from a log (needs object_x_m)" in text
     assert "verdict: " in text and "RMS errors on the sensed signals" in text
+
+
+def test_a_bus_with_other_node_ids_is_judged_with_nodes(quick_run, judged, tmp_path):
+    moved = rewrite(quick_run.out_dir / "bus.log", tmp_path / "pool.log", remap({10: 12, 40: 44, 41: 45, 50: 52}))
+    nodes = tmp_path / "nodes.toml"
+    nodes.write_text("controller = 12\nahrs = 44\ndepth = 45\npilot = 52\n")
+    out = tmp_path / "judged"
+    status = main(["judge", str(moved), "--scenario", "ball", "--nodes", str(nodes), "--out", str(out),
+                   *set_options(QUICK)])
+    summary = json.loads((out / "summary.json").read_text())
+    assert status == judged[0] and summary["nodes"]["ahrs"] == 44
+    assert summary["metrics"]["rmse"] == judged[2]["metrics"]["rmse"]

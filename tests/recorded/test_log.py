@@ -9,8 +9,8 @@ from support.recorded import drop, first_seconds, remap, rewrite, wall_clock
 
 from bench.canbus import codec, ids
 from bench.recorded import LOG_COLUMNS, LogError, NodeMap, read_log
-from bench.report.metrics import evaluate
-from bench.report.telemetry import Telemetry
+from bench.metrics import evaluate
+from bench.telemetry import Telemetry
 
 SENSED = ("sensor_depth_m", "ahrs_roll_rad", "ahrs_pitch_rad", "ahrs_yaw_rad", "gyro_p_radps", "gyro_q_radps",
           "gyro_r_radps", "acc_x_mps2", "acc_y_mps2", "acc_z_mps2")
@@ -70,12 +70,14 @@ def test_every_format_python_can_writes_reads_the_same(quick_run, tmp_path, suff
         assert np.allclose(other[name], reference[name], equal_nan=True, atol=1e-9), (suffix, name)
 
 
-def test_wall_clock_times_with_jitter_and_gaps(quick_run, tmp_path):
+def test_wall_clock_times_with_drift_jitter_and_gaps(quick_run, tmp_path):
     bench = _bench(quick_run)
     path = rewrite(quick_run.out_dir / "bus.log", tmp_path / "pool.log",
-                   wall_clock(jitter_s=0.0015, gaps=[(40.0, 42.0)]))
+                   wall_clock(jitter_s=0.0015, gaps=[(40.0, 42.0)], drift=2e-4))
     run = read_log(path)
     t = run.telemetry.time_s
+    depth_t = run.series["depth"].time_s              # frame-timed, sent every 20 ms: on the AHRS's clock
+    assert np.abs(depth_t - np.round(depth_t / 0.02) * 0.02).max() < 0.0015     # the jitter, not the drift
     missing = (bench.time_s >= 40.0) & (bench.time_s < 42.0)
     assert np.allclose(t, bench.time_s[~missing], atol=1e-6)       # placed by the AHRS's own timestamps
     assert [round(g.length_s, 2) for g in run.stats.gaps] == [2.01]
@@ -122,6 +124,13 @@ def test_classic_frames_read_as_fd_frames_do(classic_run):
     run = read_log(classic_run.out_dir / "bus.log")
     assert run.stats.fd_frames == 0 and run.stats.frames > 5 * len(run.telemetry)   # ahrs.Solution: 5 frames
     _same_samples(run.telemetry, _bench(classic_run))
+
+
+def test_the_frames_kind_can_be_forced(classic_run):
+    path = classic_run.out_dir / "bus.log"
+    assert len(read_log(path, fd=False).telemetry) == len(read_log(path).telemetry)
+    with pytest.raises(LogError, match="no ahrs.Solution"):          # 8-byte frames taken as FD: all cut short
+        read_log(path, fd=True)
 
 
 def test_other_node_ids_are_mapped_with_nodes(classic_run, tmp_path):

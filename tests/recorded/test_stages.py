@@ -3,10 +3,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from support.recorded import rewrite
 
+from bench.canbus.ids import DataTypeId as D
+from bench.metrics import evaluate
 from bench.recorded import read_log
 from bench.recorded.stages import find_stages
-from bench.report.telemetry import Telemetry
+from bench.telemetry import Telemetry
 
 #: How far (s) a stage change found in a log may be from the bench's: the pilot station sends at 10 Hz.
 TOLERANCE_S = 0.12
@@ -31,6 +34,10 @@ def test_stage_changes_within_the_tolerance_of_the_benchs(both):
 def test_tries_grasp_and_release(quick_run, both):
     bench, recorded = both
     assert recorded.tries == quick_run.summary["grasp_tries"] >= 1
+    t = recorded.telemetry.time_s
+    for event in (e for e in recorded.events if e["kind"] == "try"):    # try k from its close request on
+        k = int(np.searchsorted(t, event["time_s"]))
+        assert recorded.telemetry["try"][k] == bench["try"][k], event
     kinds = {e["kind"]: e["time_s"] for e in recorded.events}
     theirs = {e.kind: e.time_s for e in bench.events()}
     assert abs(kinds["grasp"] - theirs["grasp"]) <= 0.15        # the gripper's 10 Hz status reports the weight
@@ -53,3 +60,17 @@ def test_a_log_without_a_close_request_is_all_stage_1():
     stages, events, stage, tries = find_stages(columns)
     assert [(s.stage, s.start_s, s.end_s) for s in stages] == [(1, 0.0, t[-1])]
     assert events == [] and not tries.any()
+
+
+def test_before_the_first_setpoint_is_the_pre_roll(classic_run, tmp_path):
+    def late_pilot(items):          # the pilot station's first 3 s are not in the log
+        for f in items:
+            if not (f.timestamp < 3.0 and (f.arbitration_id >> 8) & 0xFFFF == D.PILOT_SETPOINT):
+                yield f
+    run = read_log(rewrite(classic_run.out_dir / "bus.log", tmp_path / "late.log", late_pilot))
+    t, stage = run.telemetry.time_s, run.telemetry.stage
+    first = run.series["setpoint"].time_s[0]
+    assert 3.0 <= first < 3.2
+    assert np.all(stage[t < first] == 0) and np.all(stage[t >= first] == 1)
+    assert [(s.stage, s.start_s) for s in run.stages] == [(1, first)]
+    assert np.isfinite(evaluate(run.telemetry, "rmse_depth_m", None, signal="sensed"))   # the pre-roll not counted

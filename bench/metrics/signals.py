@@ -1,6 +1,6 @@
 """What a tracking metric is computed on: the true state or the sensed one, and over which samples.
 
-``signal = "true"`` (the default, as before) uses the plant's state at t_k (the FMU outputs:
+``signal = "true"`` (the default) uses the plant's state at t_k (the FMU outputs:
 ``depth_m``, ``roll_rad`` ...); ``signal = "sensed"`` uses what the robot's own sensors sent, as the
 controller decodes it: the Euler angles of the last ahrs.Solution, and the depth of the body origin
 from the last air_data.StaticPressure, corrected for the port's offset with the sensed attitude as the
@@ -17,9 +17,9 @@ from typing import Sequence
 
 import numpy as np
 
-from bench.report.metrics.procedure import first_release_index, plant_values
-from bench.report.metrics.registry import declare
-from bench.report.telemetry import PROCEDURE, Telemetry
+from bench.metrics.procedure import first_release_index, plant_values
+from bench.metrics.registry import declare
+from bench.telemetry.table import PROCEDURE, Telemetry
 
 #: The values of a tracking metric's ``signal``.
 SIGNALS = ("true", "sensed")
