@@ -24,13 +24,16 @@ SEED = 11
 
 def make(out: Path, duration_s: float | None = None, fmu: str | Path | None = None) -> Path:
     """Fly the example robot and write ``out/bus.log.gz``; ``duration_s`` cuts the run short (a test)."""
-    from .. import api
+    from ..cosim.runner import RunOptions, run_scenario
+    from ..scenario.resolve import resolve_scenario
+    from ..scenario.setfile import load_with
 
-    overrides = {"scenario.seed": SEED, **({"scenario.duration_s": duration_s} if duration_s else {})}
-    scenario = api.load(SCENARIO, overrides, set_file=TRUTH)
+    overrides = [("scenario.seed", SEED), *([("scenario.duration_s", duration_s)] if duration_s else [])]
+    scenario = load_with(resolve_scenario(SCENARIO), TRUTH, overrides)
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="bench-example-") as tmp:
-        api.run(scenario, Path(tmp) / "run", report=False, fmu=fmu)
+        run_scenario(scenario, RunOptions(out_dir=Path(tmp) / "run", progress=False, report=False, table=False,
+                                          fmu=Path(fmu) if fmu else None))
         target = out / LOG.name
         with open(Path(tmp) / "run" / "bus.log", "rb") as src, open(target, "wb") as raw, \
                 gzip.GzipFile(filename="bus.log", mode="wb", fileobj=raw, mtime=0, compresslevel=9) as dst:
