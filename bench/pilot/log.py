@@ -20,8 +20,8 @@ from typing import Sequence
 import numpy as np
 
 from ..errors import BadInput
-from ..telemetry import Telemetry
 from ..scenario.loader import Scenario
+from ..telemetry import Telemetry
 from .base import Setpoint, View
 
 #: The recorded columns the pilot replays, in the order of :class:`Setpoint`, and the stage.
