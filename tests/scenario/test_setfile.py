@@ -84,3 +84,21 @@ def test_the_commands_exit_2_naming_the_set_file(tmp_path, capsys, command):
 def test_a_missing_set_file_exits_2(tmp_path, capsys):
     assert main(["run", "ball", "--set-file", str(tmp_path / "none.toml"), "--out", str(tmp_path / "out")]) == 2
     assert "none.toml: (file): expected an existing set-file" in capsys.readouterr().err
+
+
+def test_a_sweep_sets_the_set_file_under_its_own_set(tmp_path, monkeypatch, set_file):
+    from bench.sweep import runner
+    from bench.sweep.plan import expand
+    from bench.sweep.runner import SweepOutcome
+
+    sweep_file = tmp_path / "s.toml"
+    sweep_file.write_text(f'[sweep]\nname = "s"\nscenarios = ["{api.load("ball").path}"]\nseeds = 2\n'
+                          '[set]\n"plant.K_qw" = 20.0\n"scenario.duration_s" = 10.0\n')
+    seen = []
+    monkeypatch.setattr(runner, "run_sweep", lambda sweep, options: seen.append(sweep) or SweepOutcome(0, tmp_path, {}))
+    assert main(["sweep", str(sweep_file), "--set-file", str(set_file), "-q"]) == 0
+    docs = [plan.doc for plan in expand(seen[0])]
+    assert len(docs) == 2
+    for doc in docs:
+        assert doc["plant"]["K_qw"] == 20.0                           # the sweep's [set] over the set-file
+        assert doc["pool"]["mass"]["buoyancy_N"] == 4.2 and doc["pool"]["mass"]["com_y_m"] == -0.006
