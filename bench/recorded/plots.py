@@ -9,54 +9,51 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..metrics import sensed_depth_m, wrap_angle
 from ..metrics.signals import sensor_port
-from ..report.plots import PLOTS, REFERENCE, RESPONSE, PlotOptions, _decimate, _figure, _mark_procedure
+from ..report.options import Lines
+from ..report.plots import PLOTS, REFERENCE, RESPONSE, PlotOptions, _figure, _legend, _mark_procedure, save_png
 from ..telemetry import MissingColumn, Telemetry
 
 
 def depth_plot(telemetry: Telemetry, options: PlotOptions, port_b) -> Figure:
     figure, (ax,) = _figure(options, 1, 4.2, "Depth controller (sensed, from the log)")
-    k = _decimate(telemetry, options.max_points)
-    t = telemetry.time_s[k]
-    ax.plot(t, sensed_depth_m(telemetry, port_b)[k], color=RESPONSE, lw=1.1, label="depth (sensor)")
-    ax.plot(t, telemetry.ref_depth_m[k], color=REFERENCE, lw=1.2, ls="--", label="reference")
+    lines = Lines(telemetry, options, {"sensed": sensed_depth_m(telemetry, port_b)})
+    ax.plot(lines.t, lines["sensed"], color=RESPONSE, lw=1.1, label="sensed depth\n(port corrected)")
+    ax.plot(lines.t, lines["ref_depth_m"], color=REFERENCE, lw=1.2, ls="--", label="reference")
     ax.invert_yaxis()
     ax.set_ylabel("Depth (m)")
     _mark_procedure(telemetry, [ax], options)
-    ax.legend(loc="lower right", fontsize=8)
+    _legend(ax)
     return figure
 
 
 def attitude_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     figure, axes = _figure(options, 3, 7.5, "Attitude controller (AHRS, from the log)")
-    k = _decimate(telemetry, options.max_points)
-    t = telemetry.time_s[k]
+    lines = Lines(telemetry, options)
     for ax, name in zip(axes, ("pitch", "roll", "yaw")):
-        ax.plot(t, telemetry[f"ref_{name}_rad"][k], color=REFERENCE, lw=1.2, ls="--", label="reference")
-        ax.plot(t, telemetry[f"ahrs_{name}_rad"][k], color=RESPONSE, lw=1.1, label=f"{name} (AHRS)")
+        ax.plot(lines.t, lines[f"ref_{name}_rad"], color=REFERENCE, lw=1.2, ls="--", label="reference")
+        ax.plot(lines.t, lines[f"ahrs_{name}_rad"], color=RESPONSE, lw=1.1, label=f"{name} (AHRS)")
         ax.set_ylabel(f"{name.capitalize()} (rad)")
-        ax.legend(loc="lower right", fontsize=8)
+        _legend(ax)
     _mark_procedure(telemetry, axes, options)
     return figure
 
 
 def errors_plot(telemetry: Telemetry, options: PlotOptions, port_b) -> Figure:
     figure, axes = _figure(options, 4, 8.5, "Tracking errors (reference - sensed, from the log)")
-    k = _decimate(telemetry, options.max_points)
-    t = telemetry.time_s[k]
     errors = (("depth", "m", telemetry.ref_depth_m - sensed_depth_m(telemetry, port_b)),
               ("pitch", "rad", telemetry.ref_pitch_rad - telemetry.ahrs_pitch_rad),
               ("roll", "rad", telemetry.ref_roll_rad - telemetry.ahrs_roll_rad),
               ("yaw", "rad", wrap_angle(telemetry.ref_yaw_rad - telemetry.ahrs_yaw_rad)))
-    for ax, (name, unit, error) in zip(axes, errors):
+    lines = Lines(telemetry, options, {name: error for name, _, error in errors})
+    for ax, (name, unit, _) in zip(axes, errors):
         ax.axhline(0.0, color="#888888", lw=0.8)
-        ax.plot(t, error[k], color=RESPONSE, lw=0.9, label=f"{name} error")
+        ax.plot(lines.t, lines[name], color=RESPONSE, lw=0.9, label=f"{name} error")
         ax.set_ylabel(f"{name.capitalize()} ({unit})")
-        ax.legend(loc="lower right", fontsize=8)
+        _legend(ax)
     _mark_procedure(telemetry, axes, options)
     return figure
 
@@ -75,7 +72,6 @@ def write_plots(telemetry: Telemetry, out_dir: Path, options: PlotOptions, plant
             figure = make()
         except MissingColumn:                 # a plot of the bench's own columns (the path, the object)
             continue
-        path = out_dir / f"{stem}.png"
-        FigureCanvasAgg(figure).print_png(str(path))
-        paths.append(path)
+        if figure is not None:
+            paths.append(save_png(figure, out_dir / f"{stem}.png"))
     return paths
