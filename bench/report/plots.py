@@ -214,8 +214,9 @@ def _time_with_breaks(t: np.ndarray, angle_rad: np.ndarray) -> np.ndarray:
 
 
 def _legend(ax: Axes) -> None:
-    """Legend outside the axes on the right, so it never hides data."""
-    ax.legend(loc="upper left", bbox_to_anchor=(1.005, 1.0), fontsize=8, frameon=False)
+    """Legend outside the axes on the right, so it never hides data (none for a panel without labelled lines)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.005, 1.0), fontsize=8, frameon=False)
 
 
 # ---------------------------------------------------------------- plots
