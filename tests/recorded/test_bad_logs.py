@@ -6,6 +6,7 @@ from support.recorded import QUICK, first_seconds, rewrite, set_options, without
 
 from bench.canbus.ids import DataTypeId as D
 from bench.cli import main
+from bench.errors import BadInput
 
 
 def _judge(log, out, capsys, *options) -> str:
@@ -88,3 +89,17 @@ def test_a_full_out_folder_is_refused_before_reading(short_log, tmp_path, capsys
     (out / "mine.txt").write_text("keep")
     assert main(["judge", str(short_log), "--scenario", "ball", "--out", str(out)]) == 2
     assert "not empty" in capsys.readouterr().err and [p.name for p in out.iterdir()] == ["mine.txt"]
+
+
+def test_a_failure_while_writing_leaves_nothing_half_written(short_log, tmp_path, monkeypatch):
+    from bench.recorded import command
+    from bench.scenario.loader import load
+    from bench.scenario.resolve import resolve_scenario
+
+    def disk_full(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+    monkeypatch.setattr(command, "write_html", disk_full)        # the last file of the folder
+    out = tmp_path / "out"
+    with pytest.raises(BadInput, match="No space left on device"):
+        command.judge_log(short_log, load(resolve_scenario("ball")), out=out)
+    assert list(tmp_path.iterdir()) == []
