@@ -34,8 +34,8 @@ def attitude_plot(telemetry: Telemetry, options: PlotOptions) -> Figure:
     figure, axes = _figure(options, 3, 7.5, "Attitude controller (AHRS, from the log)")
     lines = Lines(telemetry, options)
     for ax, name in zip(axes, ("pitch", "roll", "yaw")):
-        ax.plot(lines.t, lines[f"ref_{name}_rad"], color=REFERENCE, lw=1.2, ls="--", label="reference")
         ax.plot(lines.t, lines[f"ahrs_{name}_rad"], color=RESPONSE, lw=1.1, label=f"{name} (AHRS)")
+        ax.plot(lines.t, lines[f"ref_{name}_rad"], color=REFERENCE, lw=1.2, ls="--", label="reference")
         ax.set_ylabel(f"{name.capitalize()} (rad)")
         _legend(ax)
     _mark_procedure(telemetry, axes, options)
