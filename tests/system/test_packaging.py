@@ -15,7 +15,6 @@ from bench.scenario import resolve_scenario, scenarios_dir
 from support.paths import ROOT
 
 
-
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("wheel")
@@ -24,6 +23,16 @@ def wheel(tmp_path_factory) -> Path:
     assert result.returncode == 0, result.stderr
     (path,) = out.glob("udrobot_bench-*.whl")
     return path
+
+
+def test_pyproject_lists_every_package_of_bench():
+    """setuptools would ship a package missing from the list as data files of its parent (so the wheel test
+    above still finds its modules) and warn: the list is the package tree."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    tree = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "bench").rglob("__init__.py")}
+    assert {p for p in listed if not p.startswith("bench._shipped")} == tree
 
 
 def repository_files(folder: str, pattern: str) -> set[str]:
