@@ -18,9 +18,11 @@ from typing import Callable, Sequence
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 from matplotlib.ticker import MaxNLocator
+from matplotlib.transforms import blended_transform_factory
 from PIL import Image
 
 from bench.canbus.ids import RAW_COMMAND_FULL_SCALE
@@ -85,46 +87,38 @@ def write_plots(telemetry: Telemetry, out_dir: str | Path, options: PlotOptions 
     return paths
 
 
-#: Colours of a saved PNG: a plot's flat fills and anti-aliased lines fit a palette of this many, and a
-#: palette PNG is a third of the size of an RGB one and quicker to compress.
-PNG_COLOURS = 128
+#: zlib level of a saved PNG: about the size of Pillow's default (6) in two thirds of its time.  The image
+#: stays RGB: a palette of the plot's colours would be a third of the size, but Pillow's fast quantiser
+#: merges the pale stage shading into white.
+PNG_COMPRESS_LEVEL = 3
 
 
 def save_png(figure: Figure, path: str | Path) -> Path:
-    """Draw ``figure`` with Agg and save it as a palette PNG of :data:`PNG_COLOURS` colours (Pillow)."""
+    """Draw ``figure`` with Agg and save it as an RGB PNG (Pillow; no alpha channel: the figure is white)."""
     canvas = FigureCanvasAgg(figure)
     canvas.draw()
     image = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba()).convert("RGB")
-    image.quantize(PNG_COLOURS, method=Image.Quantize.FASTOCTREE).save(path, format="png")
+    image.save(path, format="png", compress_level=PNG_COMPRESS_LEVEL)
     return Path(path)
 
 
 # ---------------------------------------------------------------- layout
 #: Margins of every time figure (in): left for the y labels, right for the legends, the title, the time labels.
 LEFT_IN, RIGHT_IN, TOP_IN, BOTTOM_IN, STRIP_IN = 0.9, 1.75, 0.36, 0.5, 0.36
-#: The label of the event strip's axes.
-STRIP = "events"
-
-
 def _figure(options: PlotOptions, rows: int, height_in: float, title: str) -> tuple[Figure, list[Axes]]:
-    """A white figure of ``rows`` time panels sharing the time axis, under an event strip
-    (``figure.strip``, for :func:`_mark_procedure`); fixed margins, no layout engine."""
+    """A white figure of ``rows`` time panels sharing the time axis, with room above them for the event
+    strip (:func:`_mark_procedure`); fixed margins, no layout engine."""
     width_in = 10.0
     figure = Figure(figsize=(width_in, height_in), dpi=options.dpi, facecolor="white")
     gap_in = 0.22                                     # between two panels
-    panel_in = (height_in - TOP_IN - BOTTOM_IN - STRIP_IN - gap_in * rows) / rows
-    ratios = [STRIP_IN, *[panel_in] * rows]
-    grid = figure.add_gridspec(rows + 1, 1, height_ratios=ratios, hspace=gap_in / (sum(ratios) / len(ratios)),
+    panel_in = (height_in - TOP_IN - BOTTOM_IN - STRIP_IN - gap_in * (rows - 1)) / rows
+    grid = figure.add_gridspec(rows, 1, hspace=gap_in / panel_in,
                                left=LEFT_IN / width_in, right=1 - RIGHT_IN / width_in,
-                               top=1 - TOP_IN / height_in, bottom=BOTTOM_IN / height_in)
-    axes = [figure.add_subplot(grid[1])]
-    axes += [figure.add_subplot(grid[i + 1], sharex=axes[0]) for i in range(1, rows)]
-    strip = figure.add_subplot(grid[0], sharex=axes[0])           # after the panels: figure.axes[:rows] are they
+                               top=1 - (TOP_IN + STRIP_IN) / height_in, bottom=BOTTOM_IN / height_in)
+    axes = [figure.add_subplot(grid[0])]
+    axes += [figure.add_subplot(grid[i], sharex=axes[0]) for i in range(1, rows)]
     full = f"{options.title}: {title}" if options.title else title
     figure.suptitle(full, fontsize=12, fontweight="bold", y=1 - 0.08 / height_in, va="top")
-    strip.set_axis_off()
-    strip.set_label(STRIP)
-    strip.set_ylim(0, 1)
     for ax in axes:
         ax.grid(True, color="#dddddd", linewidth=0.6)
         ax.set_axisbelow(True)
@@ -146,35 +140,41 @@ def _mark_procedure(telemetry: Telemetry, axes: list[Axes], options: PlotOptions
     t = telemetry.time_s
     duration = float(t[-1] - t[0]) if t.size > 1 else 1.0
     faults = options.faults if options is not None else ()
-    strip = next((a for a in axes[0].figure.axes if a.get_label() == STRIP), None)
-    for ax in axes + ([strip] if strip is not None and faults else []):
-        for s in stages if ax is not strip else ():
-            ax.axvspan(s.start_s, s.end_s, color=STAGE_COLOURS.get(s.stage, "#999999"), alpha=0.10, lw=0)
+    shading = [((s.start_s, 0.0), (s.end_s, 0.0), (s.end_s, 1.0), (s.start_s, 1.0)) for s in stages]
+    stage_colours = [STAGE_COLOURS.get(s.stage, "#999999") for s in stages]
+    event_colours = [EVENT_STYLE[e.kind][0] if e.kind in EVENT_STYLE else "#7f7f7f" for e in events]
+    for ax in axes:
         for f in faults:
             ax.axvspan(f.start_s, min(f.end_s, float(t[-1])), fc="none", ec=FAULT_COLOUR, hatch="///", lw=0.0,
                        alpha=0.5)
-        if ax is strip:
-            continue
-        for e in events:
-            colour = EVENT_STYLE[e.kind][0] if e.kind in EVENT_STYLE else "#7f7f7f"
-            ax.axvline(e.time_s, color=colour, lw=0.8 if e.kind == "try" else 1.2, ls=":" if e.kind == "try" else "--")
+        top = ax.get_xaxis_transform()                # x in s, y from the bottom (0) to the top (1) of the axes
+        ax.add_collection(PolyCollection(shading, facecolors=stage_colours, alpha=0.10, lw=0, transform=top,
+                                         zorder=0.5), autolim=False)   # one artist per axis: cheap to build
+        ax.vlines([e.time_s for e in events], 0.0, 1.0, transform=top, colors=event_colours,
+                  linewidths=[0.8 if e.kind == "try" else 1.2 for e in events],
+                  linestyles=[":" if e.kind == "try" else "--" for e in events])
     if t.size:
         axes[-1].set_xlim(t[0], t[-1])
-    if strip is None:
-        return
+    figure = axes[0].figure                           # the strip: x in s (the panels'), y in the figure
+    strip = blended_transform_factory(axes[0].transData, figure.transFigure)
+    bottom, height = axes[0].get_position().y1, STRIP_IN / figure.get_figheight()
+
+    def text(time_s: float, share: float, label: str, **style) -> None:
+        figure.text(time_s, bottom + share * height, label, transform=strip, **style)
+
     for s in stages:
         if (s.end_s - s.start_s) >= MIN_LABELLED_SHARE * duration:
-            strip.text((s.start_s + s.end_s) / 2, 0.22, str(s.stage), ha="center", va="center", fontsize=9,
-                       fontweight="bold", color="white",
-                       bbox=dict(boxstyle="circle,pad=0.2", fc=STAGE_COLOURS.get(s.stage, "#999"), ec="none"))
+            text((s.start_s + s.end_s) / 2, 0.22, str(s.stage), ha="center", va="center", fontsize=9,
+                 fontweight="bold", color="white",
+                 bbox=dict(boxstyle="circle,pad=0.2", fc=STAGE_COLOURS.get(s.stage, "#999"), ec="none"))
     marks = [(f.start_s, f.label, FAULT_COLOUR) for f in faults]
     marks += [(e.time_s, EVENT_STYLE[e.kind][1] if e.kind in EVENT_STYLE else e.detail.removeprefix("grasp "),
                EVENT_STYLE[e.kind][0] if e.kind in EVENT_STYLE else "#555555") for e in events]
     last_end = {0: -np.inf, 1: -np.inf}
     for time_s, label, colour in sorted(marks):
         row = 0 if time_s > last_end[0] else 1           # the upper row, or the lower one when it is taken
-        strip.text(time_s, 0.95 - 0.42 * row, f" {label}", ha="left", va="top", fontsize=8, color=colour,
-                   fontweight="bold" if colour != "#555555" else "normal")
+        text(time_s, 0.95 - 0.42 * row, f" {label}", ha="left", va="top", fontsize=8, color=colour,
+             fontweight="bold" if colour != "#555555" else "normal")
         last_end[row] = time_s + 0.011 * duration * (len(label) + 2)
 
 

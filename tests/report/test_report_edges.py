@@ -15,8 +15,7 @@ from bench.report import NO_REPORT, OUTPUTS, RUN_OUTPUTS, load_summary, plot_opt
 from bench.report import interactive
 from bench.report.html import render
 from bench.metrics.signals import sensed_depth_m, sensor_port
-from bench.report.plots import (PAPER_PLOTS, PLOTS, STRIP, PlotOptions, depth_plot, escs_plot, minmax_decimate,
-                                write_plots)
+from bench.report.plots import PAPER_PLOTS, PLOTS, PlotOptions, depth_plot, escs_plot, minmax_decimate, write_plots
 from bench.report.synthetic import synthetic_telemetry, write_synthetic_run
 from bench.telemetry.table import Telemetry
 from bench.sweep.html import always_zero, write_html as write_sweep_html
@@ -33,7 +32,7 @@ def run_dir(tmp_path, telemetry) -> Path:
 
 
 def data_axes(figure):
-    return [ax for ax in figure.axes if ax.get_label() != STRIP]
+    return list(figure.axes)
 
 
 def test_every_time_figure_is_white_with_a_unit_on_every_axis_and_its_labels_above_the_data(telemetry):
@@ -48,8 +47,9 @@ def test_every_time_figure_is_white_with_a_unit_on_every_axis_and_its_labels_abo
         if stem != "path":                                                    # the map marks grasp and release
             assert not any(ax.texts for ax in data_axes(figure)), stem          # no label on the data
             assert data_axes(figure)[-1].get_xlabel() == "Time (s)"
-            strip = next(ax for ax in figure.axes if ax.get_label() == STRIP)
-            labels = [t.get_text().strip() for t in strip.texts]
+            top = data_axes(figure)[0].get_position().y1               # the strip: above the panels
+            above = [t for t in figure.texts if t.get_position()[1] > top and t.get_text() != figure.get_suptitle()]
+            labels = [t.get_text().strip() for t in above]
             assert {"1", "2", "3", "4", "try 1", "try 2", "grasp", "release"} <= set(labels), (stem, labels)
 
 
@@ -86,7 +86,7 @@ def test_bench_run_writes_the_papers_figures_and_bench_report_every_one(run_dir)
     for path in paths:
         if path.suffix == ".png":
             with Image.open(path) as image:
-                assert image.mode == "P" and image.size[0] == 1000          # a palette PNG, 10 in at 100 dpi
+                assert image.mode == "RGB" and image.size[0] == 1000        # 10 in at 100 dpi, no alpha
     everything = write_report(run_dir, OUTPUTS)
     assert {p.stem for p in everything if p.suffix == ".png"} == set(PLOTS)
     assert [p.name for p in write_report(run_dir, NO_REPORT)] == ["junit.xml"]
