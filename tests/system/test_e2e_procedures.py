@@ -57,7 +57,7 @@ def test_procedure_meets_its_bounds(tmp_path, name):
     carried = next(b for b in scenario.bounds if b.metric == "carry_distance_m")    # "released elsewhere"
     assert on_disk["metrics"]["carry_distance_m"] >= carried.min
     for f in ("telemetry.csv", "bus.log", "controller.log", "report.html", "junit.xml",
-              "depth.png", "attitude.png", "thrusters.png", "path.png"):
+              "depth.png", "attitude.png", "path.png"):             # the paper's figures; bench report DIR the rest
         assert (tmp_path / f).stat().st_size > 0, f
     # the run used a bus of its own that cannot leave the machine
     spec = BusSpec.parse(on_disk["bus"])
