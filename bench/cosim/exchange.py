@@ -82,8 +82,7 @@ class RealtimeExchange:
     def exchange(self, t: float, advance: Callable[[], T]) -> T:
         # each RawCommand takes one of the answers owed so far: one beyond them is a node-id conflict;
         # reading takes at most one step of wall clock
-        drain(self.port, self.lockstep.paced(self.deliver, self.lockstep.owed(), t), t, self.watch,
-              time.monotonic() + self.step_s)
+        drain(self.port, self.lockstep.paced(self.deliver), t, self.watch, time.monotonic() + self.step_s)
         self.watch.check(t)                             # before the plant steps on what the ESCs last said
         return advance()
 

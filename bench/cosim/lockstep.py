@@ -35,8 +35,8 @@ On a bus that echoes nothing (python-can's ``slcan``, SocketCAN without
 it; what arrived after the answer is read before the next sample goes out
 (:meth:`Lockstep.settle`), so a surplus RawCommand is a conflict there instead of
 the next sample's answer.  In real time (:meth:`Lockstep.paced`) nothing is waited
-for: each RawCommand from node 10 takes one of the answers owed so far, and one
-beyond them is a conflict.
+for: each RawCommand from node 10 takes one of the answers that fell due before it
+arrived, and one beyond them is a conflict.
 """
 from __future__ import annotations
 
@@ -128,10 +128,10 @@ class Lockstep:
         self._decoder = codec.Reassembler(warn=False)       # what the controller makes of changed frames
         self._port = None
         self._events = EventLog()
-        self._marks: collections.deque[int] = collections.deque()   # port.frames_sent when an answer fell due
+        #: the answers owed, oldest first: (port.frames_sent, wall-clock time.time()) when each fell due
+        self._marks: collections.deque[tuple[int, float]] = collections.deque()
         self.conflicts: dict[int, int] = {}                 # node id -> frames claiming it that were not its
         self.ahead_of_echo = 0                              # answers taken that came before their sample's echo
-        self._credit: collections.deque[float] = collections.deque()   # real time: answers owed, by sample time
         self._waited = False                                # an answer was waited for (after its echo, if any)
 
     def attach(self, port, events: EventLog) -> None:
@@ -167,8 +167,8 @@ class Lockstep:
             stamp = getattr(transfer.payload, "timestamp", None) if transfer is not None else None
             if stamp is not None:
                 self.answers.arrived(transfer.data_type_id, stamp.usec * 1e-6)
-        if self._port is not None:
-            self._marks.extend([self._port.frames_sent] * (self.answers.owed - before))
+        if self._port is not None and self.answers.owed != before:
+            self._marks.extend([(self._port.frames_sent, time.time())] * (self.answers.owed - before))
 
     def unowed(self, deliver: Callable[[codec.Transfer, float], object]) -> Callable[[codec.Transfer, float], object]:
         """``deliver`` for when no answer is owed (the start-up handshake, a lockstep step without
@@ -180,26 +180,27 @@ class Lockstep:
             return deliver(transfer, t)
         return screened
 
-    def paced(self, deliver: Callable[[codec.Transfer, float], object], owed: int,
-              t: float) -> Callable[[codec.Transfer, float], object]:
-        """``deliver`` for a real-time step, where nothing is waited for: the ``owed`` answers that fell due
-        at ``t`` join those not answered yet, and a RawCommand from node 10 takes the oldest of them; one
-        when none is owed (a rogue node, a second bench, a second answer) is a conflict, not delivered.
-        An answer not given within ``timeout_s`` is no longer owed (the controller skipped that sample:
-        the real-time watch judges its silence)."""
-        credit = self._credit
-        credit.extend([t] * owed)
-        self._marks.clear()                          # the echo marks serve the lockstep's wait only
-        while credit and t - credit[0] > self.timeout_s:
-            credit.popleft()
+    def paced(self, deliver: Callable[[codec.Transfer, float], object]) -> Callable[[codec.Transfer, float], object]:
+        """``deliver`` for a real-time step, where nothing is waited for: a RawCommand from node 10 takes the
+        oldest answer owed that fell due before it arrived (its time stamp: the kernel's, on a socket),
+        with ``AHEAD_GRACE_S`` for the bench's own delay in noting a sample it sent; one with no such
+        answer owed (a rogue node, a second bench, a second answer) is a conflict, not delivered.  The
+        time stamps keep the rule whatever the bench's delay in reading.  An answer not given within
+        ``timeout_s`` is no longer owed (the controller skipped that sample: the real-time watch judges
+        its silence)."""
+        self.answers.take()
+        owed, grace, timeout_s = self._marks, self.AHEAD_GRACE_S, self.timeout_s
 
         def screened(transfer: codec.Transfer, now: float):
             if is_answer(transfer):
-                if not credit:
+                arrived = transfer.timestamp
+                while owed and owed[0][1] < arrived - timeout_s:
+                    owed.popleft()
+                if not owed or owed[0][1] > arrived + grace:
                     self.conflict(ids.NodeId.CONTROLLER, "an esc.RawCommand that answers no sample (more "
-                                  "RawCommands than samples in real time)")
+                                  "RawCommands than samples sent before it, in real time)")
                     return None
-                credit.popleft()
+                owed.popleft()
             return deliver(transfer, now)
         return screened
 
@@ -236,7 +237,7 @@ class Lockstep:
         timeout_s = self.timeout_s
         self._waited = True
         deadline = time.monotonic() + timeout_s
-        mark = self._marks.popleft() if self._marks else 0
+        mark = self._marks.popleft()[0] if self._marks else 0
         held, echoed_at = None, None              # a RawCommand ahead of the echo; when the echo was seen
         while True:
             transfer = port.receive(0.05)
