@@ -350,6 +350,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("which", nargs="*", metavar="NAME",
                        help=f"which benchmarks, of {', '.join(BENCHMARKS)} (default: {', '.join(DEFAULT)})")
     bench.set_defaults(func=cmd_benchmark)
+
+    from .recorded.commands import add_parsers, common_options     # replay, identify
+    add_parsers(sub, common_options)
     return parser
 
 

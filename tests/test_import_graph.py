@@ -144,7 +144,10 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("bench.report",),
     ("bench.cosim",),                                   # one run: the lockstep exchange and the run's lifecycle
     ("bench.recorded.judge", "bench.recorded.command", "bench.recorded.plots"),   # bench judge: a log as a run
+    ("bench.recorded.recording", "bench.recorded.replay", "bench.recorded.keys", "bench.recorded.identify",
+     "bench.recorded.outputs"),                         # the plant open loop on a log, and the fit to it
     ("bench.sweep",),
+    ("bench.recorded.commands",),                       # bench replay, bench identify (on the sweep's engines)
     ("bench.calibrate",),                               # the bench calibrate command
     ("bench.benchmarks", "bench.reference", "bench.cli", "bench.api", "bench.pytest_plugin"),
 )

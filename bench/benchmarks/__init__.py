@@ -47,6 +47,11 @@ def _report() -> None:
     benchmark.run()
 
 
+def _identify() -> None:
+    from . import identify
+    identify.run()
+
+
 def _soak() -> None:
     from . import soak
     soak.run()
@@ -55,8 +60,10 @@ def _soak() -> None:
 #: name -> callable printing its figures (modules are imported only when run).
 BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run, "pool": _pool,
                                              "reaction": _reaction, "report": _report,
-                                             "sweep": _sweep, "soak": _soak, "realtime": _realtime}
+                                             "sweep": _sweep, "soak": _soak, "realtime": _realtime,
+                                             "identify": _identify}
 #: what ``bench benchmark`` runs when no name is given: the quick ones (not the soak, an hour of simulated
 #: time; not the reaction times, a minute of starting and ending runs; not the sweep, minutes of runs; not the
-#: real-time minute).
-DEFAULT: tuple[str, ...] = tuple(name for name in BENCHMARKS if name not in ("soak", "reaction", "sweep", "realtime"))
+#: real-time minute; not identify, minutes of a run and a fit).
+DEFAULT: tuple[str, ...] = tuple(name for name in BENCHMARKS
+                                 if name not in ("soak", "reaction", "sweep", "realtime", "identify"))

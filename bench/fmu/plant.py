@@ -142,8 +142,11 @@ class Plant:
         self._payload = NO_PAYLOAD
         self._check(self._fmi.GET, self._fmi.get_reals(self._out_vr, self._n_out, self._out_buf))
 
-    def reset(self) -> None:
-        """Back to the initial state, parameters and start time given at construction."""
+    def reset(self, start: Mapping[str, float] | None = None) -> None:
+        """Back to the initial state, parameters and start time given at construction; ``start`` (names
+        as at construction: x, y, z, phi, theta, psi) changes the initial eta from now on."""
+        if start:
+            self._settings.update(self._initial_settings({}, start))
         self._check(*self._fmi.reset())
         self._initialize()
 

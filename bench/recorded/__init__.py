@@ -1,4 +1,5 @@
-"""Recorded runs: a CAN log of the bus read back as a run the bench can judge, replay and compare.
+"""Recorded runs: a CAN log of the bus read back as a run the bench can judge, replay (:mod:`.replay`), identify
+(:mod:`.identify`) and compare.
 
 ``read_log(path, nodes=NodeMap.default())`` -> :class:`RecordedRun` (:mod:`.log`); the roles' node ids
 (:mod:`.nodes`); the message kinds used (:mod:`.kinds`); the telemetry columns held at the AHRS samples

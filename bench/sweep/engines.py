@@ -64,6 +64,10 @@ class LocalPool:
             self._start()
             return self._pool.submit(execute, task)
 
+    def call(self, fn, *args) -> cf.Future:
+        """Any picklable top-level function on a worker (the sweep's tasks go through :meth:`submit`)."""
+        return self._pool.submit(fn, *args)
+
     @staticmethod
     def wait(futures: Iterable[cf.Future], timeout: float) -> tuple[set, set]:
         done, pending = cf.wait(list(futures), timeout=timeout, return_when=cf.FIRST_COMPLETED)
@@ -129,6 +133,12 @@ class DaskCluster:
 
     def submit(self, task: Task):
         future = self._client.submit(execute, task, key=f"udrobot-run-{task.run_id}-{os.urandom(4).hex()}", pure=False)
+        self._futures.append(future)
+        return future
+
+    def call(self, fn, *args):
+        """Any picklable top-level function on a worker (the sweep's tasks go through :meth:`submit`)."""
+        future = self._client.submit(fn, *args, pure=False)
         self._futures.append(future)
         return future
 
