@@ -32,6 +32,11 @@ def _reaction() -> None:
     reaction.run()
 
 
+def _step() -> None:
+    from . import step
+    step.run()
+
+
 def _sweep() -> None:
     from . import sweep
     sweep.run()
@@ -53,7 +58,7 @@ def _soak() -> None:
 
 
 #: name -> callable printing its figures (modules are imported only when run).
-BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run, "pool": _pool,
+BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run, "step": _step, "pool": _pool,
                                              "reaction": _reaction, "report": _report,
                                              "sweep": _sweep, "soak": _soak, "realtime": _realtime}
 #: what ``bench benchmark`` runs when no name is given: the quick ones (not the soak, an hour of simulated

@@ -15,13 +15,18 @@ import time
 from pathlib import Path
 
 
-def run(scenario: str = "ball", profile: str | None = None, quiet: bool = False) -> dict:
-    """One run of ``scenario`` (its own ``[scenario].profile`` unless ``profile``); its figures."""
+def run(scenario: str = "ball", profile: str | None = None, quiet: bool = False,
+        duration_s: float | None = None) -> dict:
+    """One run of ``scenario`` (its own ``[scenario].profile`` unless ``profile``, its own duration
+    unless ``duration_s``); its figures."""
     from ..scenario.resolve import resolve_scenario
     from ..cosim.runner import RunOptions, run_scenario
     from ..scenario.loader import load
 
-    s = load(resolve_scenario(scenario), overrides={"scenario.profile": profile} if profile else ())
+    overrides = {"scenario.profile": profile} if profile else {}
+    if duration_s is not None:
+        overrides["scenario.duration_s"] = duration_s
+    s = load(resolve_scenario(scenario), overrides=overrides)
     with tempfile.TemporaryDirectory(prefix="bench-run-") as tmp:
         t0 = time.perf_counter()
         with contextlib.redirect_stdout(io.StringIO()) if quiet else contextlib.nullcontext():
