@@ -32,6 +32,11 @@ def _reaction() -> None:
     reaction.run()
 
 
+def _startup() -> None:
+    from . import startup
+    startup.run()
+
+
 def _step() -> None:
     from . import step
     step.run()
@@ -58,8 +63,8 @@ def _soak() -> None:
 
 
 #: name -> callable printing its figures (modules are imported only when run).
-BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run, "step": _step, "pool": _pool,
-                                             "reaction": _reaction, "report": _report,
+BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run, "startup": _startup,
+                                             "step": _step, "pool": _pool, "reaction": _reaction, "report": _report,
                                              "sweep": _sweep, "soak": _soak, "realtime": _realtime}
 #: what ``bench benchmark`` runs when no name is given: the quick ones (not the soak, an hour of simulated
 #: time; not the reaction times, a minute of starting and ending runs; not the sweep, minutes of runs; not the

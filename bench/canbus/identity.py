@@ -13,6 +13,9 @@ one :class:`NodeIdentity`:
 
 Echoes come back in the order the frames were sent; one that does not (lost, or a bus that
 echoes nothing) is passed by the next, and is forgotten once ``KEPT`` frames were sent after it.
+Where the endpoint knows the datagram a frame went out as (:mod:`bench.canbus.datagram`), the
+next echo is also known by those bytes alone (:meth:`NodeIdentity.is_echo_datagram`): the frame
+need not be decoded to be recognised.
 """
 from __future__ import annotations
 
@@ -34,6 +37,8 @@ class NodeIdentity:
         self.own = frozenset(int(n) for n in node_ids)
         #: (arbitration id, data) of the frames sent whose echo has not come back, oldest first.
         self.echoes: collections.deque = collections.deque(maxlen=self.KEPT)
+        #: the datagram of each frame in ``echoes`` (None where not known), in step with it.
+        self.datagrams: collections.deque = collections.deque(maxlen=self.KEPT)
         #: Frames sent whose echo came back, or was passed by a later one.
         self.echoed = 0
         self._transfer_ids: dict[tuple[int, int, int | None], int] = {}
@@ -45,9 +50,21 @@ class NodeIdentity:
         self._transfer_ids[key] = (transfer_id + 1) & 0x1F
         return transfer_id
 
-    def sent(self, frame: can.Message) -> None:
-        """Remember a frame that went out, to know its echo."""
+    def sent(self, frame: can.Message, datagram: bytes | None = None) -> None:
+        """Remember a frame that went out (as ``datagram``, if known), to know its echo."""
         self.echoes.append((frame.arbitration_id, bytes(frame.data)))
+        self.datagrams.append(datagram)
+
+    def is_echo_datagram(self, datagram: bytes) -> bool:
+        """Whether ``datagram`` is, byte for byte, the datagram of the next frame awaiting its echo
+        (then that frame's echo is in, as :meth:`is_echo` would find it)."""
+        datagrams = self.datagrams
+        if datagrams and datagrams[0] == datagram:
+            datagrams.popleft()
+            self.echoes.popleft()
+            self.echoed += 1
+            return True
+        return False
 
     def claims(self, frame: can.Message) -> bool:
         """Whether ``frame`` carries one of our node ids as its source (ours, or a conflict)."""
@@ -60,6 +77,7 @@ class NodeIdentity:
             if sent == key:
                 for _ in range(index + 1):
                     echoes.popleft()
+                    self.datagrams.popleft()
                 self.echoed += index + 1
                 return True
             if index >= self.LOOK_AHEAD:

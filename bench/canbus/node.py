@@ -32,6 +32,7 @@ from bench import __version__
 from bench.canbus import codec, ids, wait
 from bench.canbus.bus import carries_fd
 from bench.canbus.clock import RateClock
+from bench.canbus.datagram import link_for
 from bench.canbus.identity import NodeIdentity
 
 log = logging.getLogger(__name__)
@@ -87,6 +88,7 @@ class Node:
         self.identity = NodeIdentity([self.node_id])
         #: CAN FD frames if the bus was opened for FD, else classic ones.
         self.fd = carries_fd(bus)
+        self._link = link_for(bus)          # the default bus: own echoes known by their bytes (no listener)
 
     # ------------------------------------------------------------------ sending
     def publish(self, payload: Any, *, priority: int = ids.PRIORITY_MEDIUM, transfer_id: int | None = None) -> None:
@@ -96,16 +98,22 @@ class Node:
             transfer_id = self.identity.next_transfer_id(self.node_id, get_dronecan_data_type(payload).default_dtid)
         for frame in codec.encode(payload, source_node_id=self.node_id, transfer_id=transfer_id, priority=priority,
                                   fd=self.fd):
+            self._send(frame)
+
+    def _send(self, frame: can.Message) -> None:
+        """Send one frame and remember it (and its datagram, on the default bus) to know its echo."""
+        if self._link is None:
             self.bus.send(frame)
             self.identity.sent(frame)
+        else:
+            self.identity.sent(frame, self._link.send(frame))
 
     def respond(self, request: codec.Transfer, payload: Any) -> None:
         """Answer a service request addressed to this node (same transfer id and priority)."""
         for frame in service_frames(payload, source_node_id=self.node_id, dest_node_id=request.source_node_id,
                                     transfer_id=request.transfer_id, priority=request.priority, request=False,
                                     fd=self.fd):
-            self.bus.send(frame)
-            self.identity.sent(frame)           # its echo is ours, not a node-id conflict
+            self._send(frame)                   # its echo is ours, not a node-id conflict
 
     def request(self, dest_node_id: int, payload: Any, *, priority: int = ids.PRIORITY_LOW) -> int:
         """Send a service request (a dronecan ``...Request()`` value) to ``dest_node_id``; returns its
@@ -115,8 +123,7 @@ class Node:
                                                      dest_node_id)
         for frame in service_frames(payload, source_node_id=self.node_id, dest_node_id=dest_node_id,
                                     transfer_id=transfer_id, priority=priority, request=True, fd=self.fd):
-            self.bus.send(frame)
-            self.identity.sent(frame)
+            self._send(frame)
         return transfer_id
 
     # ------------------------------------------------------------------ receiving
@@ -128,7 +135,8 @@ class Node:
         deadline = None if timeout is None else time.monotonic() + timeout
         remaining = timeout
         while True:
-            frame = wait.recv_counted(self.bus, remaining, self.errors)
+            skip = None if self.listeners else self._skip_echo          # listeners see every frame
+            frame = wait.recv_counted(self.bus, remaining, self.errors, link=self._link, skip=skip)
             if frame is None:
                 return None
             transfer = self.accept(frame)
@@ -136,6 +144,10 @@ class Node:
                 return transfer
             if deadline is not None:
                 remaining = max(0.0, deadline - time.monotonic())
+
+    def _skip_echo(self, datagram: bytes) -> bool:
+        """This node's next echo, known by its bytes: never decoded."""
+        return self.identity.is_echo_datagram(datagram)
 
     def accept(self, frame: can.Message) -> codec.Transfer | None:
         """Process one frame read from the bus: listeners, own-frame filter, reassembly."""

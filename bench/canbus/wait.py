@@ -80,15 +80,16 @@ def recv(bus: can.BusABC, timeout: float | None, spin_s: float | None = None) ->
 
 
 def recv_counted(bus: can.BusABC, timeout: float | None, errors: collections.Counter,
-                 spin_s: float | None = None) -> can.Message | None:
+                 spin_s: float | None = None, link=None, skip=None) -> can.Message | None:
     """:func:`recv`, but a datagram the interface cannot turn into a frame (udp_multicast, hop_limit=0:
     "could not unpack received message") is counted in ``errors[BAD_DATAGRAM]``, logged
-    once and skipped: the bus goes on.  Other bus errors are raised."""
+    once and skipped: the bus goes on.  Other bus errors are raised.  With ``link`` (a
+    :class:`bench.canbus.datagram.DatagramLink` on the bus), ``link.recv(timeout, skip)`` reads instead."""
     deadline = None if not timeout else time.monotonic() + timeout
     remaining = timeout
     while True:
         try:
-            return recv(bus, remaining, spin_s)
+            return recv(bus, remaining, spin_s) if link is None else link.recv(remaining, skip)
         except can.CanOperationError as exc:
             if not _unreadable_datagram(exc):
                 raise

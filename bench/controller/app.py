@@ -151,7 +151,7 @@ class ControllerNode:
             return
         handler(transfer)
 
-    def run(self, stopped: Callable[[], bool], poll_s: float = 0.1, announce_s: float = 0.5) -> None:
+    def run(self, stopped: Callable[[], bool], poll_s: float = 0.02, announce_s: float = 0.5) -> None:
         """Receive and handle transfers until ``stopped()`` (checked every ``poll_s`` s of I/O wait),
         announcing the node until the simulation starts (see the module doc)."""
         next_announce, heard, received = 0.0, False, 0

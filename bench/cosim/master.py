@@ -147,17 +147,25 @@ class CoSimulation:
         rng = np.random.default_rng(self.s.info.seed)
         (self.out / "bus.txt").write_text(f"{self.bus_spec}\n# listen: {viewer_command(self.bus_spec)}\n")
         self.progress.note(f"bus {self.bus_spec}  listen: {viewer_command(self.bus_spec)}")
-        if self.fmu is None:
-            self.progress.note("building the FMU (or checking the cached one)")
-        fmu_path = Path(self.fmu) if self.fmu is not None else ensure_built()
         rec.versions = {"bench": __version__, "fmu": "unknown", "controller": "unknown"}
         logger = SimTimeLogger(self.out / "bus.log", clock=None)      # the port stamps frames with the clock
         controller = None
+        phases = self._loop_counters.setdefault("startup_wall_s", {})  # s after the controller's start
         try:
+            if self.controller_argv is not None:       # first: it starts up while the bench loads the FMU
+                self.progress.note("starting the controller, waiting for its NodeStatus")
+                controller = ControllerProcess(self.controller_argv, str(self.bus_spec), self.out / "controller.log",
+                                               log_max_bytes=self.s.run.controller_log_max_bytes)
+                controller.start()
+            started = time.perf_counter()
+            if self.fmu is None:
+                self.progress.note("building the FMU (or checking the cached one)")
+            fmu_path = Path(self.fmu) if self.fmu is not None else ensure_built()
             with opened(self.bus_spec) as bus, \
                     Plant(fmu_path, {**self._plant_parameters(), **pool_values},
                           self._start()) as plant, \
                     TelemetryRecorder(self.out / "telemetry.csv") as telemetry:
+                phases["fmu_loaded"] = round(time.perf_counter() - started, 3)
                 md = plant.model_description
                 rec.versions["fmu"] = f"{md.modelName} {md.version or ''} ({md.guid})".replace("  ", " ")
                 nodes = build_nodes(self.s, robot, rng, self._emulated())
@@ -173,18 +181,13 @@ class CoSimulation:
                 pilot = make_pilot(self.s, gripper_b[2], planar_effectiveness({**plant_values, **pool_values}, obj),
                                    restbus.gripper.actuation_time_s)
                 world = World(obj, restbus.gripper, gripper_b, pool, plant, pilot, rec.events, self.h)
-                if self.controller_argv is not None:
-                    self.progress.note("starting the controller, waiting for its NodeStatus")
-                    controller = ControllerProcess(self.controller_argv, str(self.bus_spec),
-                                                   self.out / "controller.log",
-                                                   log_max_bytes=self.s.run.controller_log_max_bytes)
-                    controller.start()
-                    faults.controller = controller
+                faults.controller = controller
                 try:
                     handshake = lockstep.unowed(restbus.handle)
                     await_escs(port, handshake, restbus.real_escs, self.s.run.startup_timeout_s)
                     await_controller(port, handshake, controller, self.s.run.startup_timeout_s)
                     rec.versions["controller"] = ask_node_info(port, handshake) or "unknown"
+                    phases["controller_ready"] = round(time.perf_counter() - started, 3)
                     self._loop(_Rig(plant, restbus, pilot, world, pool, port, telemetry, faults, lockstep,
                                     controller))
                 finally:
@@ -209,10 +212,12 @@ class CoSimulation:
                 (self.out / "bench-error.txt").write_text(traceback.format_exc())
                 rec.error = f"internal error of the bench: {type(exc).__name__}: {exc} (see bench-error.txt)"
         finally:
+            ended = time.perf_counter()
             if controller is not None:
                 rec.counters["controller_exit_code"] = controller.stop()
             logger.stop()
             self.progress.close()
+            rec.counters["teardown_wall_s"] = round(time.perf_counter() - ended, 3)
             rec.wall_time_s = time.perf_counter() - wall0
             rec.sim_time_s = rec.sim_time_s or self.clock.t     # an aborted run: as far as it got
         return rec
@@ -264,6 +269,7 @@ class CoSimulation:
         clock, restbus, pilot, faults, telemetry = self.clock, rig.restbus, rig.pilot, rig.faults, rig.telemetry
         end_when_done = self.s.info.end_when_done_s
         row = RowBuilder().build
+        first0 = time.perf_counter()
         y, sp = self._look(rig, 0.0)
         for k in range(steps):
             t = clock.tick(k)                        # real time: at the step's wall-clock deadline
@@ -281,6 +287,9 @@ class CoSimulation:
                     return k + 1
             if following is not None:
                 y, sp = following
+            if k == 0:                               # s, for bench benchmark startup
+                self._loop_counters.setdefault("startup_wall_s", {})["first_step"] = round(
+                    time.perf_counter() - first0, 4)
         return steps
 
     def _advance(self, rig: _Rig, t: float, y, last: bool):

@@ -41,6 +41,7 @@ import can
 from ..canbus import ids, wait
 from ..canbus.bus import carries_fd, kernel_drops, receive_buffer_bytes
 from ..canbus.codec import Reassembler, Transfer, encode, get_dronecan_data_type
+from ..canbus.datagram import link_for
 from ..canbus.identity import NodeIdentity
 from ..canbus.node import node_info, service_frames
 from ..devices.base import info_name
@@ -73,6 +74,8 @@ class BenchPort:
         self.unknown_sources: dict[int, int] = {}
         self.fd = carries_fd(bus)
         self._echoes = self.identity.echoes
+        self._datagrams = self.identity.datagrams
+        self._link = link_for(bus)                  # the default bus: echoes known by their bytes, never decoded
         self._unlogged: list[can.Message] = []      # stamped with simulated time, not yet logged
         self._node_status: dict[int, object] = {}   # node id -> the last NodeStatus it published
 
@@ -119,10 +122,15 @@ class BenchPort:
         ``sent_s`` the simulated time they are stamped with, default now); logged later."""
         if not frames:
             return
-        bus, echoes, unlogged, now = self.bus, self._echoes, self._unlogged, self.clock()
+        bus, link, echoes, datagrams = self.bus, self._link, self._echoes, self._datagrams
+        unlogged, now = self._unlogged, self.clock()
         for frame in frames:
-            bus.send(frame)
-            echoes.append((frame.arbitration_id, bytes(frame.data)))     # identity.sent(frame), inlined
+            if link is None:
+                bus.send(frame)
+                datagrams.append(None)
+            else:
+                datagrams.append(link.send(frame))
+            echoes.append((frame.arbitration_id, bytes(frame.data)))     # identity.sent(frame, datagram), inlined
             frame.timestamp = now
             unlogged.append(frame)
         self.frames_sent += len(frames)
@@ -148,10 +156,11 @@ class BenchPort:
         """
         self.flush_log()
         bus, feed, own, errors, is_echo = self.bus, self.reassembler.feed, self.own, self.errors, self.identity.is_echo
+        link, skip = self._link, self._skip_echo
         deadline = None if not timeout else time.monotonic() + timeout
         remaining = timeout
         while True:
-            msg = wait.recv_counted(bus, remaining, errors)
+            msg = wait.recv_counted(bus, remaining, errors, link=link, skip=skip)
             if msg is None:
                 return None
             if deadline is not None:        # steady traffic that is not a transfer must not outlast the timeout
@@ -175,6 +184,14 @@ class BenchPort:
                     self._serve(transfer)                # a service request to one of our nodes
                     continue
                 return transfer
+
+    def _skip_echo(self, datagram: bytes) -> bool:
+        """The next echo, known by its bytes (:class:`DatagramLink`): counted, never decoded (its frame
+        was logged when it was sent)."""
+        if self.identity.is_echo_datagram(datagram):
+            self.frames_received += 1
+            return True
+        return False
 
     def _serve(self, request: Transfer) -> None:
         """Answer a GetNodeInfo request to one of the bench's nodes as that node (see the module doc)."""

@@ -5,6 +5,7 @@ import datetime
 import shlex
 import shutil
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -133,7 +134,9 @@ def run_scenario(scenario: Scenario, options: RunOptions = RunOptions()) -> RunO
     from ..report import NO_REPORT, RUN_OUTPUTS, ReportError, write_report    # imported when the run has ended
 
     try:                                # the paper's plots, junit.xml, report.html (--no-report: junit.xml)
+        report0 = time.perf_counter()
         _on_disk(out, write_report, out, RUN_OUTPUTS if options.report else NO_REPORT, telemetry)
+        summary["counters"]["report_wall_s"] = round(time.perf_counter() - report0, 3)
         summary["files"] = run_files(out)
         _on_disk(out / "summary.json", save_summary, out, summary)
     except (ReportError, RunAborted):
