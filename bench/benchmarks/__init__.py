@@ -32,6 +32,11 @@ def _reaction() -> None:
     reaction.run()
 
 
+def _table() -> None:
+    from . import table
+    table.run()
+
+
 def _startup() -> None:
     from . import startup
     startup.run()
@@ -65,8 +70,7 @@ def _soak() -> None:
 #: name -> callable printing its figures (modules are imported only when run).
 BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run, "startup": _startup,
                                              "step": _step, "pool": _pool, "reaction": _reaction, "report": _report,
-                                             "sweep": _sweep, "soak": _soak, "realtime": _realtime}
-#: what ``bench benchmark`` runs when no name is given: the quick ones (not the soak, an hour of simulated
-#: time; not the reaction times, a minute of starting and ending runs; not the sweep, minutes of runs; not the
-#: real-time minute).
-DEFAULT: tuple[str, ...] = tuple(name for name in BENCHMARKS if name not in ("soak", "reaction", "sweep", "realtime"))
+                                             "sweep": _sweep, "soak": _soak, "realtime": _realtime, "table": _table}
+#: what ``bench benchmark`` runs when no name is given: the table of start-up, step against its floor, the
+#: smoke sweep's loop share and parallel scaling (the others by name: ``bench benchmark fmu bus run pool ...``).
+DEFAULT: tuple[str, ...] = ("table",)

@@ -13,11 +13,16 @@ types it) without the report (``--no-report``) and with it, and splits the first
   files closed: counters.teardown_wall_s);
 * report: what ``bench report`` takes (the plots, report.html, junit.xml: counters.report_wall_s);
 * other: the rest of the command's wall time (the bus check, summary.json, the interpreter's exit).
+
+With it, the CPU time of the command's processes: on a shared machine the wall time grows with the
+load, the CPU time much less (the controller boots on the other core: the CPU time may exceed the
+wall time).
 """
 from __future__ import annotations
 
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -35,13 +40,20 @@ print(t1 - t0, time.perf_counter() - t1)
 """
 
 
-def _command(out: Path, report: bool) -> tuple[float, dict]:
-    """The whole ``bench run`` of a 1 s ball into ``out``: its wall time and summary.json's counters."""
+def _command(out: Path, report: bool) -> tuple[float, float, dict]:
+    """The whole ``bench run`` of a 1 s ball into ``out``: its wall time, the CPU time of its processes
+    (the bench's and the controller's) and summary.json's counters."""
     argv = [sys.executable, "-m", "bench.cli", "run", "ball", "--set", "scenario.duration_s=1", "-q", "--out", str(out)]
-    t0 = time.perf_counter()
+    cpu0, t0 = _children_cpu(), time.perf_counter()
     subprocess.run(argv + ([] if report else ["--no-report"]), stdout=subprocess.DEVNULL, check=False, timeout=120)
-    wall = time.perf_counter() - t0
-    return wall, json.loads((out / "summary.json").read_text())["counters"]
+    wall, cpu = time.perf_counter() - t0, _children_cpu() - cpu0
+    return wall, cpu, json.loads((out / "summary.json").read_text())["counters"]
+
+
+def _children_cpu() -> float:
+    """User and system CPU time of the ended child processes and theirs (s)."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def _probe() -> tuple[float, float, float]:
@@ -72,10 +84,11 @@ def measure(passes: int = 3) -> dict:
     with tempfile.TemporaryDirectory(prefix="bench-startup-") as tmp:
         for k in range(passes):
             bare, imports, scenario = _probe()
-            wall, counters = _command(Path(tmp) / f"plain-{k}", report=False)
-            with_report, counters_r = _command(Path(tmp) / f"report-{k}", report=True)
+            wall, cpu, counters = _command(Path(tmp) / f"plain-{k}", report=False)
+            with_report, _, counters_r = _command(Path(tmp) / f"report-{k}", report=True)
             parts = split(wall, counters, bare, imports, scenario)
             parts["whole command, --no-report"] = wall
+            parts["its CPU time (both processes)"] = cpu
             parts["report"] = counters_r.get("report_wall_s", 0.0)
             parts["whole command, with the report"] = with_report
             parts["controller ready after its start"] = counters.get("startup_wall_s", {}).get("controller_ready", 0.0)

@@ -22,20 +22,20 @@ RUNS = 8
 WORKERS = (1, 2, 4, 8)
 
 
-def _sweep_file(folder: Path, duration_s: float) -> Path:
+def _sweep_file(folder: Path, duration_s: float, runs: int = RUNS) -> Path:
     descent = Path(__file__).resolve().parents[2] / "sweeps" / "descent.toml"
     path = folder / "bench-sweep.toml"
-    path.write_text(f'[sweep]\nname = "benchmark"\nscenarios = ["{descent}"]\nseed = 1\nseeds = {RUNS}\n'
+    path.write_text(f'[sweep]\nname = "benchmark"\nscenarios = ["{descent}"]\nseed = 1\nseeds = {runs}\n'
                     f'reports = false\n[set]\n"scenario.duration_s" = {duration_s}\n')
     return path
 
 
-def measure(workers: int, spin_s: float | None, duration_s: float) -> dict:
+def measure(workers: int, spin_s: float | None, duration_s: float, runs: int = RUNS) -> dict:
     from ..sweep.runner import SweepOptions, run_sweep
     from ..sweep.spec import load
 
     with tempfile.TemporaryDirectory(prefix="bench-sweep-") as tmp:
-        sweep = load(_sweep_file(Path(tmp), duration_s))
+        sweep = load(_sweep_file(Path(tmp), duration_s, runs))
         with contextlib.redirect_stdout(io.StringIO()):
             outcome = run_sweep(sweep, SweepOptions(out_dir=Path(tmp) / "out", workers=workers, progress=False,
                                                     spin_s=spin_s))

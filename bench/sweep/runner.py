@@ -239,6 +239,15 @@ def _execute(state: _Sweep, pool, todo: list[RunPlan], task, progress: SweepProg
     return "complete"
 
 
+def loop_share(runs: list[dict], workers: int, wall_s: float) -> float | None:
+    """The share of ``workers`` x ``wall_s`` that the runs spent in their co-simulation loops (the rest
+    is each run's start-up and teardown, its report, and the sweep's own work); None without a figure."""
+    loops = [r.get("loop_wall_s") for r in runs]
+    if not loops or any(v is None for v in loops) or workers < 1 or wall_s <= 0:
+        return None
+    return sum(loops) / (min(workers, len(runs)) * wall_s)
+
+
 def _print(state: _Sweep, requirements: list[dict], status: str, stream=None) -> None:
     stream = stream or sys.stdout
     runs = list(state.records.values())
@@ -246,6 +255,10 @@ def _print(state: _Sweep, requirements: list[dict], status: str, stream=None) ->
     print(f"sweep {state.sweep.name}: {len(runs)}/{len(state.plans)} runs ({counts['pass']} passed, "
           f"{counts['fail']} failed, {counts['error']} errors) on {state.engine_text or 'no engine'}, "
           f"{time.perf_counter() - state.wall0:.1f} s", file=stream)
+    share = loop_share(runs, state.workers, time.perf_counter() - state.wall0)
+    if share is not None:
+        print(f"  {100 * share:.0f} % of the workers' wall time in the runs' loops (the rest: start-up, teardown, "
+              "reports, the sweep's own work)", file=stream)
     for q in requirements:
         print(f"  {'PASS' if q['passed'] else 'FAIL'}  {requirement_text(q)}", file=stream)
     for (scenario, name), note in not_judging(runs).items():

@@ -9,8 +9,7 @@ from support.paths import ROOT
 
 
 def test_soak_is_registered_but_not_in_the_default_set():
-    assert ("soak" in BENCHMARKS and "soak" not in DEFAULT
-            and set(DEFAULT) == set(BENCHMARKS) - {"soak", "reaction", "sweep", "realtime"})
+    assert "soak" in BENCHMARKS and "soak" not in DEFAULT and DEFAULT == ("table",)     # bench benchmark: the table
 
 
 @pytest.mark.skipif(soak.rss_mb() is None, reason="reads /proc (Linux)")
