@@ -8,9 +8,10 @@ python-can's ``udp_multicast`` (hop limit 0, an ff11::/16 group) in two processe
 Run as a file, never as a module of the package (it imports only python-can)::
 
     python pingpong.py B GROUP PORT &            # answers until the end frame, or 10 s of silence
-    python pingpong.py A GROUP PORT STEPS FRAMES  # prints {"steps": .., "seconds": ..}
+    python pingpong.py A GROUP PORT STEPS FRAMES  # prints {"steps": .., "seconds": .., "cpu_s": ..}
 
-:func:`measure` (``bench benchmark step``) starts both and returns the seconds per step.
+:func:`measure` (``bench benchmark step``) starts both and returns the seconds per step (wall clock,
+and the ``A`` side's CPU time: what the bench process's CPU time per step compares with).
 """
 from __future__ import annotations
 
@@ -84,13 +85,13 @@ def answer(group: str, port: int) -> None:
         bus.shutdown()
 
 
-def lead(group: str, port: int, steps: int, frames: int) -> float:
-    """The ``A`` side: ``steps`` lockstep steps; the wall-clock seconds they took."""
+def lead(group: str, port: int, steps: int, frames: int) -> tuple[float, float]:
+    """The ``A`` side: ``steps`` lockstep steps; the wall-clock seconds they took and this process's CPU time."""
     bus = _bus(group, port)
     try:
         others = [_message(OTHER + j, 64) for j in range(frames - 1)]
         sample = _message(SAMPLE, 64)
-        t0 = time.perf_counter()
+        t0, cpu0 = time.perf_counter(), time.process_time()
         for _ in range(steps):
             for msg in others:
                 bus.send(msg)
@@ -101,9 +102,9 @@ def lead(group: str, port: int, steps: int, frames: int) -> float:
                     raise RuntimeError("ping-pong: no answer within 2 s")
                 if msg.arbitration_id == ANSWER:
                     break
-        seconds = time.perf_counter() - t0
+        seconds, cpu = time.perf_counter() - t0, time.process_time() - cpu0
         bus.send(_message(END, 1))
-        return seconds
+        return seconds, cpu
     finally:
         bus.shutdown()
 
@@ -114,8 +115,9 @@ def _free_port() -> int:
         return sock.getsockname()[1]
 
 
-def measure(steps: int = 2000, frames: int = 3, group: str = "ff11::5050:1") -> float:
-    """Seconds per lockstep step of the ping-pong (two fresh processes, a free port)."""
+def measure(steps: int = 2000, frames: int = 3, group: str = "ff11::5050:1") -> tuple[float, float]:
+    """Seconds per lockstep step of the ping-pong (two fresh processes, a free port), wall clock and
+    the ``A`` side's CPU time."""
     port = str(_free_port())
     b = subprocess.Popen([sys.executable, __file__, "B", group, port], stdout=subprocess.PIPE, text=True)
     try:
@@ -123,7 +125,8 @@ def measure(steps: int = 2000, frames: int = 3, group: str = "ff11::5050:1") -> 
             raise RuntimeError("ping-pong: the answering process did not start")
         out = subprocess.run([sys.executable, __file__, "A", group, port, str(steps), str(frames)],
                              capture_output=True, text=True, timeout=120, check=True).stdout
-        return json.loads(out)["seconds"] / steps
+        figures = json.loads(out)
+        return figures["seconds"] / steps, figures["cpu_s"] / steps
     finally:
         try:
             b.wait(SILENCE_S + 5)
@@ -138,4 +141,5 @@ if __name__ == "__main__":
         answer(group_arg, port_arg)
     else:
         n = int(sys.argv[4])
-        print(json.dumps({"steps": n, "seconds": lead(group_arg, port_arg, n, int(sys.argv[5]))}))
+        wall_s, cpu_s = lead(group_arg, port_arg, n, int(sys.argv[5]))
+        print(json.dumps({"steps": n, "seconds": wall_s, "cpu_s": cpu_s}))

@@ -34,7 +34,8 @@ def test_one_table_with_every_figure_and_its_target():
     start = {"whole command, --no-report": 0.9, "its CPU time (both processes)": 1.2, "interpreter and imports": 0.4,
              "scenario": 0.02, "FMU": 0.05, "controller ready": 0.2, "first step": 0.004, "teardown": 0.1,
              "controller ready after its start": 0.45, "whole command, with the report": 1.8, "report": 0.7}
-    steps = {"step_us": 210.0, "floor_us": 120.0, "ratio": 1.75}
+    steps = {"step_us": 210.0, "floor_us": 120.0, "ratio": 1.75, "cpu_us": 150.0, "floor_cpu_us": 60.0,
+             "cpu_ratio": 2.5}
     text = table.format_table(table.rows(start, steps, {"share": 0.71, "workers": 2, "wall_s": 9.5},
                                          {"parallel": 4, "one": 5.0, "many": 7.5, "ratio": 1.5}), load=0.3)
     lines = text.splitlines()
@@ -46,5 +47,5 @@ def test_one_table_with_every_figure_and_its_target():
 def test_the_ping_pong_floor_runs_two_processes_that_import_nothing_of_the_bench():
     source = open(pingpong.__file__).read()
     assert "import bench" not in source and "from bench" not in source and "from ." not in source
-    seconds = pingpong.measure(steps=50)
-    assert seconds > 0.0                           # 50 lockstep steps, each answered (else it raises)
+    seconds, cpu_s = pingpong.measure(steps=50)
+    assert seconds > 0.0 and cpu_s > 0.0           # 50 lockstep steps, each answered (else it raises)
