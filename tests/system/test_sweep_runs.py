@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import signal
 import subprocess
 import sys
@@ -49,7 +50,11 @@ def test_the_smoke_sweep_on_the_local_pool(tmp_path, capsys):
     assert len(junit[0].findall("testcase")) == 6 and junit[0].get("failures") == "0"
     html = (out / "report.html").read_text()
     assert 'href="runs/descent-0000/summary.json"' in html and "data:image/png;base64" in html
-    assert "FAIL" not in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "FAIL" not in printed
+    share = re.search(r"(\d+) % of the workers' wall time in the runs' loops", printed)
+    loops = sum(r["loop_wall_s"] for r in doc["runs"])
+    assert share is not None and 0 < int(share.group(1)) <= 100 and loops > 0     # printed, from the runs' loops
     # any run reruns alone from its folder, with the same result
     first = doc["runs"][0]
     assert main(["run", str(out / first["dir"] / "scenario.toml"), "--out", str(tmp_path / "rerun"), "-q"]) == 0
