@@ -24,8 +24,10 @@ follows step 3.  Time is the run's one :class:`~bench.cosim.clock.SimClock`.
 
 Simulated time is k h (no accumulation).  The wall clock is read only for
 timeouts, the progress bar, the run time (and how much of it the lockstep
-waited; with the process's CPU time, for ``bench benchmark``), and to pace
-``realtime`` runs.  A real-time run (``--realtime``, ``--real-esc``) is paced
+waited; with the process's CPU time, and the start-up's phases up to the end of
+the first step and the teardown's, for ``bench benchmark``), and to pace
+``realtime`` runs.  The controller process starts first, so that it boots while
+the bench checks and loads the FMU.  A real-time run (``--realtime``, ``--real-esc``) is paced
 on absolute deadlines and watched every step, after what arrived is handled
 and before the plant steps (:mod:`bench.hil.watch`): a real ESC silent for
 ``[run].esc_timeout_s``, a controller that exited or sent no RawCommand for
