@@ -10,9 +10,11 @@ Every frame the node reads (its own echoes too, which udp_multicast (hop_limit=0
 returns and other buses return because :func:`bench.canbus.bus.open_bus` asks
 for them) goes to the node's python-can listeners first, so a logger on one
 node records the whole bus in bus order.  The node itself ignores its own
-transfers, recognised by the source node id in the CAN id without decoding; a
-frame with its node id that it did not send (another node on the bus uses the
-same id: a node-id conflict, which DroneCAN asks every node to detect) is
+transfers, recognised by the source node id in the CAN id without decoding (on
+the default bus, with no listener, by the bytes of the datagram it sent:
+:mod:`bench.canbus.datagram`); a frame with its node id that it did not send
+(another node on the bus uses the same id: a node-id conflict, which DroneCAN
+asks every node to detect) is
 counted in ``errors["own_id_conflict"]``, logged once and ignored (the transfer
 ids and this check are :class:`bench.canbus.identity.NodeIdentity`, shared with
 the bench's port).  A datagram that is not a CAN frame is counted too

@@ -16,7 +16,9 @@ this check are :class:`bench.canbus.identity.NodeIdentity`, shared with
 did not send (a node-id conflict on a real bus, another bench on the group) is
 logged, counted in ``errors["own_id_conflict"]``, reported to the ``on_conflict``
 callbacks ``f(node_id, what)`` and ignored.  Transfers from other nodes come out of
-:meth:`BenchPort.receive`.
+:meth:`BenchPort.receive`.  On the default bus each frame goes out as a datagram the port
+keeps, and its echo is known by those bytes, never decoded (:mod:`bench.canbus.datagram`);
+anything else with one of the bench's node ids is checked as above.
 
 A uavcan.protocol.GetNodeInfo request addressed to one of the bench's node ids is
 answered here, for the node it asks (:meth:`BenchPort.receive` does not return it):
