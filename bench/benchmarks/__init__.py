@@ -32,6 +32,21 @@ def _reaction() -> None:
     reaction.run()
 
 
+def _table() -> None:
+    from . import table
+    table.run()
+
+
+def _startup() -> None:
+    from . import startup
+    startup.run()
+
+
+def _step() -> None:
+    from . import step
+    step.run()
+
+
 def _sweep() -> None:
     from . import sweep
     sweep.run()
@@ -58,12 +73,10 @@ def _soak() -> None:
 
 
 #: name -> callable printing its figures (modules are imported only when run).
-BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run, "pool": _pool,
-                                             "reaction": _reaction, "report": _report,
-                                             "sweep": _sweep, "soak": _soak, "realtime": _realtime,
+BENCHMARKS: dict[str, Callable[[], None]] = {"fmu": _fmu, "bus": _bus, "run": _run, "startup": _startup,
+                                             "step": _step, "pool": _pool, "reaction": _reaction, "report": _report,
+                                             "sweep": _sweep, "soak": _soak, "realtime": _realtime, "table": _table,
                                              "identify": _identify}
-#: what ``bench benchmark`` runs when no name is given: the quick ones (not the soak, an hour of simulated
-#: time; not the reaction times, a minute of starting and ending runs; not the sweep, minutes of runs; not the
-#: real-time minute; not identify, minutes of a run and a fit).
-DEFAULT: tuple[str, ...] = tuple(name for name in BENCHMARKS
-                                 if name not in ("soak", "reaction", "sweep", "realtime", "identify"))
+#: what ``bench benchmark`` runs when no name is given: the table of start-up, step against its floor, the
+#: smoke sweep's loop share and parallel scaling (the others by name: ``bench benchmark fmu bus run pool ...``).
+DEFAULT: tuple[str, ...] = ("table",)
