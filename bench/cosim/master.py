@@ -193,6 +193,8 @@ class CoSimulation:
                     self._loop(_Rig(plant, restbus, pilot, world, pool, port, telemetry, faults, lockstep,
                                     controller))
                 finally:
+                    if controller is not None:
+                        controller.ask_to_stop()    # it exits while the bench closes the run's files
                     port.flush_log()                # the last frames of the run, into the CAN log
                     rec.counters = self._counters(faults, restbus, pool, port, lockstep)
         except PlantError as exc:       # before the other RunAborted kinds: the FMU's message gets its prefix

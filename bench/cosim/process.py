@@ -110,6 +110,7 @@ class ControllerProcess:
         self.log_max_bytes = int(log_max_bytes)
         self.proc: subprocess.Popen | None = None
         self._copier: threading.Thread | None = None
+        self._asked = False                  # SIGTERM sent (ask_to_stop)
 
     def start(self) -> "ControllerProcess":
         log = open(self.log_path, "ab", buffering=0)
@@ -141,13 +142,21 @@ class ControllerProcess:
             except ProcessLookupError:
                 pass
 
+    def ask_to_stop(self) -> None:
+        """SIGTERM (after SIGCONT, in case it was frozen), once, without waiting: it exits while the
+        bench closes its own files; :meth:`stop` then reaps it (a second SIGTERM could reach it in
+        its interpreter's exit, where the default action would end it with -15)."""
+        if not self._asked:
+            self._asked = True
+            self.signal(signal.SIGCONT)
+            self.signal(signal.SIGTERM)
+
     def stop(self, grace_s: float = 2.0) -> int | None:
         """SIGTERM (after SIGCONT, in case it was frozen), then SIGKILL; always reaps the whole group."""
         if self.proc is None:
             return None
         if self.proc.poll() is None:
-            self.signal(signal.SIGCONT)
-            self.signal(signal.SIGTERM)
+            self.ask_to_stop()
             try:
                 self.proc.wait(grace_s)
             except subprocess.TimeoutExpired:
