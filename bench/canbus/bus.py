@@ -194,7 +194,12 @@ def open_bus(spec: BusSpec) -> can.BusABC:
         kwargs.setdefault("fd", True)
     else:
         kwargs.setdefault("receive_own_messages", True)
-    bus = can.Bus(channel=spec.channel or None, interface=spec.interface, ignore_config=True, **kwargs)
+    if spec.interface == "slcan":               # python-can's, reading the port a line at a time (canbus.slcan)
+        from .slcan import SlcanBus
+
+        bus = SlcanBus(channel=spec.channel, **kwargs)
+    else:
+        bus = can.Bus(channel=spec.channel or None, interface=spec.interface, ignore_config=True, **kwargs)
     if spec.interface == DEFAULT_INTERFACE:
         try:
             _harden_multicast(bus, spec)
