@@ -8,7 +8,7 @@ station (:mod:`bench.devices.pilot_station`); the telemetry records ``stage`` an
 """
 from __future__ import annotations
 
-from typing import NamedTuple, Protocol
+from typing import NamedTuple, Protocol, runtime_checkable
 
 
 class Setpoint(NamedTuple):
@@ -36,6 +36,7 @@ class View(NamedTuple):
     gripper_y_m: float
     gripper_pos: float          # 0 open .. 1 closed
     holding: bool               # the object is in the gripper
+@runtime_checkable
 class Pilot(Protocol):
     """What the master calls of any pilot (the scripted grasp procedure, a reference profile)."""
 
