@@ -1,11 +1,11 @@
 """Fit scenario keys to recorded runs: the replay's residuals, least squares, honest intervals.
 
 The residuals are those of :mod:`bench.recorded.replay` (predicted minus recorded, every signal,
-on every second sample), each signal divided by its RMS at the start of the fit (so each counts
-about as much at the start, whatever its unit), from every log given (stacked: logs of different
-procedures fit together).  :func:`scipy.optimize.least_squares` (trust region, bounded by the
-keys' rules) minimises them with the ``soft_l1`` loss: the pool's random disturbances that the
-replay cannot know (the tether's twist, the current, the waves) give long excursions that a
+yaw as its chord on the unit circle, on every second sample), each signal divided by its RMS at the
+start of the fit (so each counts about as much at the start, whatever its unit), from every log
+given (stacked: logs of different procedures fit together).  :func:`scipy.optimize.least_squares`
+(trust region, bounded by the keys' rules) minimises them with the ``soft_l1`` loss: the pool's
+random disturbances that the replay cannot know (the tether's twist, the current, the waves) give long excursions that a
 quadratic loss would follow.  Each key moves in units of its scale (:mod:`bench.recorded.keys`);
 the Jacobian is by forward differences of 0.1 % of the scale, its columns evaluated in parallel
 on the sweep's engines (:mod:`bench.sweep.engines`: a local process pool, or Dask).
@@ -67,7 +67,7 @@ class Problem:
 class Evaluation:
     """The raw residuals (predicted minus recorded) of each log at one set of values, strided."""
 
-    residuals: list[np.ndarray]         # per log (m, 7)
+    residuals: list[np.ndarray]         # per log (m, 9): SIGNALS (yaw wrapped), then yaw's chord (cos, sin)
     steps: int
 
 
@@ -77,15 +77,23 @@ def evaluate(problem: Problem, values: Sequence[float]) -> Evaluation:
     scenario = from_document(doc, problem.scenario_path)
     replay = Replay(scenario, problem.horizon_s, problem.fmu)
     out, steps = [], 0
+    yaw = SIGNALS.index("yaw_rad")
     for rec in problem.recordings:
         prediction = replay.predict(rec)
-        out.append(prediction.residuals()[::STRIDE])
+        psi, psi_rec = prediction.predicted[::STRIDE, yaw], rec.sensed[::STRIDE, yaw]
+        chord = np.column_stack([np.cos(psi) - np.cos(psi_rec), np.sin(psi) - np.sin(psi_rec)])
+        out.append(np.column_stack([prediction.residuals()[::STRIDE], chord]))
         steps += prediction.steps
     return Evaluation(out, steps)
 
 
+#: The columns of Evaluation.residuals the fit uses: yaw by its chord on the unit circle (smooth where the
+#: wrapped difference jumps by 2 pi, as it does when an unknown twist turns the prediction half a turn away).
+FIT_COLUMNS = [i for i, name in enumerate(SIGNALS) if name != "yaw_rad"] + [len(SIGNALS), len(SIGNALS) + 1]
+
+
 def _rms(residuals: Sequence[np.ndarray]) -> dict[str, float]:
-    stacked = np.vstack(residuals)
+    stacked = np.vstack(residuals)[:, :len(SIGNALS)]
     return {name: float(np.sqrt(np.nanmean(stacked[:, i] ** 2))) for i, name in enumerate(SIGNALS)}
 
 
@@ -104,9 +112,10 @@ class _Objective:
         self._cache: dict[bytes, Evaluation] = {}
         base = self._local(np.zeros(len(keys)))
         self.before = _rms(base.residuals)
-        self.masks = [np.isfinite(r) for r in base.residuals]
+        fitted = [r[:, FIT_COLUMNS] for r in base.residuals]
+        self.masks = [np.isfinite(r) for r in fitted]
         # each signal of each log divided by its RMS at the start (a floor keeps a perfect signal finite)
-        self.norm = [np.maximum(np.sqrt(np.nanmean(r ** 2, axis=0)), 1e-9) for r in base.residuals]
+        self.norm = [np.maximum(np.sqrt(np.nanmean(r ** 2, axis=0)), 1e-9) for r in fitted]
         times = [rec.time_s[::STRIDE] for rec in problem.recordings]
         self.times = np.concatenate([np.broadcast_to(t[:, None], m.shape)[m] for t, m in zip(times, self.masks)])
         self.log_of = np.concatenate([np.full(m.sum(), i) for i, m in enumerate(self.masks)])
@@ -127,7 +136,8 @@ class _Objective:
         return e
 
     def vector(self, e: Evaluation) -> np.ndarray:
-        parts = [np.nan_to_num((r / n)[m], nan=0.0) for r, n, m in zip(e.residuals, self.norm, self.masks)]
+        parts = [np.nan_to_num((r[:, FIT_COLUMNS] / n)[m], nan=0.0)
+                 for r, n, m in zip(e.residuals, self.norm, self.masks)]
         return np.concatenate(parts)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
