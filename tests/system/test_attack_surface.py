@@ -140,7 +140,7 @@ def calls(tree: ast.AST) -> set[str]:
     return names
 
 
-def test_the_package_starts_processes_in_three_places_and_never_through_a_shell_or_eval():
+def test_the_package_starts_processes_in_known_places_and_never_through_a_shell_or_eval():
     starters = {}
     for path in sorted(BENCH.rglob("*.py")):
         found = calls(ast.parse(path.read_text())) & {
@@ -153,5 +153,7 @@ def test_the_package_starts_processes_in_three_places_and_never_through_a_shell_
         "fmu/build.py": {"subprocess.run"},                  # the C compiler, argv built by the bench
         "benchmarks/bus.py": {"subprocess.Popen"},           # benchmark peers: sys.executable -m ...
         "benchmarks/reaction.py": {"subprocess.Popen"},      # bench run as a user starts it: sys.executable -m ...
+        "benchmarks/pingpong.py": {"subprocess.Popen", "subprocess.run"},   # the floor's two sides: sys.executable
+        "benchmarks/startup.py": {"subprocess.run"},         # bench run and bare interpreters: sys.executable ...
         "canbus/compiled.py": {"exec"},                      # code generated from DSDL definitions, as
     }                                                        # dataclasses do; never from bus data
