@@ -41,9 +41,12 @@ _RUN_ONLY = frozenset({"name", "seed"})          # [scenario] keys a run sets fo
 
 
 def _plain(value: Any) -> Any:
-    """A scenario's value as JSON-able data, texts left out (dataclasses, mappings, tuples, paths)."""
+    """A scenario's value as JSON-able data, texts left out (dataclasses, mappings, tuples, paths); so is a
+    field left empty (``""``: unset, such as ``[pilot].log`` of a pilot that flies no log), which says
+    nothing of the procedure."""
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value) if f.name not in _TEXTS}
+        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)
+                if f.name not in _TEXTS and getattr(value, f.name) != ""}
     if isinstance(value, Mapping):
         return {str(k): _plain(v) for k, v in value.items() if k not in _TEXTS}
     if isinstance(value, (list, tuple)):
