@@ -49,7 +49,7 @@ from .. import params as robot_params
 from ..canbus import ids
 from ..canbus.bus import BusSpec, opened
 from ..canbus.log import SimTimeLogger
-from ..fmu import INDEX, FmuError, Plant, PlantError, ensure_built
+from ..fmu import INDEX, FmuError, Plant, PlantError, ensure_built, model_description
 from ..hil.watch import Pacer, Watch, await_escs
 from ..pilot import Pilot, View, make_pilot
 from ..pilot.planar import planar_effectiveness
@@ -154,6 +154,8 @@ class CoSimulation:
         controller = None
         phases = self._loop_counters.setdefault("startup_wall_s", {})  # s after the controller's start
         try:
+            if self.fmu is not None:
+                model_description(Path(self.fmu))      # a file that is no plant FMU is bad input: no process started
             if self.controller_argv is not None:       # first: it starts up while the bench loads the FMU
                 self.progress.note("starting the controller, waiting for its NodeStatus")
                 controller = ControllerProcess(self.controller_argv, str(self.bus_spec), self.out / "controller.log",

@@ -11,9 +11,9 @@ variables), its subclass ``FmuBuildError`` (cannot build, e.g. no C compiler), a
 """
 from .build import build, default_cache_dir, ensure_built, find_compiler
 from .errors import FmuBuildError, FmuError, PlantError
-from .plant import Plant, PlantOutputs
+from .plant import Plant, PlantOutputs, model_description
 from .variables import INDEX, INPUTS, NO_PAYLOAD, OUTPUTS, PAYLOAD, ROTORS, START, Payload, fmu_parameter_name
 
 __all__ = ["FmuBuildError", "build", "default_cache_dir", "ensure_built", "find_compiler", "FmuError", "Plant",
            "PlantError", "PlantOutputs", "INDEX", "INPUTS", "NO_PAYLOAD", "OUTPUTS", "PAYLOAD", "ROTORS", "START",
-           "Payload", "fmu_parameter_name"]
+           "Payload", "fmu_parameter_name", "model_description"]

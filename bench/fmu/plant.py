@@ -50,7 +50,9 @@ class PlantOutputs:
         return {name: float(v) for name, v in zip(OUTPUTS, self.values)}
 
 
-def _model_description(path: Path):
+def model_description(path: Path):
+    """The model description of the FMU at ``path``, checked to be a UDrobot plant the bench can run
+    (FmuError naming what is not); reads the archive's XML only, loads no binary."""
     if not path.is_file():
         raise FmuError(f"{path}: no such FMU file")
     try:
@@ -78,7 +80,7 @@ class Plant:
                  start: Mapping[str, float] | None = None, *, start_time_s: float = 0.0,
                  stop_time_s: float | None = None, instance_name: str = "udrobot"):
         path = Path(fmu_path) if fmu_path is not None else ensure_built()
-        self.model_description = md = _model_description(path)
+        self.model_description = md = model_description(path)
         self._vr = {v.name: v.valueReference for v in md.modelVariables}
         try:
             self._settings = self._initial_settings(parameters or {}, start or {})
