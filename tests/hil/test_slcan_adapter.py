@@ -117,7 +117,8 @@ def test_the_bit_rate_bounds_what_reaches_the_bus_and_overflow_is_counted(tmp_pa
     assert ids_seen == sorted(ids_seen)                                  # in the order sent
     fastest_s = frame_bits(8, worst=False)[0] / bitrate                  # an 8-byte frame without stuff bits
     span = seen[-1].timestamp - seen[0].timestamp
-    assert len(seen) > 50 and span >= (len(seen) - 1) * fastest_s * 0.95     # never faster than the wire
+    # at least the transmit queue's 32 frames go out, however fast they were offered; never faster than the wire
+    assert len(seen) >= 32 and span >= (len(seen) - 1) * fastest_s * 0.95
     if offered_s < count * fastest_s:                                    # offered faster than the wire: overflow
         assert stats["dropped_tx_full"] > 0
 
